@@ -1,0 +1,166 @@
+#pragma once
+/// A bonded-particle DEM system and its quasi-static solver.
+///
+/// A Simulation contains only the effects its set-up asks for: bonds, particle contacts, walls,
+/// a servo platen, gravity, applied loads. An effect that was never enabled allocates nothing
+/// and runs no loop. Mechanics is quasi-static: relax() integrates a damped pseudo-dynamics
+/// (velocity Verlet in leapfrog form, Cundall local damping, density scaling) until the
+/// unbalanced-force ratio is met. Physical time advances only through setTime() (the clocks in
+/// corrosion/ own it); failures found during relaxation are stamped with the current time.
+
+#include <agedem/engine/BondStore.hpp>
+#include <agedem/engine/Events.hpp>
+#include <agedem/engine/ParallelBond.hpp>
+#include <agedem/engine/ParticleStore.hpp>
+#include <agedem/engine/Wall.hpp>
+
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace agedem::engine {
+
+struct IntegratorSettings {
+    /// Step, s (pseudo-time when densityScaling). 0 = 1.0 with density scaling, else
+    /// 0.2 x the critical step estimated from the physical masses.
+    double dt = 0.0;
+    /// Scale each particle's inertia so that dt is stable (PFC density scaling): only the path
+    /// to equilibrium changes, not the equilibrium.
+    bool densityScaling = true;
+    /// Cundall local damping coefficient alpha in [0, 1): F_d = -alpha |F| sign(v) per dof.
+    double localDamping = 0.7;
+    /// Scaled mass = massSafety x (summed stiffness) x dt^2 (>= 1 keeps omega dt <= sqrt 2).
+    double massSafety = 1.0;
+    /// Verlet skin for neighbour lists, as a fraction of the mean particle radius (> 0).
+    double skinFraction = 0.2;
+    /// Worker threads for force and integration loops (0 = OpenMP default). Results do not
+    /// depend on it: every per-particle sum is gathered in a fixed order.
+    int threads = 0;
+};
+
+enum class RatioKind : std::uint8_t { Mean, Max };
+
+struct RelaxSettings {
+    double ratio = 1e-4;        ///< unbalanced-force ratio to reach (> 0)
+    RatioKind kind = RatioKind::Mean;
+    long checkInterval = 100;   ///< cycles between convergence checks (> 0)
+    long maxCycles = 50000;     ///< give up after this many cycles ("system may be failing")
+    long minCycles = 0;         ///< never stop before this many cycles
+};
+
+struct RelaxResult {
+    bool converged = false;
+    long cycles = 0;
+    double ratio = 0.0;         ///< final unbalanced-force ratio
+    double servoError = 0.0;    ///< final |F_wall - F_target| / F_target (0 without servo)
+    std::size_t failures = 0;   ///< bonds broken during this relaxation
+    std::string message;        ///< why it stopped, for logs
+};
+
+/// Aggregate diagnostics of the current state.
+struct Diagnostics {
+    double meanUnbalancedForce = 0.0;  ///< N, over free particles
+    double maxUnbalancedForce = 0.0;   ///< N
+    double meanInteractionForce = 0.0; ///< N, over active bonds and touching contacts
+    double maxInteractionForce = 0.0;  ///< N
+    double kineticEnergy = 0.0;        ///< J with the current (possibly scaled) masses
+    std::size_t touchingContacts = 0;
+};
+
+class Simulation {
+public:
+    Simulation();
+    ~Simulation();
+    Simulation(Simulation&&) noexcept;
+    Simulation& operator=(Simulation&&) noexcept;
+
+    // ---- set-up (before setup() or between runs) ----
+    ParticleStore& particles() { return m_particles; }
+    const ParticleStore& particles() const { return m_particles; }
+
+    /// Enables parallel bonds (allocates the bond store) and returns it.
+    BondStore& enableBonds();
+    /// Creates a bond between i and j from a material (PFC5 conventions), at the current
+    /// distance as rest length. Throws ParameterError for absent particles or bad material.
+    BondIndex addBond(ParticleIndex i, ParticleIndex j, const BondMaterial& material,
+                      double sigmaC, double tauC);
+    /// Bonds every pair whose surface gap is <= gapTolerance (m); strengths from the material.
+    std::size_t bondNeighbours(const BondMaterial& material, double gapTolerance);
+    BondStore* bonds() { return m_bonds.get(); }
+    const BondStore* bonds() const { return m_bonds.get(); }
+
+    /// Enables particle-particle linear frictional contacts.
+    void enableContacts(const ContactMaterial& material);
+    bool hasContacts() const;
+    /// Adds a rigid wall with its own contact material; returns its index.
+    std::size_t addWall(const Wall& wall, const ContactMaterial& material);
+    std::size_t wallCount() const;
+    Wall& wall(std::size_t w);
+    const Wall& wall(std::size_t w) const;
+    /// Summed normal contact force of the particles on wall w, N (>= 0, compressive).
+    double wallForce(std::size_t w) const;
+
+    void enableServo(const ServoSettings& servo);
+    bool hasServo() const;
+    const ServoSettings& servo() const;
+    void setServoTarget(double forceN);
+    /// Relative servo force error |F_wall - F_target| / F_target.
+    double servoError() const;
+
+    void setGravity(const Vec3& g);  ///< m/s^2; (0,0,0) disables the effect
+    /// Constant external force (N) and torque (N m) on particle p (adds an applied-load effect).
+    void applyLoad(ParticleIndex p, const Vec3& force, const Vec3& torque = Vec3::Zero());
+
+    void setIntegrator(const IntegratorSettings& s);
+    const IntegratorSettings& integrator() const { return m_integrator; }
+
+    /// Validates the set-up and builds the per-hook effect lists, neighbour lists and scaled
+    /// inertias. Called automatically by the first cycle() or relax().
+    void setup();
+
+    // ---- running ----
+    /// Evaluates all forces (no motion). Bonds over strength break here and are logged.
+    void computeForces();
+    /// One damped pseudo-dynamic step: forces, motion, servo.
+    void cycle();
+    /// Relaxes to equilibrium (and servo target, when a servo exists).
+    RelaxResult relax(const RelaxSettings& settings);
+    Diagnostics diagnostics() const;
+
+    /// Physical time, s. Only the corrosion clocks move it.
+    double time() const { return m_time; }
+    void setTime(double t) { m_time = t; }
+
+    /// Failure log (append-only during a run).
+    const std::vector<BondFailure>& failures() const { return m_failures; }
+    /// Breaks bond b now with the given cause (used by the corrosion clocks).
+    void breakBond(BondIndex b, FailureCause cause);
+    /// Sets the radius of bond b (m); forces follow at the next evaluation.
+    void setBondRadius(BondIndex b, double rb);
+
+    /// Current deformation and stresses of bond b (from the last force evaluation's geometry).
+    pbond::Deformation bondDeformation(BondIndex b) const;
+    pbond::Stress bondStress(BondIndex b) const;
+
+    /// Order-independent 64-bit hash of positions, velocities, bond state (for determinism).
+    std::uint64_t stateHash() const;
+
+    /// Bond evaluations done so far (for throughput reporting).
+    std::uint64_t bondEvaluations() const { return m_bondEvaluations; }
+    std::uint64_t cyclesDone() const { return m_cycles; }
+
+private:
+    struct Impl;
+    ParticleStore m_particles;
+    std::unique_ptr<BondStore> m_bonds;
+    std::unique_ptr<Impl> m_impl;
+    IntegratorSettings m_integrator;
+    std::vector<BondFailure> m_failures;
+    double m_time = 0.0;
+    std::uint64_t m_bondEvaluations = 0;
+    std::uint64_t m_cycles = 0;
+};
+
+}  // namespace agedem::engine

@@ -1,0 +1,28 @@
+# One GoogleTest executable per module (label `unit`, the default suite), plus an opt-in
+# validation executable per module for long physics runs (label `validation`):
+#   ctest -L unit          # what CI and the README run
+#   ctest -L validation    # long runs, opt-in
+include(GoogleTest)
+function(agedem_gtest_exe exe label dir)
+  file(GLOB sources CONFIGURE_DEPENDS ${dir}/*.cpp)
+  if(NOT sources)
+    return()
+  endif()
+  add_executable(${exe} ${sources})
+  target_link_libraries(${exe} PRIVATE ${ARGN} GTest::gtest GTest::gtest_main agedem_warnings)
+  target_include_directories(${exe} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_compile_definitions(${exe} PRIVATE
+    AGEDEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}" AGEDEM_BINARY_DIR="${PROJECT_BINARY_DIR}")
+  gtest_discover_tests(${exe} PROPERTIES LABELS ${label} DISCOVERY_TIMEOUT 60)
+endfunction()
+
+function(agedem_module_tests name)
+  agedem_gtest_exe(agedem_${name}_tests unit ${CMAKE_CURRENT_SOURCE_DIR}/${name} ${ARGN})
+  agedem_gtest_exe(agedem_${name}_validation validation
+    ${CMAKE_CURRENT_SOURCE_DIR}/${name}/validation ${ARGN})
+endfunction()
+
+agedem_module_tests(engine agedem_engine)
+agedem_module_tests(surface agedem_surface)
+agedem_module_tests(corrosion agedem_corrosion)
+agedem_module_tests(scenario agedem_scenario)
