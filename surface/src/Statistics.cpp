@@ -58,7 +58,8 @@ BearingAreaCurve bearingAreaCurve(const HeightMap& map, int levels) {
     const double hi = sorted.back();
     BearingAreaCurve bac;
     for (int i = 0; i < levels; ++i) {
-        const double z = lo + (hi - lo) * i / (levels - 1);
+        // The last level is exactly the maximum, so its fraction above is exactly 0.
+        const double z = (i == levels - 1) ? hi : lo + (hi - lo) * i / (levels - 1);
         const auto above = sorted.end() - std::upper_bound(sorted.begin(), sorted.end(), z);
         bac.z.push_back(z);
         bac.fractionAbove.push_back(static_cast<double>(above) / total);
