@@ -36,6 +36,16 @@ if(AGEDEM_OPENMP)
   find_package(OpenMP REQUIRED)
 endif()
 
+# A module whose sources are still being written builds from an empty translation unit, so
+# that the rest of the tree configures.
+function(agedem_nonempty_sources var)
+  if(NOT ${var})
+    set(stub ${CMAKE_CURRENT_BINARY_DIR}/empty_module.cpp)
+    file(WRITE ${stub} "// module has no sources yet\n")
+    set(${var} ${stub} PARENT_SCOPE)
+  endif()
+endfunction()
+
 add_subdirectory(engine)
 add_subdirectory(surface)
 add_subdirectory(corrosion)

@@ -19,18 +19,16 @@ namespace agedem::engine {
 
 enum class BondState : std::uint8_t { Active = 0, Broken = 1 };
 
-/// Material of a new bond. Stiffness from modulus (PFC5 convention): kn_bar = E_bar / L,
-/// L = R1 + R2, ks_bar = kn_bar / kratio.
+/// Stiffness and size of a new bond (strengths are per bond, see StrengthDistribution). Stiffness
+/// from modulus (PFC5 convention): kn_bar = E_bar / L, L = R1 + R2, ks_bar = kn_bar / kratio.
 struct BondMaterial {
-    double youngsModulus = 70e9;   ///< E_bar, Pa (> 0)
-    double stiffnessRatio = 2.5;   ///< kn_bar / ks_bar (> 0)
-    double radiusMultiplier = 1.0; ///< lambda: Rb = lambda min(R1, R2) (> 0)
-    double tensileStrength = 750e6;  ///< sigma_c, Pa (> 0)
-    double shearStrength = 750e6;    ///< tau_c, Pa (> 0)
+    double youngsModulus = 70e9;    ///< E_bar, Pa (> 0)
+    double stiffnessRatio = 2.5;    ///< kn_bar / ks_bar (> 0)
+    double radiusMultiplier = 1.0;  ///< lambda: Rb = lambda min(R1, R2) (> 0)
 };
 
 class BondStore {
-public:
+  public:
     /// Adds an active bond between particles i and j with the given geometry and strengths.
     /// @param restLength centre distance at bonding, m (> 0)
     /// @param radius bond radius Rb, m (> 0)
@@ -40,13 +38,13 @@ public:
     BondIndex add(ParticleIndex i, ParticleIndex j, double restLength, double radius, double knBar,
                   double ksBar, double sigmaC, double tauC);
 
-    std::size_t size() const { return m_i.size(); }
+    std::size_t size() const { return i.size(); }
     std::size_t activeCount() const { return m_activeCount; }
 
     /// Marks a bond broken: it carries no load from now on. The storage slot stays (stable
     /// indices during a run); broken bonds are skipped by every loop.
     void markBroken(BondIndex b);
-    bool isActive(BondIndex b) const { return m_state[b] == BondState::Active; }
+    bool isActive(BondIndex b) const { return state[b] == BondState::Active; }
 
     /// Remaps particle indices after ParticleStore::removeIf; bonds to removed particles are
     /// deleted (not recorded as failures).
@@ -68,7 +66,7 @@ public:
     std::vector<Vec3> normal;        ///< unit axis from i to j at the last update
     std::vector<BondState> state;
 
-private:
+  private:
     std::size_t m_activeCount = 0;
     BondId m_nextId = 0;
 };

@@ -19,11 +19,11 @@ std::string_view toString(FailureCause c);
 struct BondFailure {
     BondId bond = -1;
     ParticleId particle1 = -1, particle2 = -1;
-    double time = 0.0;    ///< physical time of the failure, s
+    double time = 0.0;  ///< physical time of the failure, s
     FailureCause cause = FailureCause::Tension;
-    double sigma = 0.0;   ///< peak normal stress at failure, Pa (tension-positive)
-    double tau = 0.0;     ///< peak shear stress at failure, Pa
-    double radius = 0.0;  ///< bond radius at failure, m
+    double sigma = 0.0;            ///< peak normal stress at failure, Pa (tension-positive)
+    double tau = 0.0;              ///< peak shear stress at failure, Pa
+    double radius = 0.0;           ///< bond radius at failure, m
     Vec3 position = Vec3::Zero();  ///< bond centre, m
 };
 

@@ -10,7 +10,7 @@
 namespace agedem::engine {
 
 class NeighbourGrid {
-public:
+  public:
     /// Bins the points into cubic cells of edge cellSize (m, > 0). The grid covers the points'
     /// bounding box; the cell count is capped near 4 x the point count (cells grow if needed).
     void build(const std::vector<Vec3>& points, double cellSize);
@@ -42,7 +42,7 @@ public:
 
     double cellSize() const { return m_cellSize; }
 
-private:
+  private:
     template <class F>
     void forEachInNeighbourhood(int cx, int cy, int cz, F&& f) const {
         for (int dz = -1; dz <= 1; ++dz) {
@@ -54,10 +54,10 @@ private:
                 for (int dx = -1; dx <= 1; ++dx) {
                     const int xx = cx + dx;
                     if (xx < 0 || xx >= m_dims[0]) continue;
-                    const std::size_t c = static_cast<std::size_t>(xx) +
-                                          static_cast<std::size_t>(m_dims[0]) *
-                                              (static_cast<std::size_t>(y) +
-                                               static_cast<std::size_t>(m_dims[1]) * z);
+                    const std::size_t c =
+                        static_cast<std::size_t>(xx) +
+                        static_cast<std::size_t>(m_dims[0]) *
+                            (static_cast<std::size_t>(y) + static_cast<std::size_t>(m_dims[1]) * z);
                     for (std::uint32_t a = m_cellStart[c]; a < m_cellStart[c + 1]; ++a)
                         f(m_sorted[a]);
                 }

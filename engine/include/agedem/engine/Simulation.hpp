@@ -12,6 +12,7 @@
 #include <agedem/engine/Events.hpp>
 #include <agedem/engine/ParallelBond.hpp>
 #include <agedem/engine/ParticleStore.hpp>
+#include <agedem/engine/Random.hpp>
 #include <agedem/engine/Wall.hpp>
 
 #include <cstdint>
@@ -43,34 +44,43 @@ struct IntegratorSettings {
 enum class RatioKind : std::uint8_t { Mean, Max };
 
 struct RelaxSettings {
-    double ratio = 1e-4;        ///< unbalanced-force ratio to reach (> 0)
+    double ratio = 1e-4;  ///< unbalanced-force ratio to reach (> 0)
     RatioKind kind = RatioKind::Mean;
-    long checkInterval = 100;   ///< cycles between convergence checks (> 0)
-    long maxCycles = 50000;     ///< give up after this many cycles ("system may be failing")
-    long minCycles = 0;         ///< never stop before this many cycles
+    long checkInterval = 100;  ///< cycles between convergence checks (> 0)
+    long maxCycles = 50000;    ///< give up after this many cycles ("system may be failing")
+    long minCycles = 0;        ///< never stop before this many cycles
 };
 
 struct RelaxResult {
     bool converged = false;
     long cycles = 0;
-    double ratio = 0.0;         ///< final unbalanced-force ratio
-    double servoError = 0.0;    ///< final |F_wall - F_target| / F_target (0 without servo)
-    std::size_t failures = 0;   ///< bonds broken during this relaxation
-    std::string message;        ///< why it stopped, for logs
+    double ratio = 0.0;        ///< final unbalanced-force ratio
+    double servoError = 0.0;   ///< final |F_wall - F_target| / F_target (0 without servo)
+    std::size_t failures = 0;  ///< bonds broken during this relaxation
+    std::string message;       ///< why it stopped, for logs
 };
 
 /// Aggregate diagnostics of the current state.
 struct Diagnostics {
-    double meanUnbalancedForce = 0.0;  ///< N, over free particles
-    double maxUnbalancedForce = 0.0;   ///< N
-    double meanInteractionForce = 0.0; ///< N, over active bonds and touching contacts
-    double maxInteractionForce = 0.0;  ///< N
-    double kineticEnergy = 0.0;        ///< J with the current (possibly scaled) masses
+    double meanUnbalancedForce = 0.0;   ///< N, over free particles
+    double maxUnbalancedForce = 0.0;    ///< N
+    double meanInteractionForce = 0.0;  ///< N, over active bonds and touching contacts
+    double maxInteractionForce = 0.0;   ///< N
+    double kineticEnergy = 0.0;         ///< J with the current (possibly scaled) masses
     std::size_t touchingContacts = 0;
 };
 
+/// One touching contact (particle-particle or particle-wall), for output and tests.
+struct ContactRecord {
+    ParticleIndex i, j;  ///< particles (j == i for a wall contact)
+    int wall;            ///< wall index, or -1 for a particle-particle contact
+    double normalForce;  ///< N, compressive-positive
+    Vec3 shearForce;     ///< N, on j (or on the particle for a wall contact)
+    Vec3 point;          ///< contact point, m
+};
+
 class Simulation {
-public:
+  public:
     Simulation();
     ~Simulation();
     Simulation(Simulation&&) noexcept;
@@ -84,10 +94,12 @@ public:
     BondStore& enableBonds();
     /// Creates a bond between i and j from a material (PFC5 conventions), at the current
     /// distance as rest length. Throws ParameterError for absent particles or bad material.
-    BondIndex addBond(ParticleIndex i, ParticleIndex j, const BondMaterial& material,
-                      double sigmaC, double tauC);
-    /// Bonds every pair whose surface gap is <= gapTolerance (m); strengths from the material.
-    std::size_t bondNeighbours(const BondMaterial& material, double gapTolerance);
+    BondIndex addBond(ParticleIndex i, ParticleIndex j, const BondMaterial& material, double sigmaC,
+                      double tauC);
+    /// Bonds every pair whose surface gap is <= gapTolerance (m), in increasing (i, j) order;
+    /// strengths drawn per bond from `strengths` (PFC-style material genesis). Returns the count.
+    std::size_t bondNeighbours(const BondMaterial& material, double gapTolerance,
+                               const StrengthDistribution& strengths);
     BondStore* bonds() { return m_bonds.get(); }
     const BondStore* bonds() const { return m_bonds.get(); }
 
@@ -144,15 +156,19 @@ public:
     pbond::Deformation bondDeformation(BondIndex b) const;
     pbond::Stress bondStress(BondIndex b) const;
 
-    /// Order-independent 64-bit hash of positions, velocities, bond state (for determinism).
+    /// Touching contacts at the last force evaluation.
+    std::vector<ContactRecord> contactRecords() const;
+
+    /// 64-bit FNV-1a hash (storage order) of positions, velocities, bond state (for determinism).
     std::uint64_t stateHash() const;
 
     /// Bond evaluations done so far (for throughput reporting).
     std::uint64_t bondEvaluations() const { return m_bondEvaluations; }
     std::uint64_t cyclesDone() const { return m_cycles; }
 
-private:
-    struct Impl;
+    struct Impl;  ///< private state (opaque; defined in Simulation.cpp)
+
+  private:
     ParticleStore m_particles;
     std::unique_ptr<BondStore> m_bonds;
     std::unique_ptr<Impl> m_impl;

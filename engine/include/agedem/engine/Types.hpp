@@ -3,6 +3,7 @@
 /// Units: SI throughout (m, kg, s, N, N m, Pa, rad).
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 
 #include <cstdint>
 #include <stdexcept>
@@ -24,7 +25,7 @@ using BondId = std::int64_t;
 
 /// Thrown for invalid parameters given to the engine API. The message names the parameter.
 class ParameterError : public std::invalid_argument {
-public:
+  public:
     using std::invalid_argument::invalid_argument;
 };
 

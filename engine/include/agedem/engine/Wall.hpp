@@ -8,9 +8,9 @@ namespace agedem::engine {
 /// An infinite rigid plane. Particles live on the side the normal points to; a particle of
 /// radius R at x overlaps the wall by R - (x - point).normal when that is positive.
 struct Wall {
-    Vec3 point = Vec3::Zero();       ///< a point of the plane, m
-    Vec3 normal = Vec3::UnitZ();     ///< unit normal pointing into the particles
-    Vec3 velocity = Vec3::Zero();    ///< m/s (per relaxation step when density scaling is on)
+    Vec3 point = Vec3::Zero();     ///< a point of the plane, m
+    Vec3 normal = Vec3::UnitZ();   ///< unit normal pointing into the particles
+    Vec3 velocity = Vec3::Zero();  ///< m/s (per relaxation step when density scaling is on)
 };
 
 /// Linear frictional contact (PFC5 `linear`): kn = A E / L with A = pi min(R1,R2)^2 and
@@ -25,11 +25,11 @@ struct ContactMaterial {
 /// PFC-style platen servo: v = G (F_target - F_wall) along the wall normal, with
 /// G = gainFactor / (K_c dt), K_c the summed normal stiffness touching the wall, |v| <= vMax.
 struct ServoSettings {
-    std::size_t wall = 0;        ///< index of the servo-controlled wall
-    double targetForce = 1.0;    ///< compressive force to hold, N (> 0)
-    double gainFactor = 0.5;     ///< alpha_s (PFC default 0.8), dimensionless, in (0, 1]
-    double maxSpeed = 1e-9;      ///< m per relaxation step (> 0)
-    double tolerance = 1e-3;     ///< relative force error accepted at equilibrium (> 0)
+    std::size_t wall = 0;      ///< index of the servo-controlled wall
+    double targetForce = 1.0;  ///< compressive force to hold, N (> 0)
+    double gainFactor = 0.5;   ///< alpha_s (PFC default 0.8), dimensionless, in (0, 1]
+    double maxSpeed = 1e-9;    ///< m per relaxation step (> 0)
+    double tolerance = 1e-3;   ///< relative force error accepted at equilibrium (> 0)
 };
 
 }  // namespace agedem::engine

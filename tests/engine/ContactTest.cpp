@@ -1,0 +1,74 @@
+// Linear frictional contact: energy conservation of an undamped impact, the Coulomb limit.
+#include <agedem/engine/Simulation.hpp>
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+
+using namespace agedem::engine;
+
+TEST(LinearContact, UndampedImpactConservesEnergyAndExchangesVelocity) {
+    Simulation sim;
+    const double r = 1e-3, rho = 2650, v0 = 1e-2;
+    sim.particles().add(Vec3(0, 0, 0), r, rho);
+    sim.particles().add(Vec3(2.1 * r, 0, 0), r, rho);
+    sim.particles().velocity()[0] = Vec3(v0, 0, 0);
+    ContactMaterial cm;
+    cm.youngsModulus = 1e8;
+    sim.enableContacts(cm);
+    IntegratorSettings is;
+    is.densityScaling = false;
+    is.localDamping = 0.0;
+    const double m = sim.particles().mass()[0];
+    const double kn = cm.youngsModulus * std::numbers::pi * r * r / (2 * r);
+    is.dt = 0.005 * std::sqrt(m / kn);
+    sim.setIntegrator(is);
+    const double e0 = 0.5 * m * v0 * v0;
+    double maxOverlap = 0.0;
+    // Flight time to contact plus the contact duration pi sqrt(m/(2k)), and some more.
+    const double tEnd = 0.1 * r / v0 + 3 * std::numbers::pi * std::sqrt(m / (2 * kn));
+    for (double t = 0; t < tEnd; t += is.dt) {
+        sim.cycle();
+        const auto& p = sim.particles().position();
+        maxOverlap = std::max(maxOverlap, 2 * r - (p[1] - p[0]).norm());
+    }
+    const auto& v = sim.particles().velocity();
+    const double e1 = 0.5 * m * (v[0].squaredNorm() + v[1].squaredNorm());
+    ASSERT_GT(maxOverlap, 0.0);  // they did collide
+    EXPECT_NEAR(e1, e0, 1e-4 * e0);
+    EXPECT_NEAR(v[1].x(), v0, 1e-3 * v0);  // equal masses exchange velocities
+    EXPECT_NEAR(v[0].x(), 0.0, 1e-3 * v0);
+    // Peak overlap from energy: v0 sqrt(mu/k) with reduced mass m/2.
+    EXPECT_NEAR(maxOverlap, v0 * std::sqrt(0.5 * m / kn), 2e-2 * maxOverlap);
+}
+
+namespace {
+// A sphere on a wall, pressed by N and pulled sideways by T at the contact height so that no
+// torque acts about the contact (pure sliding tendency).
+double shearForceAfterLoading(double mu, double N, double T) {
+    Simulation sim;
+    const double r = 1e-3;
+    sim.particles().add(Vec3(0, 0, r - 1e-7), r, 2650);
+    ContactMaterial cm;
+    cm.youngsModulus = 1e8;
+    cm.friction = mu;
+    sim.addWall(Wall{}, cm);
+    // Force T at the centre plus the torque that moves its line of action to the contact point.
+    sim.applyLoad(0, Vec3(T, 0, -N), Vec3(0, -T * r, 0));
+    for (int c = 0; c < 3000; ++c) sim.cycle();
+    const auto recs = sim.contactRecords();
+    if (recs.empty()) return -1.0;
+    return recs[0].shearForce.norm() / recs[0].normalForce;
+}
+}  // namespace
+
+TEST(LinearContact, CoulombLimitWhenSliding) {
+    const double mu = 0.5;
+    EXPECT_NEAR(shearForceAfterLoading(mu, 1.0, 2.0), mu, 1e-9);  // T > mu N: slides at mu
+}
+
+TEST(LinearContact, SticksBelowCoulombLimit) {
+    // Static: the contact carries exactly the applied T (ratio T / N), below mu.
+    EXPECT_NEAR(shearForceAfterLoading(0.5, 1.0, 0.2), 0.2, 1e-3);
+}
