@@ -51,18 +51,29 @@ BearingAreaCurve bearingAreaCurve(const HeightMap& map, int levels) {
         throw std::invalid_argument("surface.bac_levels: must be >= 2, got " +
                                     std::to_string(levels));
     }
-    std::vector<double> sorted = map.heights();
-    std::sort(sorted.begin(), sorted.end());
-    const auto total = static_cast<double>(sorted.size());
-    const double lo = sorted.front();
-    const double hi = sorted.back();
+    const auto [loIt, hiIt] = std::minmax_element(map.heights().begin(), map.heights().end());
+    const double lo = *loIt;
+    const double hi = *hiIt;
+    // The last level is exactly the maximum, so its fraction above is exactly 0.
+    auto level = [&](int i) { return (i == levels - 1) ? hi : lo + (hi - lo) * i / (levels - 1); };
+    // O(N) instead of a sort: bucket each sample by how many levels lie strictly below it
+    // (first guess from the uniform spacing, then corrected against the exact level values so
+    // the counts equal count(h > z_i) bit for bit).
+    std::vector<double> exceeds(static_cast<std::size_t>(levels) + 1, 0.0);
+    const double inv = hi > lo ? (levels - 1) / (hi - lo) : 0.0;
+    for (double h : map.heights()) {
+        int g = std::clamp(static_cast<int>((h - lo) * inv), 0, levels - 1);
+        while (g + 1 < levels && level(g + 1) < h) ++g;
+        while (g >= 0 && level(g) >= h) --g;
+        exceeds[static_cast<std::size_t>(g + 1)] += 1.0;  // levels 0..g are below h
+    }
+    const auto total = static_cast<double>(map.sampleCount());
     BearingAreaCurve bac;
+    double above = total;  // samples exceeding level i = those exceeding more than i levels
     for (int i = 0; i < levels; ++i) {
-        // The last level is exactly the maximum, so its fraction above is exactly 0.
-        const double z = (i == levels - 1) ? hi : lo + (hi - lo) * i / (levels - 1);
-        const auto above = sorted.end() - std::upper_bound(sorted.begin(), sorted.end(), z);
-        bac.z.push_back(z);
-        bac.fractionAbove.push_back(static_cast<double>(above) / total);
+        above -= exceeds[static_cast<std::size_t>(i)];
+        bac.z.push_back(level(i));
+        bac.fractionAbove.push_back(above / total);
     }
     return bac;
 }

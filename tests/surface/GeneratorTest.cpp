@@ -325,6 +325,9 @@ TEST(Statistics, BearingAreaCurveIsMonotone) {
     for (std::size_t i = 1; i < bac.z.size(); ++i) {
         EXPECT_LE(bac.fractionAbove[i], bac.fractionAbove[i - 1]);
     }
+    for (std::size_t i = 0; i < bac.z.size(); ++i) {
+        EXPECT_EQ(bac.fractionAbove[i], fractionAbove(h, bac.z[i])) << i;  // brute-force count
+    }
 }
 
 TEST(Statistics, UpperProfileKeepsTwentyPercentCaps) {
