@@ -261,15 +261,16 @@ TEST(PowerSpectrum, ParsevalOnSine) {
 }
 
 // The discrete Parseval sum differs from the continuum closed form because only a few lattice
-// modes sit on the plateau (pitfall 5). Measured: 0.6 % at the paper's L = 50 um; with a
-// 10x larger box (L = 500 um) the lattice effect drops to < 0.05 %.
+// modes sit on the plateau (pitfall 5). Measured: the closed form is 2.0 % low at the paper's
+// L = 50 um (any grid), 0.02 % low at L = 500 um; the slope agrees to 0.1 % and 1e-6.
 TEST(SelfAffinePsd, ClosedFormRmsMatchesDiscreteSum) {
     {
         const SelfAffinePsd psd(paperParams(512));
         const double qL = 2.0 * kPi / 50e-6;
         const double ratio = psd.continuumVariance(qL) / psd.discreteVariance();
         RecordProperty("paper_box_ratio", std::to_string(ratio));
-        EXPECT_NEAR(ratio, 1.0, 0.02);
+        EXPECT_NEAR(ratio, 1.0, 0.025);
+        EXPECT_LT(ratio, 0.99);  // the lattice effect is real at this box size
     }
     {
         PsdParameters p = paperParams(2048);
@@ -278,9 +279,9 @@ TEST(SelfAffinePsd, ClosedFormRmsMatchesDiscreteSum) {
         const SelfAffinePsd psd(p);
         const double qL = 2.0 * kPi / p.size;
         const double ratio = psd.continuumVariance(qL) / psd.discreteVariance();
-        EXPECT_NEAR(ratio, 1.0, 2e-3);
+        EXPECT_NEAR(ratio, 1.0, 1e-3);
         const double slopeRatio = psd.continuumMeanSquareSlope(qL) / psd.discreteMeanSquareSlope();
-        EXPECT_NEAR(slopeRatio, 1.0, 2e-3);
+        EXPECT_NEAR(slopeRatio, 1.0, 1e-4);
     }
 }
 
