@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <numbers>
 #include <sstream>
 #include <stdexcept>
 #include <string>
@@ -188,7 +189,7 @@ int run(const SurfaceCommandOptions& o) {
             out << "\n";
         }
     }
-    const double qL = 2.0 * 3.141592653589793 / o.size;
+    const double qL = 2.0 * std::numbers::pi / o.size;
     nlohmann::json j;
     j["psd_convention"] = "Jacobs, Junge & Pastewka 2017: h~ = l^2 sum h e^{-iqx}, C = |h~|^2/A";
     j["grid"] = o.grid;
