@@ -21,6 +21,12 @@ namespace agedem::engine {
 namespace {
 
 constexpr double kPi = std::numbers::pi;
+// Radius servo (see Relaxer::minimise): fraction of the pressure error corrected per FIRE
+// iteration (slow against the ~100-iteration relaxation time of a jammed packing, so the
+// servo does not oscillate), and the largest relative growth per iteration (overlaps created
+// per iteration stay ~1e-4 of a radius, removed within a few iterations while unjammed).
+constexpr double kServoGain = 0.01;
+constexpr double kMaxGrowthRate = 2e-4;
 
 [[noreturn]] void reject(const std::string& name, const std::string& what, double value) {
     std::ostringstream os;
@@ -261,12 +267,12 @@ class Relaxer {
             m.maxPairRel = std::max(m.maxPairRel, rel);
         }
         const std::size_t n = m_x.size();
-        for (std::size_t i = 0; i < n; ++i) {
+        for (const std::uint32_t i : m_nearWall) {
             for (const Boundary& w : m_walls) {
                 Vec3 inward = Vec3::Zero();
                 const double overlap = m_r[i] - w.distance(m_x[i], inward);
                 if (overlap <= 0.0) continue;
-                const double f = m_r[i] * overlap;
+                const double f = kWallStiffness * m_r[i] * overlap;
                 m_f[i] += f * inward;
                 sumContactForce += f;
                 ++forceCount;
@@ -282,20 +288,35 @@ class Relaxer {
         return m;
     }
 
-    /// FIRE minimisation at fixed radii until the force ratio is below ratioTol, the system is
-    /// unjammed (pressure < unjammedPressure), or maxIter is used. Returns the last measures.
-    Measures minimise(double ratioTol, double unjammedPressure, long maxIter) {
-        // FIRE parameters (Bitzek et al. 2006, standard values), in dimensionless time units:
-        // the stiffest particle sees sum k / m ~ coordination ~ 12, so dt < 2 / sqrt(12).
-        constexpr double kDtMax = 0.3, kFInc = 1.1, kFDec = 0.5, kAlpha0 = 0.1, kFAlpha = 0.99;
+    /// FIRE minimisation with a radius servo: every iteration the common radius scale grows by
+    /// clamp(gain (target - P) / max(contacts per particle, 0.05), -maxRate, maxRate), the
+    /// discrete analogue of PFC's radius expansion to a target isotropic stress. A uniform
+    /// growth g raises every contact's overlap / mean radius by ~g, so dP/dg ~ contacts per
+    /// particle and gain is the fraction of the pressure error corrected per iteration.
+    /// Stops when |P - target| < 10 % of target and the force ratio is below ratioTol, or after
+    /// maxIter iterations. Returns the last measures.
+    Measures minimise(double target, double ratioTol, double gain, double maxRate, long maxIter) {
+        // FIRE parameters (Bitzek et al. 2006, standard values), in dimensionless time units.
+        // With mass ~ r and stiffness ~ mean radius, the dynamical matrix is bounded by
+        // 2 (Z r_bar / r + walls) ~ 30 (Gershgorin), so dt = 0.25 keeps omega dt ~ 1.4 < 2.
+        constexpr double kDtMax = 0.25, kDtMin = 0.01, kFInc = 1.1, kFDec = 0.5;
+        constexpr double kAlpha0 = 0.1, kFAlpha = 0.99;
         constexpr long kNMin = 5;
         const std::size_t n = m_x.size();
+        const double nd = static_cast<double>(n);
         std::fill(m_v.begin(), m_v.end(), Vec3::Zero());
         double alpha = kAlpha0;
         long positive = 0;
         Measures m = computeForces();
         for (long it = 0; it < maxIter; ++it) {
-            if (m.ratio < ratioTol || m.pressure < unjammedPressure) break;
+            const double error = target - m.pressure;
+            if (std::abs(error) < 0.1 * target && m.ratio < ratioTol) break;
+            const double perParticle = std::max(static_cast<double>(m.contacts) / nd, 0.05);
+            const double growth = std::clamp(gain * error / perParticle, -maxRate, maxRate);
+            if (growth != 0.0) {
+                m_scale *= 1.0 + growth;
+                applyScale();
+            }
             // Semi-implicit Euler with the FIRE mixing (Guenole et al. 2020, FIRE 2.0 ordering).
             double power = 0.0, vNorm2 = 0.0, aNorm2 = 0.0;
             for (std::size_t i = 0; i < n; ++i) {
@@ -315,7 +336,7 @@ class Relaxer {
                 }
             } else {
                 positive = 0;
-                m_dt *= kFDec;
+                m_dt = std::max(m_dt * kFDec, kDtMin);
                 alpha = kAlpha0;
                 for (std::size_t i = 0; i < n; ++i) {
                     m_x[i] -= 0.5 * m_dt * m_v[i];
@@ -340,6 +361,27 @@ class Relaxer {
         m_scale *= factor;
         applyScale();
         maybeRebuild(maxRelativeMove());
+    }
+
+    /// Smallest common shrink s that brings every overlap to <= b (relative); 0 if none exceeds.
+    double unloadShrink(double b) const {
+        double s = 0.0;
+        for (std::size_t p = 0; p < m_pi.size(); ++p) {
+            const std::uint32_t i = m_pi[p], j = m_pj[p];
+            const double sum = m_r[i] + m_r[j];
+            const double overlap = sum - (m_x[j] - m_x[i]).norm();
+            const double rMin = std::min(m_r[i], m_r[j]);
+            if (overlap > b * rMin) s = std::max(s, (overlap - b * rMin) / (sum - b * rMin));
+        }
+        for (const std::uint32_t i : m_nearWall) {
+            for (const Boundary& w : m_walls) {
+                Vec3 inward = Vec3::Zero();
+                const double overlap = m_r[i] - w.distance(m_x[i], inward);
+                if (overlap > b * m_r[i])
+                    s = std::max(s, (overlap - b * m_r[i]) / (m_r[i] * (1.0 - b)));
+            }
+        }
+        return s;
     }
 
     Eigen::Matrix3d stressTensor() const {
@@ -367,6 +409,10 @@ class Relaxer {
     // Verlet-list skin, relative to the pair's radii: a pair is listed when its centre distance
     // is below (r1 + r2)(1 + skin).
     static constexpr double kSkin = 0.25;
+    // Boundary stiffness relative to a pair of equal spheres: stiffer walls keep boundary
+    // overlaps ~4x below pair overlaps, so that the final shrink (which reduces a boundary
+    // overlap by s r but a pair overlap by ~2 s r) is set by the pairs.
+    static constexpr double kWallStiffness = 4.0;
 
     void applyScale() {
         for (std::size_t i = 0; i < m_r.size(); ++i) m_r[i] = m_scale * m_nominal[i];
@@ -400,6 +446,18 @@ class Relaxer {
                 m_pj.push_back(j);
             }
         });
+        // Particles that may touch a boundary before the next rebuild (same skin argument as
+        // for pairs: inward distance >= r (1 + 2 skin) at the build cannot close in time).
+        m_nearWall.clear();
+        for (std::size_t i = 0; i < m_x.size(); ++i) {
+            for (const Boundary& w : m_walls) {
+                Vec3 inward = Vec3::Zero();
+                if (w.distance(m_x[i], inward) < m_r[i] * (1.0 + 2.0 * kSkin)) {
+                    m_nearWall.push_back(static_cast<std::uint32_t>(i));
+                    break;
+                }
+            }
+        }
         m_xRef = m_x;
         m_rRef = m_r;
         m_scaleRef = m_scale;
@@ -416,6 +474,7 @@ class Relaxer {
     std::vector<double> m_rRef;
     double m_scaleRef = 1.0;
     std::vector<std::uint32_t> m_pi, m_pj;
+    std::vector<std::uint32_t> m_nearWall;
     NeighbourGrid m_grid;
     double m_dt = 0.05;
     long m_iterations = 0;
@@ -589,39 +648,23 @@ PackingResult generatePacking(const PackingSpec& spec) {
     // Target pressure: sum over contacts of overlap / mean radius per particle, with an
     // isostatic coordination ~6 (3 contacts per particle) at the requested mean overlap.
     const double target = 3.0 * spec.jammedOverlap;
-    const double maxStep = 2.0 * spec.jammedOverlap;
-    const double stageRatio = std::max(spec.forceRatio, 0.02);
-    const long stageIter = 4000;
     PackingStats stats;
     Relaxer::Measures m;
     bool done = false;
-    while (!done) {
-        const long budget = spec.maxIterations - relax.iterations();
-        if (budget <= 0) break;
-        const bool close = m.contacts > 0 && std::abs(m.pressure - target) < 0.15 * target;
-        m = relax.minimise(close ? spec.forceRatio : stageRatio, 0.01 * target,
-                           std::min(budget, close ? 10 * stageIter : stageIter));
-        const bool nowClose = std::abs(m.pressure - target) < 0.15 * target;
+    while (relax.iterations() < spec.maxIterations) {
+        // Chunks only for progress logging; the servo state carries over.
+        const long chunk = std::min(spec.maxIterations - relax.iterations(), 2000L);
+        m = relax.minimise(target, spec.forceRatio, kServoGain, kMaxGrowthRate, chunk);
         if (std::getenv("PACK_DEBUG"))
             std::fprintf(stderr,
                          "dt=%.3f it=%ld scale=%.5f P=%.3e ratio=%.3e contacts/n=%.2f maxRel=%.3e "
                          "wall=%.3e\n",
                          relax.dt(), relax.iterations(), relax.scale(), m.pressure, m.ratio,
                          static_cast<double>(m.contacts) / n, m.maxPairRel, m.maxWallRel);
-        if (nowClose && m.ratio < spec.forceRatio) {
+        if (std::abs(m.pressure - target) < 0.1 * target && m.ratio < spec.forceRatio) {
             done = true;
             break;
         }
-        if (nowClose && close) {
-            // At the target but not converged in the allowed iterations: keep minimising.
-            continue;
-        }
-        // Newton step on the pressure: a uniform growth eps raises every contact's
-        // overlap / mean radius by ~eps, so dP/deps ~ contacts per particle.
-        const double perParticle = static_cast<double>(m.contacts) / n;
-        double eps = perParticle > 0.5 ? (target - m.pressure) / perParticle : maxStep;
-        eps = std::clamp(eps, -maxStep, maxStep);
-        relax.scaleRadii(1.0 + eps);
     }
     stats.converged = done;
     stats.finalForceRatio = m.ratio;
@@ -631,22 +674,18 @@ PackingResult generatePacking(const PackingSpec& spec) {
     for (double ri : relax.radii()) jammedSolid += 4.0 / 3.0 * kPi * ri * ri * ri;
     stats.jammedPorosity = 1.0 - jammedSolid / volume;
 
-    // 3. Unload: one common shrink factor (1 - s) with s >= (m_pair - b/2) / 2 and
-    //    s >= m_wall - b/2 brings every overlap below b/2 relative (pair overlap falls by
-    //    s (r1 + r2) >= 2 s min(r1, r2), boundary overlap by s r). No relaxation is needed
-    //    afterwards: an unloaded packing is in equilibrium.
-    const double b = spec.maxOverlapFraction;
-    for (int pass = 0; pass < 10; ++pass) {
-        const Relaxer::Measures cur = relax.computeForces();
-        if (cur.maxPairRel <= b && cur.maxWallRel <= b) {
-            m = cur;
-            break;
-        }
-        const double s =
-            std::max({0.0, 0.5 * (cur.maxPairRel - 0.5 * b), cur.maxWallRel - 0.5 * b});
-        relax.scaleRadii(1.0 - std::min(s, 0.2) - 1e-15);
-        m = relax.computeForces();
+    // 3. Unload: one common shrink factor (1 - s). A pair overlap d becomes
+    //    d - s (r1 + r2) and its bound b min(r1, r2) (1 - s), so s >= (d - b rmin) /
+    //    (r1 + r2 - b rmin) for every pair, and s >= (d_w - b r) / (r (1 - b)) for every boundary
+    //    contact. The smallest such s leaves the worst contact exactly at the bound and the rest
+    //    as small gaps; an unloaded packing needs no further relaxation.
+    const double b = spec.maxOverlapFraction * (1.0 - 1e-9);
+    for (int pass = 0; pass < 5; ++pass) {
+        const double s = relax.unloadShrink(b);
+        if (s <= 0.0) break;
+        relax.scaleRadii(1.0 - s);
     }
+    m = relax.computeForces();
 
     // 4. Result and statistics.
     PackingResult out;

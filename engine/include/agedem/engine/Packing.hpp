@@ -112,7 +112,7 @@ struct PackingSpec {
     double maxOverlapFraction = 1e-3;
     /// Mean pair overlap / mean radius of the jammed state before the final shrink (the
     /// installed isotropic "stress"), in (0, 0.05]. Larger = faster, more contacts closed.
-    double jammedOverlap = 5e-3;
+    double jammedOverlap = 2e-3;
     /// Gap, relative to the smallest particle radius, within which two particles count as a
     /// contact for the coordination statistics (and as bondable), >= 0. PackingStats::
     /// gapTolerance is the absolute value to pass to Simulation::bondNeighbours.
