@@ -9,8 +9,6 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <cstdio>
-#include <cstdlib>
 #include <cstring>
 #include <numbers>
 #include <random>
@@ -25,7 +23,8 @@ constexpr double kPi = std::numbers::pi;
 // iteration (slow against the ~100-iteration relaxation time of a jammed packing, so the
 // servo does not oscillate), and the largest relative growth per iteration (overlaps created
 // per iteration stay ~1e-4 of a radius, removed within a few iterations while unjammed).
-constexpr double kServoGain = 0.01;
+// Gain 0.002 was the fastest of 0.001-0.01 on an 8000-particle box (17k vs 22k-43k iterations).
+constexpr double kServoGain = 0.002;
 constexpr double kMaxGrowthRate = 2e-4;
 
 [[noreturn]] void reject(const std::string& name, const std::string& what, double value) {
@@ -652,15 +651,10 @@ PackingResult generatePacking(const PackingSpec& spec) {
     Relaxer::Measures m;
     bool done = false;
     while (relax.iterations() < spec.maxIterations) {
-        // Chunks only for progress logging; the servo state carries over.
+        // Chunks of 2000 iterations: each restarts FIRE (v = 0, alpha = alpha0), which bounds
+        // the inertial drift FIRE builds up under a moving (servo) energy landscape.
         const long chunk = std::min(spec.maxIterations - relax.iterations(), 2000L);
         m = relax.minimise(target, spec.forceRatio, kServoGain, kMaxGrowthRate, chunk);
-        if (std::getenv("PACK_DEBUG"))
-            std::fprintf(stderr,
-                         "dt=%.3f it=%ld scale=%.5f P=%.3e ratio=%.3e contacts/n=%.2f maxRel=%.3e "
-                         "wall=%.3e\n",
-                         relax.dt(), relax.iterations(), relax.scale(), m.pressure, m.ratio,
-                         static_cast<double>(m.contacts) / n, m.maxPairRel, m.maxWallRel);
         if (std::abs(m.pressure - target) < 0.1 * target && m.ratio < spec.forceRatio) {
             done = true;
             break;
