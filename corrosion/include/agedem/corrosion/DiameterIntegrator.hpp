@@ -1,0 +1,167 @@
+#pragma once
+/// Event-driven integration of all bond diameters between two equilibria (physics.md 5.3).
+///
+///     dD_i/dt = -beta1 exp(beta2 sigma_i(D_i)/sigma_c,i)   for corroding bonds, 0 otherwise
+///
+/// with sigma_i(D) from a BondLoadModel (frozen deformation or frozen load). One CVODE instance
+/// for all bonds (a CvodeSession); the equations are decoupled, so BDF + CVDiag is exact Newton.
+/// Root functions, five per bond slot, all normalised and all crossing *downwards*
+/// (CVodeSetRootDirection -1):
+///
+///     tension        1 - sigma(D)/sigma_c
+///     shear          1 - tau(D)/tau_c
+///     implosion      D/D0 - lambda_imp
+///     trigger        D/D_eq - (1 - eps)       (re-equilibration; +1 when eps = 0)
+///     deactivation   (sigma(D) - sigma_a)/sigma_c   (stress fell below activation: rate -> 0)
+///
+/// Bonds that are broken, not intact or not corroding have rate 0 and all five root functions
+/// held at +1 (never exactly 0: CVODE errors on roots that stay at zero).
+///
+/// The right-hand side never tests thresholds (CVODE guide: smooth extension across the
+/// discontinuity); the "switch" is the per-bond corroding flag, flipped only at a root followed
+/// by CVodeReInit. A deactivation root is handled internally (flag off, ReInit, continue).
+///
+/// The re-equilibration trigger is a root function (exact location, no per-step overshoot):
+/// advance() stops with Reequilibrate at the first instant any corroding D has shrunk by the
+/// fraction eps since the last reinit().
+///
+/// Typical use by the event clock:
+///
+///     integrator.reinit(t, D);                 // after each equilibrium, frozen data refilled
+///     auto r = integrator.advance(tNextOutput);
+///     switch (r.status) { Failure: break r.failures, relax, refill, reinit; Reequilibrate:
+///     relax, refill, reinit; StopTime: write output; Quiescent: nothing left to corrode }
+
+#include <agedem/corrosion/BondLoadModel.hpp>
+#include <agedem/corrosion/CorrosionLaw.hpp>
+#include <agedem/corrosion/CvodeSession.hpp>
+#include <agedem/engine/Events.hpp>
+
+#include <cstdint>
+#include <optional>
+#include <span>
+#include <vector>
+
+namespace agedem::corrosion {
+
+struct DiameterIntegratorSettings {
+    CvodeMethod method = CvodeMethod::BdfDiagonal;
+    /// CVODE relative tolerance on D (> 0). Measured on the single-bond oracles (blow-up under a
+    /// frozen load is the worst case): relTol 1e-8 -> failure time to ~1e-5 relative,
+    /// 1e-10 -> ~1e-6, 1e-11 -> ~1e-7 (tests/corrosion/SingleBondOracleTest.cpp).
+    double relTol = 1e-8;
+    /// Absolute tolerance per bond = absTolFraction x D0_i (m): a vector atol, so that bonds of
+    /// very different sizes (half-grain vs contact disk) are resolved alike (> 0).
+    double absTolFraction = 1e-12;
+    /// eps: stop with Reequilibrate when any corroding D has shrunk by this fraction since the
+    /// last reinit() (0 = off; in [0, 1)).
+    double reequilibrationFraction = 0.0;
+    /// Guard against runaway integrations: SolverError after this many internal steps in one
+    /// advance() call (> 0).
+    long maxStepsPerAdvance = 10'000'000;
+
+    void validate() const;  ///< throws engine::ParameterError ("corrosion.integrator.relTol: ...")
+};
+
+/// Which limit a bond reached.
+enum class FailureLimit : std::uint8_t {
+    Tension,    ///< sigma(D) reached sigma_c
+    Shear,      ///< tau(D) reached tau_c
+    Implosion,  ///< D fell to lambda_imp D0
+};
+
+struct CorrosionFailure {
+    engine::BondIndex bond = 0;  ///< slot in the bond arrays
+    double time = 0.0;           ///< s
+    FailureLimit limit = FailureLimit::Tension;
+    double diameter = 0.0;  ///< D at failure, m
+    double sigma = 0.0;     ///< Pa, tension-positive
+    double tau = 0.0;       ///< Pa
+    /// Cause to log in engine::BondFailure: Implosion, else StressCorrosion.
+    engine::FailureCause cause() const {
+        return limit == FailureLimit::Implosion ? engine::FailureCause::Implosion
+                                                : engine::FailureCause::StressCorrosion;
+    }
+};
+
+enum class AdvanceStatus : std::uint8_t {
+    Failure,        ///< one or more bonds failed at `time` (all of them in `failures`)
+    Reequilibrate,  ///< a corroding D shrank by eps (bonds in `triggered`): relax and reinit
+    StopTime,       ///< reached the requested stop time; no event before it
+    Quiescent,      ///< no bond corrodes: nothing will ever happen (time = +inf)
+};
+
+struct AdvanceResult {
+    AdvanceStatus status = AdvanceStatus::StopTime;
+    double time = 0.0;                         ///< s; +inf for Quiescent
+    std::vector<CorrosionFailure> failures;    ///< every bond failing at `time`
+    std::vector<engine::BondIndex> triggered;  ///< bonds that hit the eps trigger at `time`
+};
+
+struct IntegratorStats {
+    long steps = 0;      ///< CVODE internal steps (all sessions)
+    long rhsEvals = 0;   ///< right-hand-side evaluations (all sessions)
+    long rootEvals = 0;  ///< root-function evaluations (all sessions)
+    long reinits = 0;    ///< CVodeReInit calls (public and internal)
+    long sessions = 0;   ///< CvodeSession constructions (size changes)
+};
+
+class DiameterIntegrator final : private CvodeProblem {
+  public:
+    /// bonds and model are not owned; they must outlive the integrator. The clock refills
+    /// their arrays in place after each equilibrium and then calls reinit().
+    DiameterIntegrator(const CorrosionLaw& law, const CorrodingBonds& bonds,
+                       const BondLoadModel& model, const DiameterIntegratorSettings& settings = {});
+    ~DiameterIntegrator() override;
+    DiameterIntegrator(const DiameterIntegrator&) = delete;
+    DiameterIntegrator& operator=(const DiameterIntegrator&) = delete;
+
+    /// (Re)starts at time t (s) with diameters d (m, one per slot): the frozen loads, strengths or
+    /// bond set changed (right-hand side jumped). Resets the eps-trigger reference to d. A bond
+    /// already at or over a limit is reported by the next advance() as failing at t. The CVODE
+    /// session is recreated if the number of slots changed (compaction), else CVodeReInit.
+    void reinit(double t, std::span<const double> d);
+
+    /// Integrates from time() towards tStop (s, may be +inf) and stops at the first event.
+    /// Failed bonds are switched off internally (rate 0), so calling advance() again without
+    /// reinit() continues consistently with frozen loads (the caller still breaks them in the
+    /// engine). Throws SolverError on a CVODE failure.
+    AdvanceResult advance(double tStop);
+
+    double time() const { return m_t; }
+    /// Diameters at time(), m.
+    std::span<const double> diameters() const { return m_d; }
+    /// True while bond i corrodes (intact, sigma >= sigma_a, not failed).
+    bool isCorroding(std::size_t i) const { return m_corroding[i] != 0; }
+    std::size_t corrodingCount() const;
+    IntegratorStats stats() const;
+
+    static constexpr std::size_t kRootsPerBond = 5;
+
+  private:
+    enum RootKind : std::size_t { kTension = 0, kShear, kImplosion, kTrigger, kDeactivation };
+
+    void rhs(double t, std::span<const double> y, std::span<double> ydot) override;
+    void roots(double t, std::span<const double> y, std::span<double> g) override;
+    double stressEvalDiameter(std::size_t i, double d) const;
+    void restartSession(double t);
+    double timeScaleGuess() const;
+    void accumulateStats();
+
+    CorrosionLaw m_law;
+    const CorrodingBonds* m_bonds;
+    const BondLoadModel* m_model;
+    DiameterIntegratorSettings m_settings;
+    std::optional<CvodeSession> m_session;
+    std::vector<double> m_d;
+    std::vector<double> m_dRef;
+    std::vector<std::uint8_t> m_corroding;
+    std::vector<int> m_rootsFound;
+    std::vector<double> m_absTol;
+    std::vector<CorrosionFailure> m_pending;
+    double m_t = 0.0;
+    IntegratorStats m_done;  // stats of destroyed sessions
+    long m_reinits = 0;
+};
+
+}  // namespace agedem::corrosion

@@ -1,0 +1,288 @@
+#include <agedem/corrosion/DiameterIntegrator.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <sstream>
+
+namespace agedem::corrosion {
+
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+/// Stop time handed to CVODE when the caller asks for +inf (CVODE needs a finite value).
+constexpr double kFarFuture = 1e300;
+/// Cap on sigma/sigma_c inside the right-hand side. Failure is at 1; larger ratios are only seen
+/// in rejected trial steps beyond a root, and capping keeps the extension smooth and finite.
+constexpr double kMaxStressRatio = 2.0;
+/// Held value of a root function that must never cross (broken / inactive bonds).
+constexpr double kHeld = 1.0;
+
+void requireSetting(bool ok, const char* name, const char* what, double value) {
+    if (ok) return;
+    std::ostringstream os;
+    os << "corrosion.integrator." << name << ": " << what << ", got " << value;
+    throw engine::ParameterError(os.str());
+}
+
+}  // namespace
+
+void DiameterIntegratorSettings::validate() const {
+    requireSetting(relTol > 0.0 && relTol < 1.0, "relTol", "must be in (0, 1)", relTol);
+    requireSetting(absTolFraction > 0.0 && absTolFraction < 1.0, "absTolFraction",
+                   "must be in (0, 1)", absTolFraction);
+    requireSetting(reequilibrationFraction >= 0.0 && reequilibrationFraction < 1.0,
+                   "reequilibrationFraction", "must be in [0, 1)", reequilibrationFraction);
+    requireSetting(maxStepsPerAdvance > 0, "maxStepsPerAdvance", "must be > 0",
+                   static_cast<double>(maxStepsPerAdvance));
+}
+
+DiameterIntegrator::DiameterIntegrator(const CorrosionLaw& law, const CorrodingBonds& bonds,
+                                       const BondLoadModel& model,
+                                       const DiameterIntegratorSettings& settings)
+    : m_law(law), m_bonds(&bonds), m_model(&model), m_settings(settings) {
+    m_law.validate();
+    m_settings.validate();
+}
+
+DiameterIntegrator::~DiameterIntegrator() = default;
+
+std::size_t DiameterIntegrator::corrodingCount() const {
+    return static_cast<std::size_t>(std::count(m_corroding.begin(), m_corroding.end(), 1));
+}
+
+double DiameterIntegrator::stressEvalDiameter(std::size_t i, double d) const {
+    // Trial states beyond the implosion root may have tiny or negative D: keep the stress finite.
+    return std::max(d, 0.5 * m_law.implosionFraction * m_bonds->diameter0[i]);
+}
+
+void DiameterIntegrator::rhs(double /*t*/, std::span<const double> y, std::span<double> ydot) {
+    // physics.md 5.1: dD/dt = -beta1 exp(beta2 sigma(D)/sigma_c) (smooth extension, no tests).
+    const double logBeta1 = std::log(m_law.beta1);
+    for (std::size_t i = 0; i < y.size(); ++i) {
+        if (!m_corroding[i]) {
+            ydot[i] = 0.0;
+            continue;
+        }
+        const double sigma = m_model->stress(i, stressEvalDiameter(i, y[i])).sigma;
+        const double ratio = std::min(sigma / m_bonds->sigmaC[i], kMaxStressRatio);
+        ydot[i] = -clampedExp(logBeta1 + m_law.beta2 * ratio);
+    }
+}
+
+void DiameterIntegrator::roots(double /*t*/, std::span<const double> y, std::span<double> g) {
+    const double eps = m_settings.reequilibrationFraction;
+    for (std::size_t i = 0; i < y.size(); ++i) {
+        double* gi = g.data() + i * kRootsPerBond;
+        if (!m_corroding[i]) {
+            std::fill(gi, gi + kRootsPerBond, kHeld);
+            continue;
+        }
+        const engine::pbond::Stress s = m_model->stress(i, stressEvalDiameter(i, y[i]));
+        const double sigmaC = m_bonds->sigmaC[i];
+        gi[kTension] = 1.0 - s.sigma / sigmaC;
+        gi[kShear] = 1.0 - s.tau / m_bonds->tauC[i];
+        gi[kImplosion] = y[i] / m_bonds->diameter0[i] - m_law.implosionFraction;
+        gi[kTrigger] = eps > 0.0 ? y[i] / m_dRef[i] - (1.0 - eps) : kHeld;
+        gi[kDeactivation] = (s.sigma - m_law.activationStress) / sigmaC;
+    }
+}
+
+void DiameterIntegrator::accumulateStats() {
+    if (!m_session) return;
+    const CvodeStats s = m_session->stats();
+    m_done.steps += s.steps;
+    m_done.rhsEvals += s.rhsEvals;
+    m_done.rootEvals += s.rootEvals;
+}
+
+IntegratorStats DiameterIntegrator::stats() const {
+    IntegratorStats out = m_done;
+    if (m_session) {
+        const CvodeStats s = m_session->stats();
+        out.steps += s.steps;
+        out.rhsEvals += s.rhsEvals;
+        out.rootEvals += s.rootEvals;
+    }
+    out.reinits = m_reinits;
+    return out;
+}
+
+void DiameterIntegrator::restartSession(double t) {
+    const std::size_t n = m_d.size();
+    if (m_session && m_session->size() == n) {
+        accumulateStats();
+        m_session->reinit(t, m_d);
+        ++m_reinits;
+    } else {
+        accumulateStats();
+        m_session.reset();  // SUNDIALS 6.4 cannot resize: recreate (compaction)
+        m_session.emplace(n, n * kRootsPerBond, static_cast<CvodeProblem&>(*this), t, m_d,
+                          CvodeOptions{m_settings.method, 100000, 0.0});
+        m_session->setRootDirection(std::vector<int>(n * kRootsPerBond, -1));
+        m_rootsFound.assign(n * kRootsPerBond, 0);
+        ++m_done.sessions;
+    }
+    m_absTol.resize(n);
+    for (std::size_t i = 0; i < n; ++i)
+        m_absTol[i] = m_settings.absTolFraction * m_bonds->diameter0[i];
+    m_session->setTolerances(m_settings.relTol, m_absTol);
+}
+
+void DiameterIntegrator::reinit(double t, std::span<const double> d) {
+    const std::size_t n = d.size();
+    if (m_bonds->size() != n || m_bonds->sigmaC.size() != n || m_bonds->tauC.size() != n ||
+        m_bonds->intact.size() != n || m_model->size() != n)
+        throw engine::ParameterError(
+            "corrosion.integrator.reinit: diameters, bonds and load model sizes differ");
+    if (!std::isfinite(t))
+        throw engine::ParameterError("corrosion.integrator.reinit: t not finite");
+    m_t = t;
+    m_d.assign(d.begin(), d.end());
+    m_dRef = m_d;
+    m_corroding.assign(n, 0);
+    m_pending.clear();
+    for (std::size_t i = 0; i < n; ++i) {
+        if (!m_bonds->intact[i]) continue;
+        const double di = m_d[i];
+        const engine::pbond::Stress s = m_model->stress(i, std::max(di, 0.0));
+        CorrosionFailure f{
+            static_cast<engine::BondIndex>(i), t, FailureLimit::Tension, di, s.sigma, s.tau};
+        // Limits already met at t (e.g. sigma within rounding of sigma_c): fail now, not via
+        // a root (CVODE only sees sign changes).
+        if (di <= m_law.implosionFraction * m_bonds->diameter0[i]) {
+            f.limit = FailureLimit::Implosion;
+            m_pending.push_back(f);
+        } else if (s.sigma >= m_bonds->sigmaC[i]) {
+            f.limit = FailureLimit::Tension;
+            m_pending.push_back(f);
+        } else if (s.tau >= m_bonds->tauC[i]) {
+            f.limit = FailureLimit::Shear;
+            m_pending.push_back(f);
+        } else if (m_law.isActive(s.sigma)) {
+            m_corroding[i] = 1;
+        }
+    }
+    if (corrodingCount() > 0) restartSession(t);
+}
+
+double DiameterIntegrator::timeScaleGuess() const {
+    // Smallest constant-rate time to implosion: only a scale for CVODE's first step.
+    double tMin = kInf;
+    for (std::size_t i = 0; i < m_d.size(); ++i) {
+        if (!m_corroding[i]) continue;
+        const double s = m_model->stress(i, m_d[i]).sigma;
+        const double dd = m_d[i] - m_law.implosionFraction * m_bonds->diameter0[i];
+        tMin = std::min(tMin, m_law.timeToShrink(dd, s, m_bonds->sigmaC[i]));
+    }
+    return tMin;
+}
+
+AdvanceResult DiameterIntegrator::advance(double tStop) {
+    AdvanceResult result;
+    if (std::isnan(tStop) || tStop < m_t)
+        throw engine::ParameterError("corrosion.integrator.advance: tStop must be >= time()");
+    if (!m_pending.empty()) {
+        result.status = AdvanceStatus::Failure;
+        result.time = m_t;
+        result.failures = std::move(m_pending);
+        m_pending.clear();
+        return result;
+    }
+    long steps = 0;
+    for (;;) {
+        if (corrodingCount() == 0) {
+            // Nothing corrodes: D is frozen, no event can happen. Never call CVODE here.
+            if (std::isinf(tStop)) {
+                result.status = AdvanceStatus::Quiescent;
+                result.time = kInf;
+            } else {
+                m_t = tStop;
+                result.status = AdvanceStatus::StopTime;
+                result.time = tStop;
+            }
+            return result;
+        }
+        if (tStop == m_t) {
+            result.status = AdvanceStatus::StopTime;
+            result.time = m_t;
+            return result;
+        }
+        const double stop = std::min(tStop, kFarFuture);
+        m_session->setStopTime(stop);
+        const double scale = timeScaleGuess();
+        const double tout = std::isfinite(scale) ? std::min(stop, m_t + scale) : stop;
+
+        double t = m_t;
+        const CvodeSession::Status status = m_session->step(tout > m_t ? tout : stop, t);
+        if (++steps > m_settings.maxStepsPerAdvance)
+            throw SolverError("corrosion.integrator.advance: maxStepsPerAdvance exceeded");
+        const std::span<const double> y = m_session->y();
+        for (std::size_t i = 0; i < y.size(); ++i) {
+            if (!std::isfinite(y[i]))
+                throw SolverError("corrosion.integrator.advance: non-finite diameter");
+        }
+        std::copy(y.begin(), y.end(), m_d.begin());
+        m_t = t;
+
+        if (status == CvodeSession::Status::StopTime) {
+            if (m_t >= stop) {
+                m_t = tStop;  // exact, even if CVODE rounded
+                result.status = AdvanceStatus::StopTime;
+                result.time = tStop;
+                return result;
+            }
+            continue;  // a stale stop time from an earlier call: keep going
+        }
+        if (status == CvodeSession::Status::Step) continue;
+
+        // Root return: collect every root at this instant (CVODE groups simultaneous ones).
+        m_session->rootInfo(m_rootsFound);
+        bool deactivated = false;
+        for (std::size_t i = 0; i < m_d.size(); ++i) {
+            if (!m_corroding[i]) continue;
+            const int* r = m_rootsFound.data() + i * kRootsPerBond;
+            const engine::pbond::Stress s = m_model->stress(i, stressEvalDiameter(i, m_d[i]));
+            CorrosionFailure f{static_cast<engine::BondIndex>(i),
+                               m_t,
+                               FailureLimit::Tension,
+                               m_d[i],
+                               s.sigma,
+                               s.tau};
+            if (r[kTension] != 0 || r[kShear] != 0 || r[kImplosion] != 0) {
+                f.limit = r[kTension] != 0 ? FailureLimit::Tension
+                          : r[kShear] != 0 ? FailureLimit::Shear
+                                           : FailureLimit::Implosion;
+                result.failures.push_back(f);
+                m_corroding[i] = 0;
+                continue;
+            }
+            if (r[kTrigger] != 0) {
+                result.triggered.push_back(f.bond);
+                m_dRef[i] = m_d[i];  // re-arm: the next trigger is eps below this diameter
+            }
+            if (r[kDeactivation] != 0) {
+                m_corroding[i] = 0;
+                deactivated = true;
+            }
+        }
+        if (!result.failures.empty() || !result.triggered.empty() || deactivated) {
+            // The right-hand side jumped (bonds switched off): restart from this instant so that
+            // a further advance() without reinit() stays consistent.
+            if (corrodingCount() > 0) restartSession(m_t);
+        }
+        if (!result.failures.empty()) {
+            result.status = AdvanceStatus::Failure;
+            result.time = m_t;
+            return result;
+        }
+        if (!result.triggered.empty()) {
+            result.status = AdvanceStatus::Reequilibrate;
+            result.time = m_t;
+            return result;
+        }
+        // Only deactivations (or a spurious root): continue the integration.
+    }
+}
+
+}  // namespace agedem::corrosion
