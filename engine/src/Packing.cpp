@@ -3,6 +3,7 @@
 
 #include <agedem/engine/NeighbourGrid.hpp>
 #include <agedem/engine/Packing.hpp>
+#include <agedem/engine/Random.hpp>
 
 #include <Eigen/Eigenvalues>
 
@@ -11,7 +12,6 @@
 #include <cmath>
 #include <cstring>
 #include <numbers>
-#include <random>
 #include <sstream>
 
 namespace agedem::engine {
@@ -46,17 +46,6 @@ void checkOpenRange(const std::string& name, double v, double lo, double hi) {
         reject(name, os.str(), v);
     }
 }
-
-/// Uniform [0, 1) from the raw 64-bit output (53 mantissa bits): identical on every platform,
-/// unlike std::uniform_real_distribution.
-class Random {
-  public:
-    explicit Random(std::uint64_t seed) : m_engine(seed) {}
-    double uniform() { return static_cast<double>(m_engine() >> 11) * 0x1.0p-53; }
-
-  private:
-    std::mt19937_64 m_engine;
-};
 
 /// One soft boundary of a domain. Overlap of a sphere (x, r): r - inward distance.
 struct Boundary {
@@ -568,7 +557,7 @@ PackingResult generatePacking(const PackingSpec& spec) {
     // 1. Placement. Candidate centres uniform in the bounding box, kept when inside the domain
     //    and with probability (r_min / r(x))^3, i.e. number density ~ 1 / r(x)^3: the local
     //    solid fraction is then uniform whatever the grading.
-    Random rng(spec.seed);
+    PortableRng rng(spec.seed);  // raw mt19937_64 bits mapped to [0, 1) (Random.hpp)
     std::vector<Vec3> x;
     std::vector<double> r;
     double solid = 0.0;

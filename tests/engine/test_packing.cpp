@@ -4,6 +4,7 @@
 /// are checked with nearPairs(), which is what bondNeighbours(material, gapTolerance) must bond.
 
 #include <agedem/engine/Packing.hpp>
+#include <agedem/engine/Simulation.hpp>
 
 #include <gtest/gtest.h>
 
@@ -333,4 +334,24 @@ TEST(Packing, PaperSpecs) {
     EXPECT_DOUBLE_EQ(c.height, 6e-6);
     EXPECT_EQ(d.count, 20583u);
     EXPECT_EQ(paperContactDiskSpec(1, false).count, 0u);
+}
+
+// PFC-style genesis end to end: packing -> ParticleStore -> bondNeighbours at the packing's gap
+// tolerance bonds exactly the pairs nearPairs() reports.
+TEST(Packing, BondsTheNearPairs) {
+    PackingSpec spec = boxSpec(400, 9);
+    spec.radius = RadiusField::uniform(10e-6, 0.2);  // m
+    BoxDomain box = std::get<BoxDomain>(spec.domain);
+    box.lo *= 10e-6;
+    box.hi *= 10e-6;
+    spec.domain = box;
+    const PackingResult r = generatePacking(spec);
+    Simulation sim;
+    loadPacking(r, sim.particles(), 2650.0);
+    sim.enableBonds();
+    StrengthDistribution strengths;
+    const std::size_t bonds = sim.bondNeighbours(BondMaterial{}, r.stats.gapTolerance, strengths);
+    EXPECT_EQ(bonds, r.stats.contactPairs);
+    EXPECT_EQ(bonds, nearPairs(r.positions, r.radii, r.stats.gapTolerance).size());
+    EXPECT_GT(2.0 * static_cast<double>(bonds) / 400.0, 4.5);
 }

@@ -14,9 +14,10 @@
 /// maxOverlapFraction. All radii therefore carry one common scale factor relative to the
 /// nominal field (reported as PackingStats::radiusScale).
 ///
-/// Determinism: one std::mt19937_64 stream, raw 64-bit output mapped to [0, 1) here (std
-/// distributions are implementation-defined); single-threaded and in a fixed order, so the
-/// same spec gives a bit-identical packing on every platform with IEEE doubles.
+/// Determinism: one std::mt19937_64 stream with its raw output mapped to [0, 1) by PortableRng
+/// (std distributions are implementation-defined); single-threaded, fixed loop order. The same
+/// spec gives a bit-identical packing for a given build; across C libraries only std::pow /
+/// std::cbrt rounding (radius field, count scaling) could differ in the last bit.
 ///
 /// Units: SI (m).
 
