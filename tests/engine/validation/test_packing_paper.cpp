@@ -46,7 +46,7 @@ void checkCommon(const PackingSpec& spec, const PackingStats& s) {
     EXPECT_LT(s.rattlerFraction, 0.08);
     EXPECT_GT(s.stressIsotropy, 0.6);
     EXPECT_GT(s.fabricIsotropy, 0.6);
-    EXPECT_LT(s.wallSeconds, 120.0);
+    EXPECT_LT(s.wallSeconds, 600.0);  // hang guard only: timings are printed, machines are shared
 }
 
 }  // namespace
