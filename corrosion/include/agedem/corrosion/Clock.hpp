@@ -1,0 +1,99 @@
+#pragma once
+/// The two clocks that drive a set-up Simulation through physical time (physics.md 5.2, 5.3).
+///
+/// * Stepped (physics.md 5.2, Itasca PSC psc.fis): relax, corrode every active bond over dt at
+///   its equilibrium stress (stepCorrosion), t += dt, relax again; dt fixed or PSC-automatic.
+/// * Event (physics.md 5.3): between equilibria all bond diameters are integrated by one
+///   DiameterIntegrator (CVODE + root finding) with a frozen load model; the clock jumps to the
+///   next failure, re-equilibration trigger (eps) or output time, writes the diameters back,
+///   breaks the failed bonds, relaxes and re-initialises the integrator.
+///
+/// Both clocks first relax at t = 0 (load application) and measure the convergence (servo platen
+/// displacement along its normal) from that equilibrium. Units: SI (s, m, N, Pa).
+///
+/// Failure causes. Bonds the engine breaks during a relaxation keep the engine's mechanical cause
+/// (Tension / Shear). Bonds the clock breaks get StressCorrosion (strength met by the bond's own
+/// shrinking section) or Implosion (Rb < lambda_imp Rb0, physics.md 5.1):
+///   - event clock: every bond the integrator reports (its root functions, physics.md 5.3);
+///   - stepped clock: imploded bonds after stepCorrosion, and any intact bond whose stress at the
+///     new radius and the *unchanged* geometry (before any motion) meets its strength, checked
+///     before the relaxation. With the engine's total formulation (and in PSC) a corrosion step
+///     never raises a bond's own stress at frozen geometry (axial stress unchanged, bending stress
+///     x beta), so that check rarely fires: in the stepped clock the failures that corrosion
+///     causes show up mostly as Tension / Shear during the post-step relaxation, exactly as in
+///     PSC, whose scheme is kept unchanged (it is the reference peer).
+
+#include <agedem/corrosion/CorrosionLaw.hpp>
+#include <agedem/corrosion/DiameterIntegrator.hpp>
+#include <agedem/engine/Simulation.hpp>
+
+#include <cstddef>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace agedem::corrosion {
+
+enum class ClockKind : std::uint8_t { Stepped, Event };
+enum class LoadModelKind : std::uint8_t { FrozenDeformation, FrozenLoad };
+
+/// PSC stepped clock (physics.md 5.2).
+struct SteppedClockSettings {
+    bool automatic = true;       ///< PSC automatic step; false = fixed step
+    double fixedStep = 0.0;      ///< s (> 0 when !automatic)
+    double autoFraction = 0.25;  ///< dt = fraction x smallest estimated time to failure after a break
+    int doublingInterval = 4;    ///< dt doubles every this many substeps without a break
+};
+
+/// Event clock (physics.md 5.3).
+struct EventClockSettings {
+    DiameterIntegratorSettings integrator;  ///< rtol, atol, eps (reequilibrationFraction)
+    LoadModelKind loadModel = LoadModelKind::FrozenDeformation;
+};
+
+struct ClockSettings {
+    ClockKind kind = ClockKind::Event;
+    double endTime = 0.0;             ///< s (> 0)
+    std::vector<double> outputTimes;  ///< s, strictly increasing, in (0, endTime]
+    engine::RelaxSettings relax;      ///< equilibrium criterion used after every event/step
+    SteppedClockSettings stepped;     ///< validated when kind == Stepped
+    EventClockSettings event;         ///< validated when kind == Event
+    /// Throws engine::ParameterError naming the key, e.g. "clock.endTime: must be > 0, got 0".
+    void validate() const;
+};
+
+struct ConvergenceSample {
+    double time = 0.0;  ///< s
+    /// m: servo platen displacement along its normal since the t = 0 equilibrium (positive =
+    /// platens approach; the wall normal points into the particles).
+    double convergence = 0.0;
+    double platenForce = 0.0;  ///< N (servo wall force)
+    std::size_t failures = 0;  ///< bonds broken since t = 0 (excluding load application)
+    std::size_t activeBonds = 0;
+};
+
+struct ClockReport {
+    /// One per output time, plus the t = 0 equilibrium first; each taken after the relaxation
+    /// at that time (so it reflects the bonds shrunk up to it).
+    std::vector<ConvergenceSample> samples;
+    std::size_t relaxations = 0;              ///< relax() calls after load application
+    long relaxCycles = 0;                     ///< summed cycles of those
+    std::size_t failures = 0;                 ///< bonds broken during the run (all causes, incl. t = 0)
+    std::size_t loadApplicationFailures = 0;  ///< broken during the t = 0 relaxation
+    double worstServoError = 0.0;  ///< max relative platen force error over accepted equilibria
+    double wallSeconds = 0.0;      ///< s of wall-clock time
+    long steps = 0;                ///< stepped: corrosion steps; event: advance() calls
+    IntegratorStats integrator;    ///< event clock only
+    bool completed = false;        ///< reached endTime (or quiescent with all samples written)
+    std::string message;           ///< why it stopped
+};
+
+/// Runs the clock on a set-up simulation that has bonds and a servo platen (ParameterError
+/// otherwise; also for invalid law or settings). Starts at t = 0 (sim.setTime(0)): relaxes
+/// (load application; failures there are loadApplicationFailures), records the reference platen
+/// position and the t = 0 sample, then advances physical time to endTime. A relaxation that
+/// does not converge stops the run with completed = false and the engine's message.
+ClockReport runClock(engine::Simulation& sim, const CorrosionLaw& law,
+                     const ClockSettings& settings);
+
+}  // namespace agedem::corrosion

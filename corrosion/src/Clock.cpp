@@ -1,0 +1,367 @@
+// The stepped (physics.md 5.2) and event-scheduled (physics.md 5.3) clocks.
+#include <agedem/corrosion/BondLoadModel.hpp>
+#include <agedem/corrosion/Clock.hpp>
+#include <agedem/corrosion/CvodeSession.hpp>
+#include <agedem/corrosion/SteppedCorrosion.hpp>
+
+#include <spdlog/spdlog.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <sstream>
+#include <string>
+
+namespace agedem::corrosion {
+
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+[[noreturn]] void fail(const std::string& key, const std::string& what) {
+    throw engine::ParameterError("clock." + key + ": " + what);
+}
+
+std::string str(double v) {
+    std::ostringstream os;
+    os << v;
+    return os.str();
+}
+
+}  // namespace
+
+void ClockSettings::validate() const {
+    engine::requirePositive("clock.endTime", endTime);
+    for (std::size_t k = 0; k < outputTimes.size(); ++k) {
+        const double t = outputTimes[k];
+        if (!(t > 0.0) || !(t <= endTime))
+            fail("outputTimes", "every time must be in (0, endTime = " + str(endTime) + "], got " +
+                                    str(t) + " at index " + std::to_string(k));
+        if (k > 0 && !(t > outputTimes[k - 1]))
+            fail("outputTimes", "must be strictly increasing, got " + str(outputTimes[k - 1]) +
+                                    " then " + str(t) + " at index " + std::to_string(k));
+    }
+    engine::requirePositive("clock.relax.ratio", relax.ratio);
+    if (relax.checkInterval <= 0)
+        fail("relax.checkInterval", "must be > 0, got " + std::to_string(relax.checkInterval));
+    if (relax.maxCycles <= 0)
+        fail("relax.maxCycles", "must be > 0, got " + std::to_string(relax.maxCycles));
+    if (kind == ClockKind::Stepped) {
+        if (!stepped.automatic) engine::requirePositive("clock.stepped.fixedStep", stepped.fixedStep);
+        if (!(stepped.autoFraction > 0.0 && stepped.autoFraction <= 1.0))
+            fail("stepped.autoFraction", "must be in (0, 1], got " + str(stepped.autoFraction));
+        if (stepped.doublingInterval < 1)
+            fail("stepped.doublingInterval",
+                 "must be >= 1, got " + std::to_string(stepped.doublingInterval));
+    } else {
+        try {
+            event.integrator.validate();
+        } catch (const engine::ParameterError& e) {
+            fail("event.integrator", e.what());
+        }
+    }
+}
+
+namespace {
+
+/// Shared state of one run: relaxation bookkeeping, samples, platen reference.
+class ClockRun {
+  public:
+    ClockRun(engine::Simulation& sim, const CorrosionLaw& law, const ClockSettings& settings)
+        : m_sim(sim), m_law(law), m_settings(settings), m_servoWall(sim.servo().wall) {}
+
+    ClockReport run() {
+        const auto start = std::chrono::steady_clock::now();
+        m_sim.setTime(0.0);
+        const std::size_t before = m_sim.failures().size();
+        // Load application (t = 0): immediate failures are mechanical.
+        const engine::RelaxResult r0 = m_sim.relax(m_settings.relax);
+        m_report.loadApplicationFailures = m_sim.failures().size() - before;
+        m_failuresBefore = before;
+        m_failuresAfterLoad = m_sim.failures().size();
+        if (!r0.converged) {
+            m_report.message = "load application: " + r0.message;
+        } else {
+            m_report.worstServoError = m_sim.servoError();
+            m_platen0 = m_sim.wall(m_servoWall).point;
+            m_normal = m_sim.wall(m_servoWall).normal.normalized();
+            m_report.samples.push_back(sample(0.0));
+            if (m_settings.kind == ClockKind::Event)
+                runEvent();
+            else
+                runStepped();
+        }
+        m_report.failures = m_sim.failures().size() - m_failuresBefore;
+        m_report.wallSeconds =
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+        logger()->info("clock ({}): {} at t = {} s: {} failures, {} relaxations ({} cycles), "
+                       "{} steps, worst servo error {:.3g}, {:.2f} s",
+                       m_settings.kind == ClockKind::Event ? "event" : "stepped",
+                       m_report.completed ? "completed" : "stopped", m_sim.time(),
+                       m_report.failures, m_report.relaxations, m_report.relaxCycles,
+                       m_report.steps, m_report.worstServoError, m_report.wallSeconds);
+        return std::move(m_report);
+    }
+
+  private:
+    ConvergenceSample sample(double t) const {
+        ConvergenceSample s;
+        s.time = t;
+        s.convergence = (m_sim.wall(m_servoWall).point - m_platen0).dot(m_normal);
+        s.platenForce = m_sim.wallForce(m_servoWall);
+        s.failures = m_sim.failures().size() - m_failuresAfterLoad;
+        const engine::BondStore& bs = *m_sim.bonds();
+        for (std::size_t b = 0; b < bs.size(); ++b)
+            if (bs.isActive(static_cast<engine::BondIndex>(b))) ++s.activeBonds;
+        return s;
+    }
+
+    /// Relaxes after an event/step; false (and the engine's message) if it did not converge.
+    bool relax() {
+        const engine::RelaxResult r = m_sim.relax(m_settings.relax);
+        ++m_report.relaxations;
+        m_report.relaxCycles += r.cycles;
+        if (!r.converged) {
+            m_report.message = "relaxation at t = " + str(m_sim.time()) + " s: " + r.message;
+            logger()->warn("clock: {}", m_report.message);
+            return false;
+        }
+        m_report.worstServoError = std::max(m_report.worstServoError, m_sim.servoError());
+        return true;
+    }
+
+    double nextTarget() const {
+        return m_nextOutput < m_settings.outputTimes.size() ? m_settings.outputTimes[m_nextOutput]
+                                                            : m_settings.endTime;
+    }
+
+    /// Records the output sample if t is the next output time.
+    void recordIfOutput(double t) {
+        if (m_nextOutput < m_settings.outputTimes.size() &&
+            t >= m_settings.outputTimes[m_nextOutput]) {
+            m_report.samples.push_back(sample(m_settings.outputTimes[m_nextOutput]));
+            ++m_nextOutput;
+        }
+    }
+
+    /// Nothing corrodes any more: the state is final; write every remaining sample.
+    void finishQuiescent(const char* why) {
+        for (; m_nextOutput < m_settings.outputTimes.size(); ++m_nextOutput)
+            m_report.samples.push_back(sample(m_settings.outputTimes[m_nextOutput]));
+        m_report.completed = true;
+        m_report.message = why;
+    }
+
+    // ---- event clock (physics.md 5.3) ----
+
+    /// Fills the static data and the frozen load model from the current equilibrium.
+    void refill(CorrodingBonds& cb, FrozenDeformation& fd, FrozenLoad& fl) const {
+        const engine::BondStore& bs = *m_sim.bonds();
+        cb.assignFrom(bs);
+        const std::size_t n = cb.size();
+        const bool frozenLoad = m_settings.event.loadModel == LoadModelKind::FrozenLoad;
+        if (frozenLoad)
+            fl.resize(n);
+        else
+            fd.resize(n);
+        for (std::size_t i = 0; i < n; ++i) {
+            const auto b = static_cast<engine::BondIndex>(i);
+            const engine::pbond::Deformation d =
+                bs.isActive(b) ? m_sim.bondDeformation(b) : engine::pbond::Deformation{0, 0, 0, 0};
+            if (frozenLoad)
+                fl.assignFromDeformation(i, d, bs.radius[i], bs.knBar[i], bs.ksBar[i]);
+            else
+                fd.assign(i, d, bs.knBar[i], bs.ksBar[i]);
+        }
+    }
+
+    void runEvent() {
+        CorrodingBonds cb;
+        FrozenDeformation fd;
+        FrozenLoad fl;
+        const BondLoadModel& model =
+            m_settings.event.loadModel == LoadModelKind::FrozenLoad
+                ? static_cast<const BondLoadModel&>(fl)
+                : static_cast<const BondLoadModel&>(fd);
+        refill(cb, fd, fl);
+        // One integrator for the whole run: bond slots never move during a run.
+        DiameterIntegrator integrator(m_law, cb, model, m_settings.event.integrator);
+        integrator.reinit(m_sim.time(), CorrodingBonds::diametersOf(*m_sim.bonds()));
+        const auto finish = [&] { m_report.integrator = integrator.stats(); };
+        for (;;) {
+            // Nothing corroding: ask for +inf, so that the integrator reports Quiescent (or the
+            // failures pending at the current time) without ever constructing a CVODE session.
+            const double target = integrator.corrodingCount() == 0 ? kInf : nextTarget();
+            const AdvanceResult res = integrator.advance(target);
+            ++m_report.steps;
+            if (res.status == AdvanceStatus::Quiescent) {
+                finishQuiescent("quiescent: no bond corrodes");
+                break;
+            }
+            writeDiameters(integrator.diameters());
+            m_sim.setTime(res.time);
+            switch (res.status) {
+                case AdvanceStatus::Failure:
+                    for (const CorrosionFailure& f : res.failures) {
+                        if (!m_sim.bonds()->isActive(f.bond)) continue;
+                        m_sim.breakBond(f.bond, f.cause());
+                        logger()->debug("clock: t = {} s: bond {} failed ({}), D = {} m, "
+                                        "sigma = {} Pa, tau = {} Pa",
+                                        f.time, f.bond, engine::toString(f.cause()), f.diameter,
+                                        f.sigma, f.tau);
+                    }
+                    break;
+                case AdvanceStatus::Reequilibrate:
+                    logger()->debug("clock: t = {} s: re-equilibration ({} bonds shrank by eps)",
+                                    res.time, res.triggered.size());
+                    break;
+                default:
+                    logger()->debug("clock: t = {} s: stop time", res.time);
+                    break;
+            }
+            if (!relax()) {
+                finish();
+                return;
+            }
+            if (res.status == AdvanceStatus::StopTime) {
+                recordIfOutput(res.time);
+                if (res.time >= m_settings.endTime) {
+                    m_report.completed = true;
+                    m_report.message = "reached endTime";
+                    break;
+                }
+            }
+            refill(cb, fd, fl);
+            integrator.reinit(m_sim.time(), CorrodingBonds::diametersOf(*m_sim.bonds()));
+        }
+        finish();
+    }
+
+    void writeDiameters(std::span<const double> d) {
+        const engine::BondStore& bs = *m_sim.bonds();
+        for (std::size_t i = 0; i < d.size(); ++i) {
+            const auto b = static_cast<engine::BondIndex>(i);
+            if (bs.isActive(b) && 0.5 * d[i] != bs.radius[i]) m_sim.setBondRadius(b, 0.5 * d[i]);
+        }
+    }
+
+    // ---- stepped clock (physics.md 5.2, psc.fis) ----
+
+    void runStepped() {
+        const SteppedClockSettings& st = m_settings.stepped;
+        std::vector<double> sigma, radius;
+        std::vector<std::uint8_t> intact;
+        FrozenLoad loads;
+        // psc.fis: the automatic step is estimated after every break; the first step has no
+        // earlier estimate, so it is estimated at the load-application equilibrium too.
+        bool needEstimate = true;
+        double dtBase = st.fixedStep;
+        long substeps = 0;  // since the last estimate
+        double t = m_sim.time();
+        for (;;) {
+            const engine::BondStore& bs = *m_sim.bonds();
+            const std::size_t n = bs.size();
+            sigma.assign(n, 0.0);
+            intact.assign(n, 0);
+            bool anyCorroding = false;
+            for (std::size_t i = 0; i < n; ++i) {
+                const auto b = static_cast<engine::BondIndex>(i);
+                if (!bs.isActive(b)) continue;
+                intact[i] = 1;
+                sigma[i] = m_sim.bondStress(b).sigma;
+                anyCorroding = anyCorroding || m_law.isActive(sigma[i]);
+            }
+            if (!anyCorroding) {
+                finishQuiescent("quiescent: no bond has sigma >= sigma_a");
+                return;
+            }
+            if (t >= m_settings.endTime) {
+                m_report.completed = true;
+                m_report.message = "reached endTime";
+                return;
+            }
+            if (st.automatic) {
+                if (needEstimate) {
+                    loads.resize(n);
+                    for (std::size_t i = 0; i < n; ++i) {
+                        const auto b = static_cast<engine::BondIndex>(i);
+                        const engine::pbond::Deformation d =
+                            intact[i] ? m_sim.bondDeformation(b)
+                                      : engine::pbond::Deformation{0, 0, 0, 0};
+                        loads.assignFromDeformation(i, d, bs.radius[i], bs.knBar[i], bs.ksBar[i]);
+                    }
+                    dtBase = pscAutomaticStep(m_law, bs.radius, bs.radius0, bs.sigmaC, bs.tauC,
+                                              intact, loads, st.autoFraction);
+                    // Guards: +inf (nothing would fail) -> go to the next target; 0 (a limit
+                    // met within rounding) -> a tiny step, the relaxation breaks the bond.
+                    if (!std::isfinite(dtBase)) dtBase = m_settings.endTime;
+                    if (!(dtBase > 0.0)) dtBase = 1e-12 * m_settings.endTime;
+                    substeps = 0;
+                    needEstimate = false;
+                } else if (substeps > 0 && substeps % st.doublingInterval == 0) {
+                    dtBase *= 2.0;
+                }
+            }
+            // Hit output times (and endTime) exactly; clipping does not touch dtBase.
+            const double target = nextTarget();
+            const double dt = std::min(dtBase, target - t);
+            const bool clipped = dt >= target - t;
+            const std::size_t failuresBefore = m_sim.failures().size();
+
+            radius = bs.radius;
+            const CorrosionStepOutcome out =
+                stepCorrosion(m_law, dt, radius, bs.radius0, sigma, bs.sigmaC, intact);
+            ++m_report.steps;
+            ++substeps;
+            for (std::size_t i = 0; i < n; ++i)
+                if (intact[i] && radius[i] != bs.radius[i])
+                    m_sim.setBondRadius(static_cast<engine::BondIndex>(i), radius[i]);
+            t = clipped ? target : t + dt;
+            m_sim.setTime(t);
+            for (const engine::BondIndex b : out.imploded)
+                if (m_sim.bonds()->isActive(b)) {
+                    m_sim.breakBond(b, engine::FailureCause::Implosion);
+                    logger()->debug("clock: t = {} s: bond {} imploded", t, b);
+                }
+            // Corrosion failures: strength met at the new radius before any motion.
+            for (std::size_t i = 0; i < n; ++i) {
+                const auto b = static_cast<engine::BondIndex>(i);
+                if (!m_sim.bonds()->isActive(b)) continue;
+                const engine::pbond::Stress s = m_sim.bondStress(b);
+                if (s.sigma >= bs.sigmaC[i] || s.tau >= bs.tauC[i]) {
+                    m_sim.breakBond(b, engine::FailureCause::StressCorrosion);
+                    logger()->debug("clock: t = {} s: bond {} failed by stress corrosion", t, b);
+                }
+            }
+            if (!relax()) return;
+            if (m_sim.failures().size() != failuresBefore) needEstimate = true;
+            if (clipped) recordIfOutput(t);
+        }
+    }
+
+    engine::Simulation& m_sim;
+    const CorrosionLaw& m_law;
+    const ClockSettings& m_settings;
+    std::size_t m_servoWall;
+    engine::Vec3 m_platen0 = engine::Vec3::Zero();
+    engine::Vec3 m_normal = engine::Vec3::UnitZ();
+    std::size_t m_failuresBefore = 0;
+    std::size_t m_failuresAfterLoad = 0;
+    std::size_t m_nextOutput = 0;
+    ClockReport m_report;
+};
+
+}  // namespace
+
+ClockReport runClock(engine::Simulation& sim, const CorrosionLaw& law,
+                     const ClockSettings& settings) {
+    law.validate();
+    settings.validate();
+    if (sim.bonds() == nullptr || sim.bonds()->size() == 0)
+        throw engine::ParameterError("clock: the simulation has no bonds");
+    if (!sim.hasServo()) throw engine::ParameterError("clock: the simulation has no servo platen");
+    return ClockRun(sim, law, settings).run();
+}
+
+}  // namespace agedem::corrosion
