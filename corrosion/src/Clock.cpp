@@ -48,7 +48,8 @@ void ClockSettings::validate() const {
     if (relax.maxCycles <= 0)
         fail("relax.maxCycles", "must be > 0, got " + std::to_string(relax.maxCycles));
     if (kind == ClockKind::Stepped) {
-        if (!stepped.automatic) engine::requirePositive("clock.stepped.fixedStep", stepped.fixedStep);
+        if (!stepped.automatic)
+            engine::requirePositive("clock.stepped.fixedStep", stepped.fixedStep);
         if (!(stepped.autoFraction > 0.0 && stepped.autoFraction <= 1.0))
             fail("stepped.autoFraction", "must be in (0, 1], got " + str(stepped.autoFraction));
         if (stepped.doublingInterval < 1)
@@ -95,12 +96,13 @@ class ClockRun {
         m_report.failures = m_sim.failures().size() - m_failuresBefore;
         m_report.wallSeconds =
             std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-        logger()->info("clock ({}): {} at t = {} s: {} failures, {} relaxations ({} cycles), "
-                       "{} steps, worst servo error {:.3g}, {:.2f} s",
-                       m_settings.kind == ClockKind::Event ? "event" : "stepped",
-                       m_report.completed ? "completed" : "stopped", m_sim.time(),
-                       m_report.failures, m_report.relaxations, m_report.relaxCycles,
-                       m_report.steps, m_report.worstServoError, m_report.wallSeconds);
+        logger()->info(
+            "clock ({}): {} at t = {} s: {} failures, {} relaxations ({} cycles), "
+            "{} steps, worst servo error {:.3g}, {:.2f} s",
+            m_settings.kind == ClockKind::Event ? "event" : "stepped",
+            m_report.completed ? "completed" : "stopped", m_sim.time(), m_report.failures,
+            m_report.relaxations, m_report.relaxCycles, m_report.steps, m_report.worstServoError,
+            m_report.wallSeconds);
         return std::move(m_report);
     }
 
@@ -180,10 +182,9 @@ class ClockRun {
         CorrodingBonds cb;
         FrozenDeformation fd;
         FrozenLoad fl;
-        const BondLoadModel& model =
-            m_settings.event.loadModel == LoadModelKind::FrozenLoad
-                ? static_cast<const BondLoadModel&>(fl)
-                : static_cast<const BondLoadModel&>(fd);
+        const BondLoadModel& model = m_settings.event.loadModel == LoadModelKind::FrozenLoad
+                                         ? static_cast<const BondLoadModel&>(fl)
+                                         : static_cast<const BondLoadModel&>(fd);
         refill(cb, fd, fl);
         // One integrator for the whole run: bond slots never move during a run.
         DiameterIntegrator integrator(m_law, cb, model, m_settings.event.integrator);
@@ -206,10 +207,11 @@ class ClockRun {
                     for (const CorrosionFailure& f : res.failures) {
                         if (!m_sim.bonds()->isActive(f.bond)) continue;
                         m_sim.breakBond(f.bond, f.cause());
-                        logger()->debug("clock: t = {} s: bond {} failed ({}), D = {} m, "
-                                        "sigma = {} Pa, tau = {} Pa",
-                                        f.time, f.bond, engine::toString(f.cause()), f.diameter,
-                                        f.sigma, f.tau);
+                        logger()->debug(
+                            "clock: t = {} s: bond {} failed ({}), D = {} m, "
+                            "sigma = {} Pa, tau = {} Pa",
+                            f.time, f.bond, engine::toString(f.cause()), f.diameter, f.sigma,
+                            f.tau);
                     }
                     break;
                 case AdvanceStatus::Reequilibrate:
@@ -315,7 +317,8 @@ class ClockRun {
             ++m_report.steps;
             ++substeps;
             for (std::size_t i = 0; i < n; ++i)
-                if (intact[i] && radius[i] != bs.radius[i])
+                // Imploded bonds (radius clamped at 0) are broken below, not resized.
+                if (intact[i] && radius[i] > 0.0 && radius[i] != bs.radius[i])
                     m_sim.setBondRadius(static_cast<engine::BondIndex>(i), radius[i]);
             t = clipped ? target : t + dt;
             m_sim.setTime(t);

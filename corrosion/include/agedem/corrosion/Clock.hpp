@@ -39,10 +39,11 @@ enum class LoadModelKind : std::uint8_t { FrozenDeformation, FrozenLoad };
 
 /// PSC stepped clock (physics.md 5.2).
 struct SteppedClockSettings {
-    bool automatic = true;       ///< PSC automatic step; false = fixed step
-    double fixedStep = 0.0;      ///< s (> 0 when !automatic)
-    double autoFraction = 0.25;  ///< dt = fraction x smallest estimated time to failure after a break
-    int doublingInterval = 4;    ///< dt doubles every this many substeps without a break
+    bool automatic = true;   ///< PSC automatic step; false = fixed step
+    double fixedStep = 0.0;  ///< s (> 0 when !automatic)
+    double autoFraction =
+        0.25;                  ///< dt = fraction x smallest estimated time to failure after a break
+    int doublingInterval = 4;  ///< dt doubles every this many substeps without a break
 };
 
 /// Event clock (physics.md 5.3).
@@ -76,9 +77,9 @@ struct ClockReport {
     /// One per output time, plus the t = 0 equilibrium first; each taken after the relaxation
     /// at that time (so it reflects the bonds shrunk up to it).
     std::vector<ConvergenceSample> samples;
-    std::size_t relaxations = 0;              ///< relax() calls after load application
-    long relaxCycles = 0;                     ///< summed cycles of those
-    std::size_t failures = 0;                 ///< bonds broken during the run (all causes, incl. t = 0)
+    std::size_t relaxations = 0;  ///< relax() calls after load application
+    long relaxCycles = 0;         ///< summed cycles of those
+    std::size_t failures = 0;     ///< bonds broken during the run (all causes, incl. t = 0)
     std::size_t loadApplicationFailures = 0;  ///< broken during the t = 0 relaxation
     double worstServoError = 0.0;  ///< max relative platen force error over accepted equilibria
     double wallSeconds = 0.0;      ///< s of wall-clock time
