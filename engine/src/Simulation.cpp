@@ -97,6 +97,7 @@ struct Simulation::Impl {
         std::vector<double> normalForce;  // per particle normal force, N
         double force = 0.0;               // summed normal force, N
         double stiffness = 0.0;           // summed kn of touching contacts, N/m
+        double reachStiffness = 0.0;      // summed kn of particles within reach, N/m
     };
     std::vector<WallData> walls;
 
@@ -385,13 +386,15 @@ void refreshInertia(Simulation::Impl& im, const ParticleStore& ps, const BondSto
             }
         }
     }
-    for (const auto& w : im.walls) {
+    for (auto& w : im.walls) {
         const double reach = 2.0 * im.skin;
+        w.reachStiffness = 0.0;
         for (std::size_t p = 0; p < n; ++p) {
             const double gap = (ps.position()[p] - w.wall.point).dot(w.wall.normal) - rad[p];
             if (gap > reach) continue;
             const double kn = Kernels::wallKn(w.material, rad[p]);
             const double ks = kn / w.material.stiffnessRatio;
+            w.reachStiffness += kn;
             ktr[p] += kn + ks;
             krot[p] += ks * rad[p] * rad[p] + ks * rad[p];
         }
@@ -688,9 +691,21 @@ void Simulation::cycle() {
         const ServoSettings& s = *im.servo;
         Impl::WallData& wd = im.walls[s.wall];
         double v = s.maxSpeed;
-        if (wd.stiffness > 0.0) {
-            const double gain = s.gainFactor / (wd.stiffness * dt);
-            v = std::clamp(gain * (s.targetForce - wd.force), -s.maxSpeed, s.maxSpeed);
+        if (s.mode == ServoMode::Pfc) {
+            if (wd.stiffness > 0.0) {
+                const double gain = s.gainFactor / (wd.stiffness * dt);
+                v = std::clamp(gain * (s.targetForce - wd.force), -s.maxSpeed, s.maxSpeed);
+            }
+        } else if (wd.stiffness > 0.0) {
+            // Damped platen dynamics: F = F_target - F_wall along the normal, local damping,
+            // scaled mass from the summed stiffness that can touch the wall (refreshInertia).
+            const double f = s.targetForce - wd.force;
+            const double vOld = wd.wall.velocity.dot(wd.wall.normal);
+            double fd = f;
+            if (vOld != 0.0) fd -= alpha * std::abs(f) * std::copysign(1.0, vOld);
+            const double mass =
+                m_integrator.massSafety * std::max(wd.stiffness, wd.reachStiffness) * dt * dt;
+            v = std::clamp(vOld + fd / mass * dt, -s.maxSpeed, s.maxSpeed);
         }
         wd.wall.velocity = v * wd.wall.normal;
     }

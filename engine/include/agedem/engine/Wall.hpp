@@ -22,9 +22,22 @@ struct ContactMaterial {
     double friction = 0.5;        ///< mu (>= 0)
 };
 
-/// PFC-style platen servo: v = G (F_target - F_wall) along the wall normal, with
-/// G = gainFactor / (K_c dt), K_c the summed normal stiffness touching the wall, |v| <= vMax.
+/// How the servo moves its platen.
+enum class ServoMode : std::uint8_t {
+    /// PFC wall servo: v = G (F_target - F_wall), G = gainFactor / (K_c dt), K_c the summed
+    /// normal stiffness of the contacts on the wall (re-evaluated every cycle), |v| <= maxSpeed.
+    /// Robust, but it lags when the assembly is much softer than its wall contacts.
+    Pfc,
+    /// Force-driven platen: the wall is one more damped degree of freedom of the relaxation,
+    /// pushed by F_target against the contact reaction, with a density-scaled mass
+    /// (massSafety K_c dt^2) and the same local damping as the particles; |v| <= maxSpeed.
+    /// At equilibrium F_wall = F_target exactly; it converges with the assembly, not after it.
+    Dynamic,
+};
+
+/// Platen servo holding a target force on one wall.
 struct ServoSettings {
+    ServoMode mode = ServoMode::Dynamic;
     std::size_t wall = 0;      ///< index of the servo-controlled wall
     double targetForce = 1.0;  ///< compressive force to hold, N (> 0)
     double gainFactor = 0.5;   ///< alpha_s (PFC default 0.8), dimensionless, in (0, 1]
