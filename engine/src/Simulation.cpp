@@ -370,7 +370,7 @@ void refreshInertia(Simulation::Impl& im, const ParticleStore& ps, const BondSto
             const double kr = bonds->knBar[b] * sec.inertia + bonds->ksBar[b] * sec.polar;
             for (const ParticleIndex p : {bonds->i[b], bonds->j[b]}) {
                 ktr[p] += kn + ks;
-                krot[p] += kr + ks * rad[p] * rad[p] + ks * rad[p];
+                krot[p] += kr + ks * rad[p] * rad[p];
             }
         }
     }
@@ -382,7 +382,7 @@ void refreshInertia(Simulation::Impl& im, const ParticleStore& ps, const BondSto
             const double ks = kn / m.stiffnessRatio;
             for (const ParticleIndex p : {i, j}) {
                 ktr[p] += kn + ks;
-                krot[p] += ks * rad[p] * rad[p] + ks * rad[p];
+                krot[p] += ks * rad[p] * rad[p];
             }
         }
     }
@@ -396,7 +396,7 @@ void refreshInertia(Simulation::Impl& im, const ParticleStore& ps, const BondSto
             const double ks = kn / w.material.stiffnessRatio;
             w.reachStiffness += kn;
             ktr[p] += kn + ks;
-            krot[p] += ks * rad[p] * rad[p] + ks * rad[p];
+            krot[p] += ks * rad[p] * rad[p];
         }
     }
     const double dt2 = im.dt * im.dt;
