@@ -87,8 +87,8 @@ inline engine::Simulation clockBlock(int n, double target, double sigmaCMean,
 /// * Relaxation: ratio 1e-4 (psc.fis, physics.md 5.2); output every 100 s.
 struct ClockScene {
     static constexpr int kN = 4;
-    static constexpr double kLoad = 0.5;           ///< N on the servo lid
-    static constexpr double kSigmaCMean = 7e7;     ///< Pa
+    static constexpr double kLoad = 0.5;             ///< N on the servo lid
+    static constexpr double kSigmaCMean = 7e7;       ///< Pa
     static constexpr double kServoTolerance = 1e-4;  ///< clockBlock's servo tolerance
     corrosion::CorrosionLaw law;
     corrosion::ClockSettings settings;
@@ -174,8 +174,8 @@ inline LadderRow ladderRow(std::string name, const corrosion::ClockSettings& s,
 }
 
 inline void printLadder(const char* title, const std::vector<LadderRow>& rows) {
-    std::printf("%s\n%-22s %6s %9s %8s %8s %8s %11s %10s\n", title, "setting", "fail",
-                "relax", "relax/f", "cycles", "wall s", "conv(T) m", "error");
+    std::printf("%s\n%-22s %6s %9s %8s %8s %8s %11s %10s\n", title, "setting", "fail", "relax",
+                "relax/f", "cycles", "wall s", "conv(T) m", "error");
     for (const LadderRow& row : rows) {
         const corrosion::ClockReport& r = row.report;
         const std::size_t f = r.samples.back().failures;

@@ -9,105 +9,19 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <cstdlib>
 #include <string>
 #include <vector>
 
 namespace agedem::corrosion {
 namespace {
 
-double envOr(const char* k, double d) {
-    const char* v = std::getenv(k);
-    return v ? std::atof(v) : d;
-}
-
-TEST(Clock, DISABLED_Calibrate) {
-    auto sim = test::clockBlock(int(envOr("N", 4)), envOr("F", 0.05), 1e12);
-    engine::RelaxSettings rs;
-    rs.ratio = envOr("RATIO", 1e-4);
-    rs.maxCycles = 200000;
-    auto r = sim.relax(rs);
-    std::printf("converged %d cycles %ld servo %g\n", r.converged, r.cycles, sim.servoError());
-    std::vector<double> s;
-    std::printf("bonds %zu\n", sim.bonds()->size());
-    for (std::size_t b = 0; b < sim.bonds()->size(); ++b)
-        s.push_back(sim.bondStress(static_cast<engine::BondIndex>(b)).sigma);
-    std::sort(s.begin(), s.end());
-    for (std::size_t k = 0; k < s.size(); k += s.size() / 20) std::printf("%zu %g\n", k, s[k]);
-    std::printf("max %g n %zu\n", s.back(), s.size());
-}
-
-TEST(Clock, DISABLED_Explore) {
-    auto sim = test::clockBlock(int(envOr("N", 4)), envOr("F", 0.05), envOr("SC", 8e8));
-    CorrosionLaw law;
-    law.beta1 = envOr("B1", 1.5e-11);
-    law.beta2 = envOr("B2", 10);
-    law.activationStress = envOr("SA", 1e8);
-    ClockSettings cs;
-    cs.kind = envOr("KIND", 1) > 0.5 ? ClockKind::Event : ClockKind::Stepped;
-    cs.endTime = envOr("T", 1000);
-    for (int k = 1; k <= 10; ++k) cs.outputTimes.push_back(0.1 * k * cs.endTime);
-    cs.relax.ratio = envOr("RATIO", 1e-5);
-    cs.relax.maxCycles = 200000;
-    cs.event.integrator.reequilibrationFraction = envOr("EPS", 0.03);
-    cs.event.loadModel =
-        envOr("FL", 0) > 0.5 ? LoadModelKind::FrozenLoad : LoadModelKind::FrozenDeformation;
-    cs.stepped.automatic = envOr("DT", 0) <= 0;
-    cs.stepped.fixedStep = envOr("DT", 0);
-    const ClockReport r = runClock(sim, law, cs);
-    for (const auto& s : r.samples)
-        std::printf("t %g conv %.6e F %g fail %zu active %zu\n", s.time, s.convergence,
-                    s.platenForce, s.failures, s.activeBonds);
-    std::printf(
-        "completed %d msg %s relax %zu cycles %ld steps %ld loadfail %zu fail %zu servo %g wall "
-        "%.2f sessions %ld cvsteps %ld\n",
-        r.completed, r.message.c_str(), r.relaxations, r.relaxCycles, r.steps,
-        r.loadApplicationFailures, r.failures, r.worstServoError, r.wallSeconds,
-        r.integrator.sessions, r.integrator.steps);
-}
-
-/// The calibrated case: 3x3x3 block, 0.5 N on the lid, sigma_c ~ U(0.8, 1.2) x 30 MPa (peak
-/// tensile rim stresses at t = 0 reach ~50 MPa, so ~18 bonds break at load application),
-/// beta2 = 15, beta1 = 1e-12 m/s, sigma_a = 5 MPa, 1000 s.
-struct Case {
-    CorrosionLaw law;
-    ClockSettings settings;
-    Case() {
-        law.beta1 = 1e-12;
-        law.beta2 = 15.0;
-        law.activationStress = 5e6;
-        settings.endTime = 1000.0;
-        for (int k = 1; k <= 10; ++k) settings.outputTimes.push_back(100.0 * k);
-        settings.relax.ratio = 1e-4;
-        settings.relax.maxCycles = 200000;
-        settings.event.loadModel = LoadModelKind::FrozenLoad;
-        settings.event.integrator.reequilibrationFraction = 0.1;
-    }
-    ClockReport run() const {
-        engine::Simulation sim = test::clockBlock(3, 0.5, 3e7);
-        return runClock(sim, law, settings);
-    }
-};
-
-constexpr double kServoTolerance = 1e-4;  // clockBlock's servo tolerance
-
-/// Platen displacement noise allowed between two samples (m): twice the servo tolerance times
-/// the load over the block's secant stiffness, measured here (0.5 N -> 0.505 N).
-double displacementNoise() {
-    engine::Simulation sim = test::clockBlock(3, 0.5, 3e7);
-    engine::RelaxSettings rs;
-    rs.ratio = 1e-4;
-    rs.maxCycles = 200000;
-    sim.relax(rs);
-    const double z0 = sim.wall(1).point.z();
-    sim.setServoTarget(0.505);
-    sim.relax(rs);
-    const double stiffness = 0.005 / std::abs(z0 - sim.wall(1).point.z());
-    return 2.0 * kServoTolerance * 0.5 / stiffness;
-}
+using test::ClockScene;
+using test::LadderRow;
+using Case = ClockScene;  // the calibrated scene: see ClockFixtures.hpp
+constexpr double kServoTolerance = ClockScene::kServoTolerance;
 
 void expectSane(const ClockReport& r, const ClockSettings& s) {
-    static const double noise = displacementNoise();
+    static const double noise = test::displacementNoise();
     ASSERT_TRUE(r.completed) << r.message;
     ASSERT_EQ(r.samples.size(), s.outputTimes.size() + 1);
     EXPECT_EQ(r.samples.front().time, 0.0);
@@ -132,8 +46,10 @@ TEST(Clock, EventClockConvergesMonotonicallyAndBreaksBonds) {
     const Case c;
     const ClockReport r = c.run();
     expectSane(r, c.settings);
-    EXPECT_GT(r.samples.back().failures, 0u);  // corrosion failures after load application
-    EXPECT_GT(r.loadApplicationFailures, 0u);
+    EXPECT_GE(r.samples.back().failures, 10u);  // corrosion failures after load application
+    EXPECT_EQ(r.loadApplicationFailures, 0u);   // the scene is calibrated for none
+    // Well above the servo noise.
+    EXPECT_GT(r.samples.back().convergence, 100.0 * test::displacementNoise());
     EXPECT_EQ(r.failures, r.loadApplicationFailures + r.samples.back().failures);
     EXPECT_EQ(r.integrator.sessions, 1);
     std::printf(
@@ -150,6 +66,7 @@ TEST(Clock, SteppedClockFixedStepRuns) {
     const ClockReport r = c.run();
     expectSane(r, c.settings);
     EXPECT_EQ(r.steps, 10);  // 1000 s / 100 s
+    EXPECT_GT(r.samples.back().failures, 0u);
     EXPECT_EQ(r.integrator.sessions, 0);
     std::printf("stepped dt 100: %zu relaxations, %zu failures, conv(T) = %.6e m, %.2f s\n",
                 r.relaxations, r.failures, r.samples.back().convergence, r.wallSeconds);
@@ -163,6 +80,7 @@ TEST(Clock, SteppedClockAutomaticStepClipsToOutputTimes) {
     const ClockReport r = c.run();
     expectSane(r, c.settings);
     EXPECT_GE(r.steps, 3);
+    EXPECT_GT(r.samples.back().failures, 0u);
 }
 
 TEST(Clock, SameSettingsGiveIdenticalSamples) {
@@ -178,6 +96,7 @@ TEST(Clock, SameSettingsGiveIdenticalSamples) {
         EXPECT_EQ(a.samples[k].activeBonds, b.samples[k].activeBonds);
     }
     EXPECT_EQ(a.relaxCycles, b.relaxCycles);
+    EXPECT_GT(a.samples.back().failures, 0u);
 }
 
 TEST(Clock, QuiescentWhenActivationStressExceedsAllStresses) {
@@ -194,6 +113,44 @@ TEST(Clock, QuiescentWhenActivationStressExceedsAllStresses) {
         EXPECT_EQ(r.integrator.sessions, 0);  // never built a CVODE session
         EXPECT_EQ(r.relaxations, 0u);
     }
+}
+
+/// Short form of tests/corrosion/validation/ClockConvergenceValidation.cpp: the issue's "both
+/// clocks converge to the same convergence curve as their settings tighten", against the event
+/// clock at eps = 0.01 (~8 s; the validation ladder uses 0.003). Error = max over output times of
+/// |conv - conv_ref| / conv_ref(T).
+TEST(Clock, BothClocksConvergeToTheSameCurveAsSettingsTighten) {
+    const double T = ClockScene().settings.endTime;
+    ClockScene ref0;
+    ref0.settings = test::eventSettings(0.01);
+    const ClockReport ref = ref0.run();
+    ASSERT_TRUE(ref.completed) << ref.message;
+    const std::vector<LadderRow> event = {
+        test::ladderRow("event eps 0.1", test::eventSettings(0.1), ref),
+        test::ladderRow("event eps 0.03", test::eventSettings(0.03), ref)};
+    const std::vector<LadderRow> fixed = {
+        test::ladderRow("stepped dt T/10", test::steppedSettings(T / 10), ref),
+        test::ladderRow("stepped dt T/40", test::steppedSettings(T / 40), ref),
+        test::ladderRow("stepped dt T/160", test::steppedSettings(T / 160), ref)};
+    const std::vector<LadderRow> automatic = {
+        test::ladderRow("stepped auto 1/4", test::steppedSettings(0.0, 0.25), ref),
+        test::ladderRow("stepped auto 1/16", test::steppedSettings(0.0, 0.0625), ref)};
+    test::printLadder("event ladder (error vs event eps 0.01)", event);
+    test::printLadder("stepped fixed ladder (error vs event eps 0.01)", fixed);
+    test::printLadder("stepped automatic ladder (error vs event eps 0.01)", automatic);
+    for (const auto* ladder : {&event, &fixed, &automatic}) {
+        for (std::size_t k = 0; k < ladder->size(); ++k) {
+            const LadderRow& row = (*ladder)[k];
+            EXPECT_TRUE(row.report.completed) << row.setting;
+            EXPECT_GT(row.report.samples.back().failures, 0u) << row.setting;
+            if (k > 0) {
+                EXPECT_LT(row.error, (*ladder)[k - 1].error) << row.setting;
+            }
+        }
+    }
+    // Measured 5.1e-3 and 3.3e-2 (8e71a88); bounds ~2x.
+    EXPECT_LT(event.back().error, 1e-2);
+    EXPECT_LT(automatic.back().error, 6e-2);
 }
 
 void expectRejected(const ClockSettings& s, const std::string& key) {
@@ -229,7 +186,7 @@ TEST(Clock, BadSettingsAreRejectedNamingTheKey) {
     s.event.integrator.relTol = 0.0;
     expectRejected(s, "clock.event.integrator");
     // runClock validates too, and needs a servo.
-    engine::Simulation sim = test::clockBlock(3, 0.5, 3e7);
+    engine::Simulation sim = ClockScene::block();
     CorrosionLaw law;
     EXPECT_THROW(runClock(sim, law, ClockSettings{}), engine::ParameterError);
     engine::Simulation bare;
