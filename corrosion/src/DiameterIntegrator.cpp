@@ -70,6 +70,14 @@ void DiameterIntegrator::rhs(double /*t*/, std::span<const double> y, std::span<
     }
 }
 
+namespace {
+/// (D/D0)^2 - ((Dref/D0)^2 - eps): crosses zero downwards when the area fraction has lost eps.
+double trigger(double d, double dRef, double d0, double eps) {
+    const double a = d / d0, aRef = dRef / d0;
+    return a * a - (aRef * aRef - eps);
+}
+}  // namespace
+
 void DiameterIntegrator::roots(double /*t*/, std::span<const double> y, std::span<double> g) {
     const double eps = m_settings.reequilibrationFraction;
     for (std::size_t i = 0; i < y.size(); ++i) {
@@ -83,7 +91,11 @@ void DiameterIntegrator::roots(double /*t*/, std::span<const double> y, std::spa
         gi[kTension] = 1.0 - s.sigma / sigmaC;
         gi[kShear] = 1.0 - s.tau / m_bonds->tauC[i];
         gi[kImplosion] = y[i] / m_bonds->diameter0[i] - m_law.implosionFraction;
-        gi[kTrigger] = eps > 0.0 ? y[i] / m_dRef[i] - (1.0 - eps) : kHeld;
+        // Re-equilibration trigger on the bond's stiffness (kn_bar A ~ D^2) measured against its
+        // initial value: fires when (D/D0)^2 has dropped by eps since the last equilibrium, so a
+        // bond near the end of its life (little stiffness left to redistribute) does not
+        // dominate the trigger the way a relative test on D would.
+        gi[kTrigger] = eps > 0.0 ? trigger(y[i], m_dRef[i], m_bonds->diameter0[i], eps) : kHeld;
         gi[kDeactivation] = (s.sigma - m_law.activationStress) / sigmaC;
     }
 }

@@ -1,14 +1,43 @@
 // agedem command-line entry point.
 #include <agedem/scenario/Bench.hpp>
+#include <agedem/scenario/ScenarioRunner.hpp>
 #include <agedem/surface/SurfaceCommand.hpp>
 
 #include <CLI/CLI.hpp>
 
+#include <spdlog/spdlog.h>
 #include <iostream>
+#include <string>
+#include <vector>
 
 int main(int argc, char** argv) {
+    // `agedem SCENE.toml` is shorthand for `agedem run SCENE.toml`.
+    std::vector<std::string> args(argv, argv + argc);
+    if (args.size() >= 2 && args[1].size() > 5 && args[1].ends_with(".toml"))
+        args.insert(args.begin() + 1, "run");
+    std::vector<char*> cargs;
+    for (auto& a : args) cargs.push_back(a.data());
+    argc = static_cast<int>(cargs.size());
+    argv = cargs.data();
+
     CLI::App app{"agedem: accelerated-time bonded-particle DEM for static fatigue"};
     app.require_subcommand(1);
+    std::string logLevel = "info";
+    app.add_option("--log", logLevel, "log level: trace, debug, info, warn, error")
+        ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error"}));
+
+    std::string scene, outDir;
+    auto* runCmd = app.add_subcommand("run", "run a scenario (agedem SCENE.toml does the same)");
+    runCmd->add_option("scene", scene, "scenario TOML file")->required();
+    runCmd->add_option("--out", outDir, "output directory (overrides [output] dir)");
+
+    std::string cmpScene, cmpOut;
+    bool cmpQuick = false;
+    auto* cmpCmd =
+        app.add_subcommand("compare", "time-stepped vs event-driven: error against cost");
+    cmpCmd->add_option("scene", cmpScene, "scenario TOML file")->required();
+    cmpCmd->add_option("--out", cmpOut, "output directory")->required();
+    cmpCmd->add_flag("--quick", cmpQuick, "a shorter ladder");
 
     agedem::scenario::BenchOptions bench;
     auto* benchCmd = app.add_subcommand("bench", "engine throughput (1 and 2 threads)");
@@ -37,6 +66,9 @@ int main(int argc, char** argv) {
     } catch (const CLI::ParseError& e) {
         return app.exit(e) == 0 ? 0 : 2;
     }
+    spdlog::set_level(spdlog::level::from_str(logLevel));
+    if (*runCmd) return agedem::scenario::runCommand(scene, outDir);
+    if (*cmpCmd) return agedem::scenario::compareCommand(cmpScene, cmpOut, cmpQuick);
     if (*benchCmd) return agedem::scenario::runBench(bench);
     if (*surfCmd) {
         surf.rmsTarget = rmsTarget == "crop" ? agedem::surface::RmsTarget::Crop

@@ -86,7 +86,7 @@ TEST(Activation, BendingUnderFrozenDeformationDeactivates) {
     EXPECT_FALSE(integ.isCorroding(0));
 }
 
-TEST(Trigger, StopsWhenDiameterShrankByEps) {
+TEST(Trigger, StopsWhenAreaFractionDroppedByEps) {
     const CorrosionLaw law = makeLaw(20.0);
     const CorrodingBonds bonds = makeBonds(1);
     const FrozenDeformation model = constantStress({0.5});
@@ -98,18 +98,19 @@ TEST(Trigger, StopsWhenDiameterShrankByEps) {
     AdvanceResult r = integ.advance(kInf);
     ASSERT_EQ(r.status, AdvanceStatus::Reequilibrate);
     ASSERT_EQ(r.triggered.size(), 1u);
-    EXPECT_NEAR(r.time, 0.1 * kD0 / rate, 1e-9 * r.time);
-    EXPECT_NEAR(integ.diameters()[0], 0.9 * kD0, 1e-9 * kD0);
-    // Continuing without reinit re-arms eps below the trigger diameter.
+    // (D/D0)^2 = 0.9 at constant rate: D = sqrt(0.9) D0 at t = (1 - sqrt 0.9) D0 / rate.
+    EXPECT_NEAR(r.time, (1.0 - std::sqrt(0.9)) * kD0 / rate, 1e-9 * r.time);
+    EXPECT_NEAR(integ.diameters()[0], std::sqrt(0.9) * kD0, 1e-9 * kD0);
+    // Continuing without reinit re-arms eps below the trigger point.
     r = integ.advance(kInf);
     ASSERT_EQ(r.status, AdvanceStatus::Reequilibrate);
-    EXPECT_NEAR(integ.diameters()[0], 0.81 * kD0, 1e-9 * kD0);
+    EXPECT_NEAR(integ.diameters()[0], std::sqrt(0.8) * kD0, 1e-9 * kD0);
     // After the "relaxation" the clock reinitialises: reference reset to the current D.
     std::vector<double> d(integ.diameters().begin(), integ.diameters().end());
     integ.reinit(r.time, d);
     r = integ.advance(kInf);
     ASSERT_EQ(r.status, AdvanceStatus::Reequilibrate);
-    EXPECT_NEAR(integ.diameters()[0], 0.729 * kD0, 1e-9 * kD0);
+    EXPECT_NEAR(integ.diameters()[0], std::sqrt(0.7) * kD0, 1e-9 * kD0);
 }
 
 TEST(StopTime, OutputTimesDoNotChangeTheFailureTime) {

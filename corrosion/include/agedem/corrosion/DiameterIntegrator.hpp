@@ -11,7 +11,7 @@
 ///     tension        1 - sigma(D)/sigma_c
 ///     shear          1 - tau(D)/tau_c
 ///     implosion      D/D0 - lambda_imp
-///     trigger        D/D_eq - (1 - eps)       (re-equilibration; +1 when eps = 0)
+///     trigger        (D/D0)^2 - ((D_eq/D0)^2 - eps)   (re-equilibration; +1 when eps = 0)
 ///     deactivation   (sigma(D) - sigma_a)/sigma_c   (stress fell below activation: rate -> 0)
 ///
 /// Bonds that are broken, not intact or not corroding have rate 0 and all five root functions
@@ -22,8 +22,8 @@
 /// by CVodeReInit. A deactivation root is handled internally (flag off, ReInit, continue).
 ///
 /// The re-equilibration trigger is a root function (exact location, no per-step overshoot):
-/// advance() stops with Reequilibrate at the first instant any corroding D has shrunk by the
-/// fraction eps since the last reinit().
+/// advance() stops with Reequilibrate at the first instant any corroding bond's area fraction
+/// (D/D0)^2 has dropped by eps since the last reinit().
 ///
 /// Typical use by the event clock:
 ///
@@ -53,8 +53,9 @@ struct DiameterIntegratorSettings {
     /// Absolute tolerance per bond = absTolFraction x D0_i (m): a vector atol, so that bonds of
     /// very different sizes (half-grain vs contact disk) are resolved alike (> 0).
     double absTolFraction = 1e-12;
-    /// eps: stop with Reequilibrate when any corroding D has shrunk by this fraction since the
-    /// last reinit() (0 = off; in [0, 1)).
+    /// eps: stop with Reequilibrate when any corroding bond's area fraction (D/D0)^2 has dropped
+    /// by eps since the last reinit() (0 = off; in [0, 1)). Measured against the initial area,
+    /// the stiffness change the frozen load model ignores, so dying bonds do not dominate.
     double reequilibrationFraction = 0.0;
     /// Guard against runaway integrations: SolverError after this many internal steps in one
     /// advance() call (> 0).

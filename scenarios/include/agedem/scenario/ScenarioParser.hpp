@@ -1,0 +1,17 @@
+#pragma once
+/// Scenario TOML -> ScenarioSpec. Rejects malformed TOML, unknown tables and keys, wrong types
+/// and impossible values with a one-line ScenarioError "FILE: KEY: message".
+
+#include <agedem/scenario/ScenarioSpec.hpp>
+
+#include <filesystem>
+#include <string_view>
+
+namespace agedem::scenario {
+
+/// Parses and validates a scenario file.
+ScenarioSpec parseScenarioFile(const std::filesystem::path& file);
+/// Same, from text (`file` is only used in messages and to resolve relative output paths).
+ScenarioSpec parseScenarioText(std::string_view text, const std::filesystem::path& file);
+
+}  // namespace agedem::scenario

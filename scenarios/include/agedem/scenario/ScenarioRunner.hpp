@@ -1,0 +1,38 @@
+#pragma once
+/// Runs a scene end to end and writes its outputs; and `agedem compare`, which runs one scene
+/// under a ladder of clock settings to show what accuracy costs in time.
+
+#include <agedem/corrosion/Clock.hpp>
+#include <agedem/scenario/ScenarioBuilder.hpp>
+
+#include <filesystem>
+#include <string>
+
+namespace agedem::scenario {
+
+struct RunResult {
+    BuildReport build;
+    corrosion::ClockReport clock;
+    std::vector<engine::BondFailure> failures;  ///< every failure, load application included
+};
+
+/// Builds the scene and runs it: load application, then the clock when the scene has
+/// corrosion. Throws ScenarioError / engine::ParameterError for bad set-ups.
+RunResult runScene(const ScenarioSpec& spec);
+
+/// Writes convergence.csv, failures.csv and summary.json into dir (created). Each file is
+/// written to a temporary name and renamed, so a crash never leaves a half-written file and
+/// earlier results are replaced only by complete new ones.
+void writeRunOutputs(const ScenarioSpec& spec, const RunResult& run,
+                     const std::filesystem::path& dir);
+
+/// `agedem SCENE.toml` / `agedem run SCENE.toml`: exit code 0, 1 (run failed), 2 (bad input).
+int runCommand(const std::filesystem::path& scene, const std::string& outOverride);
+
+/// `agedem compare SCENE.toml --out DIR`: a converged reference plus a ladder of settings for
+/// each clock; writes DIR/comparison.csv (clock, setting, wall_s, relaxations, failures,
+/// max_convergence_error, failure_time_error), DIR/comparison.png and the per-run curves.
+int compareCommand(const std::filesystem::path& scene, const std::filesystem::path& outDir,
+                   bool quick);
+
+}  // namespace agedem::scenario

@@ -1,0 +1,358 @@
+#include <agedem/scenario/ScenarioParser.hpp>
+#include <agedem/scenario/ScenarioRunner.hpp>
+
+#include <spdlog/spdlog.h>
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdlib>
+#include <fstream>
+#include <iomanip>
+#include <iostream>
+#include <limits>
+#include <map>
+#include <sstream>
+
+namespace agedem::scenario {
+
+namespace fs = std::filesystem;
+using namespace agedem::engine;
+
+namespace {
+
+/// Writes `text` to path atomically: a temporary sibling, then rename (POSIX rename replaces).
+void writeAtomically(const fs::path& path, const std::string& text) {
+    const fs::path tmp = path.string() + ".tmp";
+    {
+        std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
+        if (!f) throw std::runtime_error(tmp.string() + ": cannot write");
+        f << text;
+        if (!f) throw std::runtime_error(tmp.string() + ": write failed");
+    }
+    fs::rename(tmp, path);
+}
+
+std::string fmt(double v) {
+    std::ostringstream os;
+    os << std::setprecision(10) << v;
+    return os.str();
+}
+
+double platenPosition(const Simulation& sim) {
+    const Wall& w = sim.wall(sim.servo().wall);
+    return w.point.dot(w.normal);
+}
+
+}  // namespace
+
+RunResult runScene(const ScenarioSpec& spec) {
+    BuiltScene scene = buildScene(spec);
+    RunResult out;
+    out.build = scene.report;
+    Simulation& sim = scene.sim;
+    if (spec.corrosion) {
+        out.clock = corrosion::runClock(sim, *spec.corrosion, spec.clock);
+    } else {
+        // No corrosion: the scene is load application only; nothing allocates an ODE solver.
+        const auto t0 = std::chrono::steady_clock::now();
+        const RelaxResult r = sim.relax(spec.relax);
+        corrosion::ConvergenceSample s;
+        s.platenForce = sim.wallForce(sim.servo().wall);
+        s.activeBonds = sim.bonds()->activeCount();
+        out.clock.samples.push_back(s);
+        out.clock.loadApplicationFailures = sim.failures().size();
+        out.clock.failures = sim.failures().size();
+        out.clock.worstServoError = sim.servoError();
+        out.clock.completed = r.converged;
+        out.clock.message = r.message;
+        out.clock.relaxCycles = r.cycles;
+        out.clock.wallSeconds =
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        (void)platenPosition;
+    }
+    out.failures = sim.failures();
+    return out;
+}
+
+void writeRunOutputs(const ScenarioSpec& spec, const RunResult& run, const fs::path& dir) {
+    fs::create_directories(dir);
+    std::ostringstream conv;
+    conv << "# agedem convergence: platen approach since the t = 0 equilibrium (one contact "
+            "region, this scene only)\n";
+    conv << "time_s,convergence_m,platen_force_N,failures,active_bonds\n";
+    for (const auto& s : run.clock.samples)
+        conv << fmt(s.time) << "," << fmt(s.convergence) << "," << fmt(s.platenForce) << ","
+             << s.failures << "," << s.activeBonds << "\n";
+    writeAtomically(dir / "convergence.csv", conv.str());
+
+    std::ostringstream fail;
+    fail << "bond,particle1,particle2,time_s,cause,sigma_Pa,tau_Pa,radius_m,x_m,y_m,z_m\n";
+    for (const auto& f : run.failures)
+        fail << f.bond << "," << f.particle1 << "," << f.particle2 << "," << fmt(f.time) << ","
+             << toString(f.cause) << "," << fmt(f.sigma) << "," << fmt(f.tau) << ","
+             << fmt(f.radius) << "," << fmt(f.position.x()) << "," << fmt(f.position.y()) << ","
+             << fmt(f.position.z()) << "\n";
+    writeAtomically(dir / "failures.csv", fail.str());
+
+    std::map<std::string, std::size_t> causes;
+    for (const auto& f : run.failures) ++causes[std::string(toString(f.cause))];
+    nlohmann::json j;
+    j["scene"] = spec.name;
+    j["scenario_file"] = spec.file.string();
+    j["seed"] = spec.seed;
+    j["particles_packed"] = run.build.packedParticles;
+    j["particles"] = run.build.particles;
+    j["bonds"] = run.build.bonds;
+    j["mean_radius_m"] = run.build.meanRadius;
+    j["porosity"] = run.build.porosity;
+    j["packing_s"] = run.build.packingSeconds;
+    if (spec.surface) {
+        j["surface_target_rms_m"] = spec.surface->rms;
+        j["carved_envelope_rms_m"] = run.build.carvedRms;
+        j["surface_rms_at_samples_m"] = run.build.surfaceRms;
+    }
+    j["clock"] = !spec.corrosion                                  ? "none"
+                 : spec.clock.kind == corrosion::ClockKind::Event ? "event"
+                                                                  : "stepped";
+    j["end_time_s"] = spec.corrosion ? spec.clock.endTime : 0.0;
+    j["completed"] = run.clock.completed;
+    j["message"] = run.clock.message;
+    j["failures_total"] = run.failures.size();
+    j["failures_load_application"] = run.clock.loadApplicationFailures;
+    j["failures_by_cause"] = causes;
+    j["relaxations"] = run.clock.relaxations;
+    j["relax_cycles"] = run.clock.relaxCycles;
+    j["worst_servo_error"] = run.clock.worstServoError;
+    j["clock_wall_s"] = run.clock.wallSeconds;
+    j["final_convergence_m"] =
+        run.clock.samples.empty() ? 0.0 : run.clock.samples.back().convergence;
+    writeAtomically(dir / "summary.json", j.dump(2) + "\n");
+}
+
+int runCommand(const fs::path& scene, const std::string& outOverride) {
+    ScenarioSpec spec;
+    try {
+        spec = parseScenarioFile(scene);
+    } catch (const ScenarioError& e) {
+        std::cerr << "agedem: " << e.what() << "\n";
+        return 2;
+    }
+    if (!outOverride.empty()) spec.output.dir = outOverride;
+    RunResult run;
+    try {
+        run = runScene(spec);
+    } catch (const ParameterError& e) {
+        std::cerr << "agedem: " << scene.string() << ": " << e.what() << "\n";
+        return 2;
+    } catch (const std::invalid_argument& e) {
+        std::cerr << "agedem: " << scene.string() << ": " << e.what() << "\n";
+        return 2;
+    }
+    writeRunOutputs(spec, run, spec.output.dir);
+    const auto& c = run.clock;
+    std::cout << "agedem: " << spec.name << ": " << run.build.particles << " particles, "
+              << run.build.bonds << " bonds; " << run.failures.size() << " failures ("
+              << c.loadApplicationFailures << " at load application); final convergence "
+              << (c.samples.empty() ? 0.0 : c.samples.back().convergence)
+              << " m at t = " << (c.samples.empty() ? 0.0 : c.samples.back().time) << " s; "
+              << c.relaxations << " relaxations, clock " << c.wallSeconds
+              << " s; worst servo error " << c.worstServoError << "\n  outputs in "
+              << spec.output.dir.string() << "\n";
+    if (!c.completed) {
+        std::cerr << "agedem: run did not complete: " << c.message << "\n";
+        return 1;
+    }
+    return 0;
+}
+
+// ---- compare --------------------------------------------------------------------------------
+
+namespace {
+
+struct LadderRun {
+    std::string clock, setting;
+    corrosion::ClockSettings settings;
+    RunResult result;
+    double maxConvergenceError = 0.0, failureTimeError = 0.0;
+};
+
+double maxConvergenceError(const RunResult& run, const RunResult& ref) {
+    const auto& a = run.clock.samples;
+    const auto& b = ref.clock.samples;
+    const double scale = std::abs(b.back().convergence);
+    double worst = 0.0;
+    const std::size_t n = std::min(a.size(), b.size());
+    for (std::size_t k = 0; k < n; ++k)
+        worst = std::max(worst, std::abs(a[k].convergence - b[k].convergence));
+    if (a.size() != b.size()) return std::numeric_limits<double>::infinity();
+    return scale > 0.0 ? worst / scale : worst;
+}
+
+double failureTimeError(const RunResult& run, const RunResult& ref) {
+    std::map<BondId, double> tref;
+    for (const auto& f : ref.failures)
+        if (f.time > 0.0) tref[f.bond] = f.time;
+    std::vector<double> rel;
+    for (const auto& f : run.failures) {
+        auto it = tref.find(f.bond);
+        if (it != tref.end()) rel.push_back(std::abs(f.time - it->second) / it->second);
+    }
+    if (rel.empty()) return std::numeric_limits<double>::quiet_NaN();
+    std::sort(rel.begin(), rel.end());
+    const std::size_t n = rel.size();
+    return n % 2 ? rel[n / 2] : 0.5 * (rel[n / 2 - 1] + rel[n / 2]);
+}
+
+std::string curveCsv(const RunResult& r) {
+    std::ostringstream os;
+    os << "time_s,convergence_m,failures\n";
+    for (const auto& s : r.clock.samples)
+        os << fmt(s.time) << "," << fmt(s.convergence) << "," << s.failures << "\n";
+    return os.str();
+}
+
+}  // namespace
+
+int compareCommand(const fs::path& scene, const fs::path& outDir, bool quick) {
+    ScenarioSpec spec;
+    try {
+        spec = parseScenarioFile(scene);
+        if (!spec.corrosion)
+            throw ScenarioError(scene.string() + ": corrosion: compare needs a [corrosion] table");
+    } catch (const ScenarioError& e) {
+        std::cerr << "agedem: " << e.what() << "\n";
+        return 2;
+    }
+    std::vector<LadderRun> ladder;
+    auto add = [&](std::string clock, std::string setting, corrosion::ClockSettings cs) {
+        LadderRun r;
+        r.clock = std::move(clock);
+        r.setting = std::move(setting);
+        r.settings = std::move(cs);
+        ladder.push_back(std::move(r));
+    };
+    const corrosion::ClockSettings base = spec.clock;
+    // Reference: the event clock with a tight re-equilibration trigger and CVODE tolerance.
+    {
+        auto cs = base;
+        cs.kind = corrosion::ClockKind::Event;
+        cs.event.integrator.reequilibrationFraction = quick ? 0.005 : 0.002;
+        cs.event.integrator.relTol = 1e-10;
+        add("reference",
+            "event eps=" + fmt(cs.event.integrator.reequilibrationFraction) + " rtol=1e-10", cs);
+    }
+    const std::vector<double> epsLadder = quick ? std::vector<double>{0.2, 0.05, 0.02}
+                                                : std::vector<double>{0.3, 0.1, 0.05, 0.02, 0.01};
+    for (double eps : epsLadder) {
+        auto cs = base;
+        cs.kind = corrosion::ClockKind::Event;
+        cs.event.integrator.reequilibrationFraction = eps;
+        add("event", "eps=" + fmt(eps), cs);
+    }
+    const std::vector<double> fractions =
+        quick ? std::vector<double>{0.25, 0.05} : std::vector<double>{0.25, 0.1, 0.05, 0.02};
+    for (double f : fractions) {
+        auto cs = base;
+        cs.kind = corrosion::ClockKind::Stepped;
+        cs.stepped.automatic = true;
+        cs.stepped.autoFraction = f;
+        add("stepped", "auto fraction=" + fmt(f), cs);
+    }
+    const std::vector<int> divisions = quick ? std::vector<int>{30} : std::vector<int>{30, 100};
+    for (int n : divisions) {
+        auto cs = base;
+        cs.kind = corrosion::ClockKind::Stepped;
+        cs.stepped.automatic = false;
+        cs.stepped.fixedStep = base.endTime / n;
+        add("stepped", "fixed dt=end/" + std::to_string(n), cs);
+    }
+    fs::create_directories(outDir);
+    for (auto& r : ladder) {
+        ScenarioSpec s = spec;
+        s.clock = r.settings;
+        spdlog::info("compare: {} {}", r.clock, r.setting);
+        r.result = runScene(s);
+        std::string tag = r.clock + "_" + r.setting;
+        for (char& ch : tag)
+            if (!std::isalnum(static_cast<unsigned char>(ch)) && ch != '.') ch = '_';
+        writeAtomically(outDir / ("curve_" + tag + ".csv"), curveCsv(r.result));
+    }
+    const RunResult& ref = ladder.front().result;
+    std::ostringstream csv;
+    csv << "clock,setting,wall_s,relaxations,failures,max_convergence_error,failure_time_error\n";
+    std::cout << std::left << std::setw(10) << "clock" << std::setw(26) << "setting"
+              << std::setw(10) << "wall_s" << std::setw(13) << "relaxations" << std::setw(10)
+              << "failures" << std::setw(14) << "max_conv_err"
+              << "fail_time_err\n";
+    for (auto& r : ladder) {
+        r.maxConvergenceError = maxConvergenceError(r.result, ref);
+        r.failureTimeError = failureTimeError(r.result, ref);
+        const auto& c = r.result.clock;
+        csv << r.clock << ",\"" << r.setting << "\"," << fmt(c.wallSeconds) << "," << c.relaxations
+            << "," << r.result.failures.size() << "," << fmt(r.maxConvergenceError) << ","
+            << fmt(r.failureTimeError) << "\n";
+        std::cout << std::left << std::setw(10) << r.clock << std::setw(26) << r.setting
+                  << std::setw(10) << std::setprecision(4) << c.wallSeconds << std::setw(13)
+                  << c.relaxations << std::setw(10) << r.result.failures.size() << std::setw(14)
+                  << r.maxConvergenceError << r.failureTimeError << "\n";
+    }
+    writeAtomically(outDir / "comparison.csv", csv.str());
+
+    // Equal-accuracy ratios: the cheapest run of each clock within 1 % of the reference.
+    const LadderRun* bestEvent = nullptr;
+    const LadderRun* bestStepped = nullptr;
+    for (const auto& r : ladder) {
+        if (r.maxConvergenceError > 0.01) continue;
+        if (r.clock == "event" &&
+            (!bestEvent || r.result.clock.wallSeconds < bestEvent->result.clock.wallSeconds))
+            bestEvent = &r;
+        if (r.clock == "stepped" && r.settings.stepped.automatic &&
+            (!bestStepped || r.result.clock.wallSeconds < bestStepped->result.clock.wallSeconds))
+            bestStepped = &r;
+    }
+    nlohmann::json summary;
+    summary["reference"] = ladder.front().setting;
+    summary["accuracy_target"] = 0.01;
+    if (bestEvent && bestStepped) {
+        const double relaxRatio =
+            static_cast<double>(bestStepped->result.clock.relaxations) /
+            static_cast<double>(std::max<std::size_t>(1, bestEvent->result.clock.relaxations));
+        const double wallRatio =
+            bestStepped->result.clock.wallSeconds / bestEvent->result.clock.wallSeconds;
+        summary["event_setting"] = bestEvent->setting;
+        summary["stepped_setting"] = bestStepped->setting;
+        summary["relaxation_ratio_stepped_over_event"] = relaxRatio;
+        summary["wall_ratio_stepped_over_event"] = wallRatio;
+        std::cout << "at max_convergence_error <= 1 %: event (" << bestEvent->setting << ") vs "
+                  << "stepped automatic (" << bestStepped->setting << "): " << relaxRatio
+                  << "x fewer relaxations, " << wallRatio << "x less wall time\n";
+    } else {
+        summary["note"] = "no run of one clock reached 1 % of the reference";
+        std::cout << "no event or no automatic stepped run reached 1 % of the reference\n";
+    }
+    writeAtomically(outDir / "comparison_summary.json", summary.dump(2) + "\n");
+
+    // Error against wall time, both clocks (gnuplot, when available).
+    std::ostringstream gp;
+    gp << "set terminal pngcairo size 900,600\nset output '" << (outDir / "comparison.png").string()
+       << "'\nset datafile separator ','\nset logscale xy\nset xlabel 'wall time of the clock (s)'"
+          "\nset ylabel 'max convergence error / final convergence'\nset key top right\n"
+          "set title 'agedem: what accuracy costs in time'\n"
+       << "plot '" << (outDir / "comparison.csv").string()
+       << "' using (strcol(1) eq 'event' ? $3 : 1/0):($6 > 0 ? $6 : 1e-6) with linespoints pt 7 "
+          "title 'event clock (eps ladder)', '' using (strcol(1) eq 'stepped' ? $3 : 1/0):6 "
+          "with points pt 5 ps 1.5 title 'stepped clock (PSC)'\n";
+    writeAtomically(outDir / "comparison.gp", gp.str());
+    if (std::system("command -v gnuplot > /dev/null 2>&1") == 0) {
+        const std::string cmd = "gnuplot '" + (outDir / "comparison.gp").string() + "' 2>/dev/null";
+        if (std::system(cmd.c_str()) != 0)
+            spdlog::warn("compare: gnuplot failed; see comparison.gp");
+    } else {
+        spdlog::warn("compare: gnuplot not found; comparison.gp written, no picture");
+    }
+    return 0;
+}
+
+}  // namespace agedem::scenario
