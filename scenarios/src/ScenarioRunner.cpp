@@ -258,6 +258,9 @@ int compareCommand(const fs::path& scene, const fs::path& outDir, bool quick) {
         cs.kind = corrosion::ClockKind::Stepped;
         cs.stepped.automatic = true;
         cs.stepped.autoFraction = f;
+        // A smaller fraction alone does not tighten PSC: its error floor is set by the step
+        // doubling every 4 substeps, so the ladder stretches the doubling interval to 1/f.
+        cs.stepped.doublingInterval = std::max(4, static_cast<int>(std::lround(1.0 / f)));
         add("stepped", "auto fraction=" + fmt(f), cs);
     }
     const std::vector<int> divisions = quick ? std::vector<int>{30} : std::vector<int>{30, 100};

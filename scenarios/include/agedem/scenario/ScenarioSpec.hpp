@@ -69,7 +69,7 @@ struct PlatenSpec {
     double force = 0.1;  ///< target compressive force, N
     engine::ServoMode mode = engine::ServoMode::Dynamic;
     double gain = 0.5;               ///< PFC gain factor (mode = pfc)
-    double maxSpeedFraction = 1e-2;  ///< speed cap, x mean particle radius per relaxation step
+    double maxSpeedFraction = 1e-4;  ///< speed cap, x mean particle radius per relaxation step
     double tolerance = 1e-3;         ///< relative force error accepted at equilibrium
 };
 

@@ -1,0 +1,199 @@
+// Scenario files: parsing, validation messages, the CLI's exit codes, and a small run end to end.
+#include <agedem/scenario/ScenarioParser.hpp>
+#include <agedem/scenario/ScenarioRunner.hpp>
+
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+using namespace agedem::scenario;
+namespace fs = std::filesystem;
+
+namespace {
+
+// A small bonded box under a platen: ~200 particles, corrosion on, a few seconds of CPU.
+const char* kSmallScene = R"(schema_version = 1
+name = "small"
+seed = 3
+[geometry]
+shape = "box"
+size = [6e-6, 6e-6, 4e-6]
+particle_radius = 0.5e-6
+radius_spread = 0.2
+[bonds]
+tensile_strength = 60e6
+tensile_strength_sd = 10e6
+shear_strength = 600e6
+[platen]
+force = 1e-4
+[corrosion]
+beta1 = 1e-10
+beta2 = 20.0
+activation_stress = 2e6
+[clock]
+kind = "event"
+end_time = 1000.0
+eps = 0.1
+[output]
+first_time = 10.0
+count = 5
+)";
+
+std::string errorOf(const std::string& text) {
+    try {
+        parseScenarioText(text, "scene.toml");
+    } catch (const ScenarioError& e) {
+        return e.what();
+    }
+    return "";
+}
+
+std::string replaced(std::string text, const std::string& from, const std::string& to) {
+    const auto p = text.find(from);
+    if (p == std::string::npos)
+        ADD_FAILURE() << "fixture has no " << from;
+    else
+        text.replace(p, from.size(), to);
+    return text;
+}
+
+fs::path tempDir(const std::string& name) {
+    const fs::path d = fs::temp_directory_path() / ("agedem_test_" + name);
+    fs::remove_all(d);
+    fs::create_directories(d);
+    return d;
+}
+
+}  // namespace
+
+TEST(ScenarioParser, ReadsAValidSceneWithUnitsAndDefaults) {
+    const ScenarioSpec s = parseScenarioText(kSmallScene, "scene.toml");
+    EXPECT_EQ(s.name, "small");
+    EXPECT_EQ(s.geometry.shape, Shape::Box);
+    EXPECT_DOUBLE_EQ(s.geometry.size[2], 4e-6);
+    ASSERT_TRUE(s.corrosion.has_value());
+    EXPECT_DOUBLE_EQ(s.corrosion->beta1, 1e-10);
+    EXPECT_FALSE(s.surface.has_value());  // absent effect stays absent
+    ASSERT_EQ(s.clock.outputTimes.size(), 5u);
+    EXPECT_DOUBLE_EQ(s.clock.outputTimes.front(), 10.0);
+    EXPECT_DOUBLE_EQ(s.clock.outputTimes.back(), 1000.0);
+    EXPECT_NEAR(s.clock.outputTimes[2], 100.0, 1e-9);  // log-spaced
+}
+
+TEST(ScenarioParser, ErrorsNameTheFileAndTheKey) {
+    EXPECT_NE(errorOf(replaced(kSmallScene, "[bonds]", "[bonds]\ncolour = 3"))
+                  .find("scene.toml: bonds.colour: unknown key"),
+              std::string::npos);
+    EXPECT_NE(errorOf(replaced(kSmallScene, "force = 1e-4", "force = -1.0"))
+                  .find("scene.toml: platen.force: must be > 0"),
+              std::string::npos);
+    EXPECT_NE(errorOf(replaced(kSmallScene, "beta2 = 20.0", "beta2 = \"high\""))
+                  .find("corrosion.beta2: must be a number"),
+              std::string::npos);
+    EXPECT_NE(errorOf(replaced(kSmallScene, "shape = \"box\"", "shape = \"torus\""))
+                  .find("geometry.shape: must be one of"),
+              std::string::npos);
+    EXPECT_NE(errorOf(replaced(kSmallScene, "[geometry]", "porosity = 2\n[geometry]"))
+                  .find("porosity: unknown key"),
+              std::string::npos);
+    EXPECT_NE(errorOf(replaced(kSmallScene, "schema_version = 1", "schema_version = 7"))
+                  .find("schema_version: unsupported version 7"),
+              std::string::npos);
+    EXPECT_NE(errorOf(replaced(kSmallScene, "end_time = 1000.0", "end_time = 1.0"))
+                  .find("output.first_time"),
+              std::string::npos);
+    EXPECT_NE(errorOf(replaced(kSmallScene, "[platen]\nforce = 1e-4", "")).find("platen"),
+              std::string::npos);
+    // Malformed TOML: one line with the file and line number.
+    const std::string m = errorOf(replaced(kSmallScene, "[clock]", "[clock"));
+    EXPECT_NE(m.find("scene.toml:"), std::string::npos) << m;
+    EXPECT_NE(m.find("malformed TOML"), std::string::npos) << m;
+    EXPECT_EQ(m.find('\n'), std::string::npos) << m;
+}
+
+TEST(ScenarioParser, MissingFileIsReported) {
+    try {
+        parseScenarioFile("/nonexistent/scene.toml");
+        FAIL();
+    } catch (const ScenarioError& e) {
+        EXPECT_NE(std::string(e.what()).find("/nonexistent/scene.toml: cannot open"),
+                  std::string::npos);
+    }
+}
+
+TEST(ScenarioCli, BadInputExitsWithTwoAndDestroysNothing) {
+    const fs::path dir = tempDir("cli");
+    const fs::path out = dir / "out";
+    fs::create_directories(out);
+    {
+        std::ofstream(out / "convergence.csv") << "earlier results\n";
+        std::ofstream(dir / "bad.toml") << replaced(
+            kSmallScene, "[output]", "[output]\ndir = \"" + out.string() + "\"\nspeed = 1");
+    }
+    const std::string cmd = std::string(AGEDEM_BINARY_DIR) + "/agedem " +
+                            (dir / "bad.toml").string() + " > " + (dir / "log.txt").string() +
+                            " 2>&1";
+    const int status = std::system(cmd.c_str());
+    ASSERT_TRUE(WIFEXITED(status));
+    EXPECT_EQ(WEXITSTATUS(status), 2);
+    std::ifstream log(dir / "log.txt");
+    std::stringstream ss;
+    ss << log.rdbuf();
+    EXPECT_NE(ss.str().find("output.speed: unknown key"), std::string::npos) << ss.str();
+    std::ifstream kept(out / "convergence.csv");
+    std::string line;
+    std::getline(kept, line);
+    EXPECT_EQ(line, "earlier results");
+    // A missing scene file is bad input too.
+    const std::string missing = std::string(AGEDEM_BINARY_DIR) + "/agedem " +
+                                (dir / "none.toml").string() + " > /dev/null 2>&1";
+    const int st2 = std::system(missing.c_str());
+    EXPECT_EQ(WEXITSTATUS(st2), 2);
+}
+
+TEST(ScenarioRun, SmallSceneRunsAndWritesOutputs) {
+    const ScenarioSpec spec = parseScenarioText(kSmallScene, "small.toml");
+    const RunResult run = runScene(spec);
+    ASSERT_TRUE(run.clock.completed) << run.clock.message;
+    ASSERT_EQ(run.clock.samples.size(), 6u);  // t = 0 plus five output times
+    for (std::size_t k = 1; k < run.clock.samples.size(); ++k) {
+        EXPECT_GE(run.clock.samples[k].failures, run.clock.samples[k - 1].failures);
+        EXPECT_TRUE(std::isfinite(run.clock.samples[k].convergence));
+    }
+    EXPECT_LE(run.clock.worstServoError, spec.platen.tolerance);
+    EXPECT_GT(run.failures.size(), 0u);                    // corrosion broke bonds
+    EXPECT_GT(run.clock.samples.back().convergence, 0.0);  // and the platens approached
+    const fs::path dir = tempDir("run");
+    writeRunOutputs(spec, run, dir);
+    for (const char* f : {"convergence.csv", "failures.csv", "summary.json"}) {
+        EXPECT_TRUE(fs::exists(dir / f)) << f;
+        EXPECT_FALSE(fs::exists(dir / (std::string(f) + ".tmp"))) << f;
+    }
+    // Deterministic: the same scene gives the same curve.
+    const RunResult again = runScene(spec);
+    ASSERT_EQ(again.clock.samples.size(), run.clock.samples.size());
+    for (std::size_t k = 0; k < run.clock.samples.size(); ++k)
+        EXPECT_EQ(again.clock.samples[k].convergence, run.clock.samples[k].convergence);
+}
+
+TEST(ScenarioRun, SceneWithoutCorrosionRunsNoClock) {
+    std::string text = kSmallScene;
+    text = text.substr(0, text.find("[corrosion]"));
+    const ScenarioSpec spec = parseScenarioText(text, "static.toml");
+    EXPECT_FALSE(spec.corrosion.has_value());
+    const RunResult run = runScene(spec);
+    EXPECT_TRUE(run.clock.completed) << run.clock.message;
+    EXPECT_EQ(run.clock.relaxations, 0u);
+    EXPECT_EQ(run.clock.integrator.sessions, 0);  // no ODE solver was ever created
+    EXPECT_EQ(run.clock.samples.size(), 1u);
+}
+
+TEST(ScenarioRun, ClockWithoutCorrosionIsRejected) {
+    std::string text = kSmallScene;
+    const auto a = text.find("[corrosion]"), b = text.find("[clock]");
+    text.erase(a, b - a);
+    EXPECT_NE(errorOf(text).find("clock: a [clock] needs a [corrosion] table"), std::string::npos);
+}
