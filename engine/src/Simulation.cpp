@@ -983,6 +983,17 @@ pbond::Stress Simulation::bondStress(BondIndex b) const {
     return pbond::stressFromDeformation(bondDeformation(b), bs.radius[b], bs.knBar[b], bs.ksBar[b]);
 }
 
+std::vector<std::string> Simulation::effects() const {
+    std::vector<std::string> out;
+    if (m_bonds) out.push_back("bonds");
+    if (m_impl->contactMaterial) out.push_back("contacts");
+    if (!m_impl->walls.empty()) out.push_back("walls");
+    if (m_impl->servo) out.push_back("servo");
+    if (m_impl->hasGravity) out.push_back("gravity");
+    if (!m_impl->loads.empty()) out.push_back("loads");
+    return out;
+}
+
 std::vector<ContactRecord> Simulation::contactRecords() const {
     std::vector<ContactRecord> out;
     const Impl& im = *m_impl;

@@ -195,3 +195,27 @@ TEST(Clock, BadSettingsAreRejectedNamingTheKey) {
 
 }  // namespace
 }  // namespace agedem::corrosion
+
+TEST(ClockHardCases, StiffPfcServoAndSteepLawStayStable) {
+    // Hard case from issue 4: a stiff servo (PFC mode at the largest gain factor, 1) and a steep
+    // law (beta2 = 60) at once. The run must finish with finite
+    // convergence, the platen within tolerance at every accepted equilibrium, and no bond
+    // growing back.
+    agedem::test::ClockScene scene;
+    scene.law.beta2 = 60.0;
+    scene.law.beta1 = 1e-10 * std::exp(-40.0 * 0.7);  // same rate as beta2 = 20 at sigma/sc 0.7
+    agedem::engine::Simulation sim = agedem::test::clockBlock(
+        4, agedem::test::ClockScene::kLoad, agedem::test::ClockScene::kSigmaCMean);
+    agedem::engine::ServoSettings servo = sim.servo();
+    servo.mode = agedem::engine::ServoMode::Pfc;
+    servo.gainFactor = 1.0;
+    sim.enableServo(servo);
+    const auto r0 = sim.bonds()->radius;
+    const agedem::corrosion::ClockReport r =
+        agedem::corrosion::runClock(sim, scene.law, scene.settings);
+    ASSERT_TRUE(r.completed) << r.message;
+    EXPECT_LE(r.worstServoError, agedem::test::ClockScene::kServoTolerance);
+    for (const auto& s : r.samples) EXPECT_TRUE(std::isfinite(s.convergence));
+    const auto& rb = sim.bonds()->radius;
+    for (std::size_t b = 0; b < rb.size(); ++b) EXPECT_LE(rb[b], r0[b]) << "bond " << b;
+}

@@ -189,3 +189,21 @@ TEST(BadInput, EngineRejectsImpossibleParameters) {
     rs.ratio = 0.0;
     expectMessage([&] { sim.relax(rs); }, "relax.ratio");
 }
+
+TEST(Composition, OnlyRequestedEffectsExistAndAbsentOnesCostNothing) {
+    // A bonded chain with nothing else: no contact list, no walls, no servo.
+    Simulation bare;
+    for (int k = 0; k < 50; ++k) bare.particles().add(Vec3(2e-5 * k, 0, 0), 1e-5, 2650);
+    for (int k = 0; k + 1 < 50; ++k)
+        bare.addBond(static_cast<ParticleIndex>(k), static_cast<ParticleIndex>(k + 1),
+                     BondMaterial{}, 1e12, 1e12);
+    bare.setup();
+    EXPECT_EQ(bare.effects(), std::vector<std::string>{"bonds"});
+    EXPECT_TRUE(bare.contactRecords().empty());
+    // The same chain with contacts and a wall lists them, in evaluation order.
+    Simulation full;
+    buildBondedBlock(full, 2, 2, 2, 1e-5, 1);
+    full.addWall(Wall{}, ContactMaterial{});
+    full.setGravity(Vec3(0, 0, -9.81));
+    EXPECT_EQ(full.effects(), (std::vector<std::string>{"bonds", "contacts", "walls", "gravity"}));
+}

@@ -156,6 +156,10 @@ class Simulation {
     pbond::Deformation bondDeformation(BondIndex b) const;
     pbond::Stress bondStress(BondIndex b) const;
 
+    /// Names of the effects this simulation runs, in evaluation order ("bonds", "contacts",
+    /// "walls", "servo", "gravity", "loads"). Effects not listed allocate nothing and run no loop.
+    std::vector<std::string> effects() const;
+
     /// Touching contacts at the last force evaluation.
     std::vector<ContactRecord> contactRecords() const;
 
