@@ -126,6 +126,9 @@ void writeRunOutputs(const ScenarioSpec& spec, const RunResult& run, const fs::p
     j["relax_cycles"] = run.clock.relaxCycles;
     j["worst_servo_error"] = run.clock.worstServoError;
     j["clock_wall_s"] = run.clock.wallSeconds;
+    j["cvode_steps"] = run.clock.integrator.steps;
+    j["cvode_rhs_evals"] = run.clock.integrator.rhsEvals;
+    j["cvode_root_evals"] = run.clock.integrator.rootEvals;
     j["final_convergence_m"] =
         run.clock.samples.empty() ? 0.0 : run.clock.samples.back().convergence;
     writeAtomically(dir / "summary.json", j.dump(2) + "\n");
@@ -284,7 +287,8 @@ int compareCommand(const fs::path& scene, const fs::path& outDir, bool quick) {
     }
     const RunResult& ref = ladder.front().result;
     std::ostringstream csv;
-    csv << "clock,setting,wall_s,relaxations,failures,max_convergence_error,failure_time_error\n";
+    csv << "clock,setting,wall_s,relaxations,failures,max_convergence_error,failure_time_error,"
+           "relax_cycles,cvode_steps,cvode_rhs_evals,cvode_root_evals\n";
     std::cout << std::left << std::setw(10) << "clock" << std::setw(26) << "setting"
               << std::setw(10) << "wall_s" << std::setw(13) << "relaxations" << std::setw(10)
               << "failures" << std::setw(14) << "max_conv_err"
