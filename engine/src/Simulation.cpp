@@ -542,20 +542,7 @@ void Simulation::computeForces() {
             for (std::size_t k = 0; k < na; ++k) {
                 const BondIndex b = im.activeBonds[k];
                 if (!im.bondFail[b]) continue;
-                const auto def = bondDeformation(b);
-                const auto st =
-                    pbond::stressFromDeformation(def, bs.radius[b], bs.knBar[b], bs.ksBar[b]);
-                BondFailure f;
-                f.bond = bs.id[b];
-                f.particle1 = m_particles.id()[bs.i[b]];
-                f.particle2 = m_particles.id()[bs.j[b]];
-                f.time = m_time;
-                f.cause = im.bondFail[b] == 1 ? FailureCause::Tension : FailureCause::Shear;
-                f.sigma = st.sigma;
-                f.tau = st.tau;
-                f.radius = bs.radius[b];
-                f.position = 0.5 * (pos[bs.i[b]] + pos[bs.j[b]]);
-                m_failures.push_back(f);
+                recordFailure(b, im.bondFail[b] == 1 ? FailureCause::Tension : FailureCause::Shear);
                 bs.markBroken(b);
                 im.bondFail[b] = 0;
             }
@@ -940,8 +927,20 @@ void Simulation::breakBond(BondIndex b, FailureCause cause) {
         throw ParameterError("bond: index " + std::to_string(b) + " does not exist");
     BondStore& bs = *m_bonds;
     if (!bs.isActive(b)) return;
-    const auto def = bondDeformation(b);
-    const auto st = pbond::stressFromDeformation(def, bs.radius[b], bs.knBar[b], bs.ksBar[b]);
+    recordFailure(b, cause);
+    bs.markBroken(b);
+    if (b < m_impl->bondForceJ.size()) {
+        m_impl->bondForceJ[b].setZero();
+        m_impl->bondTorqueI[b].setZero();
+        m_impl->bondTorqueJ[b].setZero();
+    }
+    m_impl->activeBondsDirty = true;
+    m_impl->forcesCurrent = false;
+}
+
+void Simulation::recordFailure(BondIndex b, FailureCause cause) {
+    const BondStore& bs = *m_bonds;
+    const auto st = bondStress(b);
     BondFailure f;
     f.bond = bs.id[b];
     f.particle1 = m_particles.id()[bs.i[b]];
@@ -953,14 +952,6 @@ void Simulation::breakBond(BondIndex b, FailureCause cause) {
     f.radius = bs.radius[b];
     f.position = 0.5 * (m_particles.position()[bs.i[b]] + m_particles.position()[bs.j[b]]);
     m_failures.push_back(f);
-    bs.markBroken(b);
-    if (b < m_impl->bondForceJ.size()) {
-        m_impl->bondForceJ[b].setZero();
-        m_impl->bondTorqueI[b].setZero();
-        m_impl->bondTorqueJ[b].setZero();
-    }
-    m_impl->activeBondsDirty = true;
-    m_impl->forcesCurrent = false;
 }
 
 void Simulation::setBondRadius(BondIndex b, double rb) {

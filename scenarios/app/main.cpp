@@ -6,11 +6,15 @@
 #include <CLI/CLI.hpp>
 
 #include <spdlog/spdlog.h>
+#include <cstdlib>
 #include <iostream>
 #include <string>
 #include <vector>
 
 int main(int argc, char** argv) {
+    // Idle OpenMP workers sleep instead of spinning: on a shared 2-core machine spinning workers
+    // made runs 2-14x slower (measured). An explicit OMP_WAIT_POLICY wins.
+    setenv("OMP_WAIT_POLICY", "passive", 0);
     // `agedem SCENE.toml` is shorthand for `agedem run SCENE.toml`.
     std::vector<std::string> args(argv, argv + argc);
     if (args.size() >= 2 && args[1].size() > 5 && args[1].ends_with(".toml"))

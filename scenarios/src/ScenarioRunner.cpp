@@ -241,7 +241,7 @@ int compareCommand(const fs::path& scene, const fs::path& outDir, bool quick) {
     {
         auto cs = base;
         cs.kind = corrosion::ClockKind::Event;
-        cs.event.integrator.reequilibrationFraction = quick ? 0.005 : 0.002;
+        cs.event.integrator.reequilibrationFraction = quick ? 0.01 : 0.005;
         cs.event.integrator.relTol = 1e-10;
         add("reference",
             "event eps=" + fmt(cs.event.integrator.reequilibrationFraction) + " rtol=1e-10", cs);

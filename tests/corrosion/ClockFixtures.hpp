@@ -1,4 +1,5 @@
 #pragma once
+#include "engine/Blocks.hpp"
 // A small bonded block under a servo platen for the clock tests (pattern of
 // tests/engine/SystemTest.cpp servoBlock), with strengths drawn for stress-corrosion runs.
 #include <agedem/corrosion/Clock.hpp>
@@ -50,24 +51,7 @@ inline engine::Simulation clockBlock(int n, double target, double sigmaCMean,
         bs.sigmaC[b] = sigmaCMean * (0.8 + 0.4 * rng.uniform());
         bs.tauC[b] = 10.0 * sigmaCMean;
     }
-    ContactMaterial wm;
-    wm.youngsModulus = 70e9;
-    Wall bottom;
-    bottom.point = Vec3(0, 0, 0);
-    bottom.normal = Vec3::UnitZ();
-    sim.addWall(bottom, wm);
-    double top = 0.0;
-    for (const auto& x : sim.particles().position()) top = std::max(top, x.z());
-    Wall lid;
-    lid.point = Vec3(0, 0, top + 1.02 * r);
-    lid.normal = -Vec3::UnitZ();
-    sim.addWall(lid, wm);
-    ServoSettings s;
-    s.wall = 1;
-    s.targetForce = target;
-    s.maxSpeed = 1e-3 * r;
-    s.tolerance = 1e-4;
-    sim.enableServo(s);
+    agedem::test::addServoPlatens(sim, r, target);
     return sim;
 }
 

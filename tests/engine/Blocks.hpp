@@ -2,6 +2,8 @@
 // Small test assemblies shared by the engine tests.
 #include <agedem/engine/Simulation.hpp>
 
+#include <algorithm>
+
 namespace agedem::test {
 
 /// A jittered simple-cubic block of nx x ny x nz bonded spheres of radius r (m) resting with its
@@ -27,6 +29,30 @@ inline void buildBondedBlock(engine::Simulation& sim, int nx, int ny, int nz, do
     engine::ContactMaterial cm;
     cm.youngsModulus = 70e9;
     sim.enableContacts(cm);
+}
+
+/// Adds a fixed base wall at z = 0 and a servo lid just above the highest particle (wall 1),
+/// holding `target` N (compressive) within 1e-4; speed cap 1e-3 r per step.
+inline void addServoPlatens(engine::Simulation& sim, double r, double target) {
+    using engine::Vec3;
+    engine::ContactMaterial wm;
+    wm.youngsModulus = 70e9;
+    engine::Wall bottom;
+    bottom.point = Vec3(0, 0, 0);
+    bottom.normal = Vec3::UnitZ();
+    sim.addWall(bottom, wm);
+    double top = 0.0;
+    for (const auto& x : sim.particles().position()) top = std::max(top, x.z());
+    engine::Wall lid;
+    lid.point = Vec3(0, 0, top + 1.02 * r);
+    lid.normal = -Vec3::UnitZ();
+    sim.addWall(lid, wm);
+    engine::ServoSettings s;
+    s.wall = 1;
+    s.targetForce = target;
+    s.maxSpeed = 1e-3 * r;
+    s.tolerance = 1e-4;
+    sim.enableServo(s);
 }
 
 }  // namespace agedem::test

@@ -39,24 +39,7 @@ Simulation servoBlock(double target, std::uint64_t seed = 11) {
     Simulation sim;
     const double r = 1e-5;
     buildBondedBlock(sim, 4, 4, 4, r, seed);
-    ContactMaterial wm;
-    wm.youngsModulus = 70e9;
-    Wall bottom;
-    bottom.point = Vec3(0, 0, 0);
-    bottom.normal = Vec3::UnitZ();
-    sim.addWall(bottom, wm);
-    double top = 0.0;
-    for (const auto& x : sim.particles().position()) top = std::max(top, x.z());
-    Wall lid;
-    lid.point = Vec3(0, 0, top + 1.02 * r);
-    lid.normal = -Vec3::UnitZ();
-    sim.addWall(lid, wm);
-    ServoSettings s;
-    s.wall = 1;
-    s.targetForce = target;
-    s.maxSpeed = 1e-3 * r;
-    s.tolerance = 1e-4;
-    sim.enableServo(s);
+    agedem::test::addServoPlatens(sim, r, target);
     return sim;
 }
 }  // namespace

@@ -173,6 +173,9 @@ class Simulation {
     struct Impl;  ///< private state (opaque; defined in Simulation.cpp)
 
   private:
+    /// Appends the failure record of bond b (stresses at the current state) to the log.
+    void recordFailure(BondIndex b, FailureCause cause);
+
     ParticleStore m_particles;
     std::unique_ptr<BondStore> m_bonds;
     std::unique_ptr<Impl> m_impl;
