@@ -79,6 +79,8 @@ class ClockRun {
         // Load application (t = 0): immediate failures are mechanical.
         const engine::RelaxResult r0 = m_sim.relax(m_settings.relax);
         m_report.loadApplicationFailures = m_sim.failures().size() - before;
+        m_report.loadApplicationSeconds =
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
         m_failuresBefore = before;
         m_failuresAfterLoad = m_sim.failures().size();
         if (!r0.converged) {

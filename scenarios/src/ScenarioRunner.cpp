@@ -126,6 +126,7 @@ void writeRunOutputs(const ScenarioSpec& spec, const RunResult& run, const fs::p
     j["relax_cycles"] = run.clock.relaxCycles;
     j["worst_servo_error"] = run.clock.worstServoError;
     j["clock_wall_s"] = run.clock.wallSeconds;
+    j["load_application_wall_s"] = run.clock.loadApplicationSeconds;
     j["cvode_steps"] = run.clock.integrator.steps;
     j["cvode_rhs_evals"] = run.clock.integrator.rhsEvals;
     j["cvode_root_evals"] = run.clock.integrator.rootEvals;
@@ -206,6 +207,12 @@ double failureTimeError(const RunResult& run, const RunResult& ref) {
     std::sort(rel.begin(), rel.end());
     const std::size_t n = rel.size();
     return n % 2 ? rel[n / 2] : 0.5 * (rel[n / 2 - 1] + rel[n / 2]);
+}
+
+/// Wall time of the time integration alone: the load application (identical for every run of
+/// the ladder: same scene, same t = 0 relaxation) is excluded.
+double clockSeconds(const LadderRun& r) {
+    return r.result.clock.wallSeconds - r.result.clock.loadApplicationSeconds;
 }
 
 std::string curveCsv(const RunResult& r) {
@@ -297,11 +304,11 @@ int compareCommand(const fs::path& scene, const fs::path& outDir, bool quick) {
         r.maxConvergenceError = maxConvergenceError(r.result, ref);
         r.failureTimeError = failureTimeError(r.result, ref);
         const auto& c = r.result.clock;
-        csv << r.clock << ",\"" << r.setting << "\"," << fmt(c.wallSeconds) << "," << c.relaxations
-            << "," << r.result.failures.size() << "," << fmt(r.maxConvergenceError) << ","
-            << fmt(r.failureTimeError) << "\n";
+        csv << r.clock << ",\"" << r.setting << "\"," << fmt(clockSeconds(r)) << ","
+            << c.relaxations << "," << r.result.failures.size() << "," << fmt(r.maxConvergenceError)
+            << "," << fmt(r.failureTimeError) << "\n";
         std::cout << std::left << std::setw(10) << r.clock << std::setw(26) << r.setting
-                  << std::setw(10) << std::setprecision(4) << c.wallSeconds << std::setw(13)
+                  << std::setw(10) << std::setprecision(4) << clockSeconds(r) << std::setw(13)
                   << c.relaxations << std::setw(10) << r.result.failures.size() << std::setw(14)
                   << r.maxConvergenceError << r.failureTimeError << "\n";
     }
@@ -312,11 +319,10 @@ int compareCommand(const fs::path& scene, const fs::path& outDir, bool quick) {
     const LadderRun* bestStepped = nullptr;
     for (const auto& r : ladder) {
         if (r.maxConvergenceError > 0.01) continue;
-        if (r.clock == "event" &&
-            (!bestEvent || r.result.clock.wallSeconds < bestEvent->result.clock.wallSeconds))
+        if (r.clock == "event" && (!bestEvent || clockSeconds(r) < clockSeconds(*bestEvent)))
             bestEvent = &r;
         if (r.clock == "stepped" && r.settings.stepped.automatic &&
-            (!bestStepped || r.result.clock.wallSeconds < bestStepped->result.clock.wallSeconds))
+            (!bestStepped || clockSeconds(r) < clockSeconds(*bestStepped)))
             bestStepped = &r;
     }
     nlohmann::json summary;
@@ -326,8 +332,7 @@ int compareCommand(const fs::path& scene, const fs::path& outDir, bool quick) {
         const double relaxRatio =
             static_cast<double>(bestStepped->result.clock.relaxations) /
             static_cast<double>(std::max<std::size_t>(1, bestEvent->result.clock.relaxations));
-        const double wallRatio =
-            bestStepped->result.clock.wallSeconds / bestEvent->result.clock.wallSeconds;
+        const double wallRatio = clockSeconds(*bestStepped) / clockSeconds(*bestEvent);
         summary["event_setting"] = bestEvent->setting;
         summary["stepped_setting"] = bestStepped->setting;
         summary["relaxation_ratio_stepped_over_event"] = relaxRatio;

@@ -82,11 +82,14 @@ struct ClockReport {
     std::size_t failures = 0;     ///< bonds broken during the run (all causes, incl. t = 0)
     std::size_t loadApplicationFailures = 0;  ///< broken during the t = 0 relaxation
     double worstServoError = 0.0;  ///< max relative platen force error over accepted equilibria
-    double wallSeconds = 0.0;      ///< s of wall-clock time
-    long steps = 0;                ///< stepped: corrosion steps; event: advance() calls
-    IntegratorStats integrator;    ///< event clock only
-    bool completed = false;        ///< reached endTime (or quiescent with all samples written)
-    std::string message;           ///< why it stopped
+    double wallSeconds = 0.0;      ///< s of wall-clock time, load application included
+    /// s of wall-clock time of the t = 0 relaxation alone (the same for both clocks); the
+    /// clock's own cost is wallSeconds - loadApplicationSeconds.
+    double loadApplicationSeconds = 0.0;
+    long steps = 0;              ///< stepped: corrosion steps; event: advance() calls
+    IntegratorStats integrator;  ///< event clock only
+    bool completed = false;      ///< reached endTime (or quiescent with all samples written)
+    std::string message;         ///< why it stopped
 };
 
 /// Runs the clock on a set-up simulation that has bonds and a servo platen (ParameterError
