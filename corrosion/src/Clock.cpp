@@ -215,6 +215,16 @@ class ClockRun {
                             f.time, f.bond, engine::toString(f.cause()), f.diameter, f.sigma,
                             f.tau);
                     }
+                    // An imploded bond had at most lambda_imp^2 of its stiffness left (1e-4 for
+                    // psc.fis' 0.01), so removing it moves nothing measurable: keep integrating
+                    // with the frozen loads (the integrator already switched it off) and let the
+                    // next trigger or output time relax.
+                    if (!m_settings.event.relaxAfterImplosion &&
+                        std::all_of(res.failures.begin(), res.failures.end(),
+                                    [](const CorrosionFailure& f) {
+                                        return f.limit == FailureLimit::Implosion;
+                                    }))
+                        continue;
                     break;
                 case AdvanceStatus::Reequilibrate:
                     logger()->debug("clock: t = {} s: re-equilibration ({} bonds shrank by eps)",

@@ -242,6 +242,7 @@ void parseClock(TableReader& r, corrosion::ClockSettings& c) {
                           {"frozen-deformation", "frozen-load"}) == "frozen-load"
                        ? corrosion::LoadModelKind::FrozenLoad
                        : corrosion::LoadModelKind::FrozenDeformation;
+    ev.relaxAfterImplosion = r.boolean("relax_after_implosion", ev.relaxAfterImplosion);
     if (r.has("step")) {  // a fixed step; absent = PSC automatic step
         c.stepped.automatic = false;
         c.stepped.fixedStep = r.positive("step", 1.0);

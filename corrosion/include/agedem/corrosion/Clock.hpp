@@ -50,6 +50,10 @@ struct SteppedClockSettings {
 struct EventClockSettings {
     DiameterIntegratorSettings integrator;  ///< rtol, atol, eps (reequilibrationFraction)
     LoadModelKind loadModel = LoadModelKind::FrozenDeformation;
+    /// Relax after an event in which only implosions happened. Off by default: an imploded
+    /// bond keeps at most lambda_imp^2 of its stiffness, so its removal is deferred to the next
+    /// trigger or output relaxation (measured on scenarios/quick/contact-disk.toml).
+    bool relaxAfterImplosion = false;
 };
 
 struct ClockSettings {
