@@ -29,8 +29,9 @@ PackingSpec packingSpecOf(const ScenarioSpec& s) {
             break;
     }
     if (g.radiusNear) {
-        const Vec3 pole = g.shape == Shape::Hemisphere ? Vec3(0, 0, 0) : Vec3(0, 0, 0);
-        p.radius = RadiusField::radial(pole, *g.radiusNear, *g.radiusFar,
+        // Graded away from the origin: the hemisphere's pole (its contact with the base) or the
+        // centre of a cylinder's / box's base.
+        p.radius = RadiusField::radial(Vec3::Zero(), *g.radiusNear, *g.radiusFar,
                                        g.gradingLength.value_or(g.radius), 2.0, g.radiusSpread);
     } else {
         p.radius = RadiusField::uniform(g.particleRadius, g.radiusSpread);

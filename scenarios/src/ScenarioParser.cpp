@@ -346,16 +346,14 @@ ScenarioSpec parseScenarioText(std::string_view text, const std::filesystem::pat
         throw ScenarioError(file.string() + ": output.first_time: must be < clock.end_time");
     spec.clock.outputTimes = logSpacedTimes(spec.output.firstTime, spec.clock.endTime,
                                             spec.corrosion ? spec.output.count : 1);
-    spec.clock.relax = spec.relax;
-    spec.relax = spec.clock.relax;
+    spec.clock.relax = spec.relax;  // the clocks relax with the scene's criterion
     try {
         if (spec.corrosion) spec.corrosion->validate();
         if (spec.corrosion) spec.clock.validate();
     } catch (const std::exception& e) {
         throw ScenarioError(file.string() + ": " + e.what());
     }
-    // Relative output directories are relative to the working directory (documented).
-    return spec;
+    return spec;  // relative output directories are relative to the working directory
 }
 
 ScenarioSpec parseScenarioFile(const std::filesystem::path& file) {

@@ -40,11 +40,6 @@ std::string fmt(double v) {
     return os.str();
 }
 
-double platenPosition(const Simulation& sim) {
-    const Wall& w = sim.wall(sim.servo().wall);
-    return w.point.dot(w.normal);
-}
-
 }  // namespace
 
 RunResult runScene(const ScenarioSpec& spec) {
@@ -70,7 +65,7 @@ RunResult runScene(const ScenarioSpec& spec) {
         out.clock.relaxCycles = r.cycles;
         out.clock.wallSeconds =
             std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-        (void)platenPosition;
+        out.clock.loadApplicationSeconds = out.clock.wallSeconds;
     }
     out.failures = sim.failures();
     return out;
