@@ -51,9 +51,12 @@ TEST(ClockConvergence, BothClocksConvergeToTheSameCurve) {
     expectDecreasing(event);
     expectDecreasing(fixed);
     expectDecreasing(automatic);
-    // Measured (2026-12, 8e71a88): event 1.6e-2, 7.2e-3, 2.5e-3; fixed 0.44, 0.24, 0.14;
-    // automatic 5.1e-2, 3.1e-2, 1.3e-2. Bounds are 2x the measured tightest values.
-    EXPECT_LT(event.back().error, 5e-3);
+    // Measured (2026-12): event 3.5e-2, 1.2e-2, 7.1e-3; fixed 0.44, 0.24, 0.14; automatic
+    // 5.3e-2, 3.3e-2, 1.5e-2. The event values are those of the area-fraction trigger
+    // ((D/D0)^2 drops by eps); with the earlier trigger on D/D_eq they were 1.6e-2, 7.2e-3,
+    // 2.5e-3 at 2.4x to 4x the relaxations (that trigger re-fires ever faster on dying bonds).
+    // Bounds are ~1.5x the measured tightest values.
+    EXPECT_LT(event.back().error, 1e-2);
     // The tightest stepped run agrees with the tightest event run (the reference).
     EXPECT_LT(automatic.back().error, 2.5e-2);
     // Fixed steps converge slowly (O(dt / shortest time to failure), and the avalanche makes
