@@ -30,6 +30,44 @@ inline Vec3 rotateIntoPlane(const Vec3& v, const Vec3& n) {
     return p * std::sqrt(len2 / p2);
 }
 
+/// Geometry of a bond between centres xi and xj: the contact point is mid-way across the gap
+/// between the two surfaces, on the axis (shared by the force and the deformation passes).
+struct BondFrame {
+    Vec3 d;       // xj - xi, m
+    double dist;  // |d|, m
+    Vec3 nrm;     // unit axis i -> j
+    Vec3 armI;    // centre of i -> contact point, m
+    Vec3 armJ;    // centre of j -> contact point, m
+};
+inline BondFrame bondFrame(const Vec3& xi, const Vec3& xj, double ri, double rj) {
+    BondFrame f;
+    f.d = xj - xi;
+    f.dist = f.d.norm();
+    f.nrm = f.d / f.dist;
+    const double ci = ri + 0.5 * (f.dist - ri - rj);
+    f.armI = ci * f.nrm;
+    f.armJ = f.armI - f.d;
+    return f;
+}
+
+/// Geometry of a particle-particle contact: overlap > 0 when touching; the contact point is
+/// in the middle of the overlap. The frame vectors are only set when touching.
+struct ContactFrame {
+    double overlap;  // m (<= 0: not touching)
+    Vec3 d, nrm, armI, armJ;
+};
+inline ContactFrame contactFrame(const Vec3& xi, const Vec3& xj, double ri, double rj) {
+    ContactFrame f;
+    f.d = xj - xi;
+    const double dist = f.d.norm();
+    f.overlap = ri + rj - dist;
+    if (f.overlap <= 0.0) return f;
+    f.nrm = f.d / dist;
+    f.armI = (ri - 0.5 * f.overlap) * f.nrm;
+    f.armJ = f.armI - f.d;
+    return f;
+}
+
 /// CSR incidence list: for every particle, the interactions it takes part in, with a flag
 /// telling whether it is the second (j) partner. Gathering through it is what makes the
 /// per-particle force sums independent of the thread count.
@@ -306,6 +344,17 @@ static void rebuildNeighbours(Simulation::Impl& im, const ParticleStore& ps);
 static void refreshInertia(Simulation::Impl& im, const ParticleStore& ps, const BondStore* bonds,
                            const IntegratorSettings& is);
 
+/// Rebuilds the compact list of active bond slots after bonds broke (both force and
+/// deformation passes loop over it).
+static void refreshActiveBonds(Simulation::Impl& im, const BondStore& bs) {
+    if (!im.activeBondsDirty) return;
+    im.activeBonds.clear();
+    for (std::size_t b = 0; b < bs.size(); ++b)
+        if (bs.isActive(static_cast<BondIndex>(b)))
+            im.activeBonds.push_back(static_cast<BondIndex>(b));
+    im.activeBondsDirty = false;
+}
+
 void rebuildNeighbours(Simulation::Impl& im, const ParticleStore& ps) {
     const auto& pos = ps.position();
     const auto& rad = ps.radius();
@@ -491,13 +540,7 @@ void Simulation::computeForces() {
     // Bonds (P&C 2004): forces from the stored total deformation and the current radius.
     if (m_bonds) {
         BondStore& bs = *m_bonds;
-        if (im.activeBondsDirty) {
-            im.activeBonds.clear();
-            for (std::size_t b = 0; b < bs.size(); ++b)
-                if (bs.isActive(static_cast<BondIndex>(b)))
-                    im.activeBonds.push_back(static_cast<BondIndex>(b));
-            im.activeBondsDirty = false;
-        }
+        refreshActiveBonds(im, bs);
         const std::size_t na = im.activeBonds.size();
         std::size_t failing = 0;
 #pragma omp parallel for schedule(static) num_threads(nt) if (na > kParallelThreshold) \
@@ -505,13 +548,12 @@ void Simulation::computeForces() {
         for (std::size_t k = 0; k < na; ++k) {
             const BondIndex b = im.activeBonds[k];
             const ParticleIndex i = bs.i[b], j = bs.j[b];
-            const Vec3 d = pos[j] - pos[i];
-            const double dist = d.norm();
-            const Vec3 nrm = d / dist;
+            const BondFrame fr = bondFrame(pos[i], pos[j], rad[i], rad[j]);
+            const Vec3& nrm = fr.nrm;
             const double rb = bs.radius[b];
             const auto sec = pbond::section(rb);
             const double kn = bs.knBar[b], ks = bs.ksBar[b];
-            const double un = dist - bs.restLength[b];
+            const double un = fr.dist - bs.restLength[b];
             const Vec3& us = bs.shear[b];
             const double tw = bs.twist[b];
             const Vec3& bd = bs.bend[b];
@@ -530,12 +572,9 @@ void Simulation::computeForces() {
             const Vec3 fj = -(kn * sec.area * un) * nrm - (ks * sec.area) * us;
             // Moments on j: twist about n and bending, resisting j's rotation relative to i.
             const Vec3 mj = -(ks * sec.polar * tw) * nrm - (kn * sec.inertia) * bd;
-            // Contact point: middle of the gap between the two surfaces along the axis.
-            const double ci = rad[i] + 0.5 * (dist - rad[i] - rad[j]);
-            const Vec3 armI = ci * nrm, armJ = armI - d;
             im.bondForceJ[b] = fj;
-            im.bondTorqueI[b] = armI.cross(-fj) - mj;
-            im.bondTorqueJ[b] = armJ.cross(fj) + mj;
+            im.bondTorqueI[b] = fr.armI.cross(-fj) - mj;
+            im.bondTorqueJ[b] = fr.armJ.cross(fj) + mj;
         }
         m_bondEvaluations += na;
         if (failing > 0) {
@@ -557,24 +596,20 @@ void Simulation::computeForces() {
 #pragma omp parallel for schedule(static) num_threads(nt) if (m > kParallelThreshold)
         for (std::size_t k = 0; k < m; ++k) {
             const ParticleIndex i = im.pairI[k], j = im.pairJ[k];
-            const Vec3 d = pos[j] - pos[i];
-            const double dist = d.norm();
-            const double overlap = rad[i] + rad[j] - dist;
-            if (overlap <= 0.0) {
+            const ContactFrame fr = contactFrame(pos[i], pos[j], rad[i], rad[j]);
+            if (fr.overlap <= 0.0) {
                 im.pairNormal[k] = 0.0;
                 im.pairForceJ[k].setZero();
                 im.pairTorqueI[k].setZero();
                 im.pairTorqueJ[k].setZero();
                 continue;
             }
-            const Vec3 nrm = d / dist;
-            const double fn = Kernels::pairKn(cm, rad[i], rad[j]) * overlap;
-            const Vec3 fj = fn * nrm + im.pairShear[k];
-            const Vec3 armI = (rad[i] - 0.5 * overlap) * nrm, armJ = armI - d;
+            const double fn = Kernels::pairKn(cm, rad[i], rad[j]) * fr.overlap;
+            const Vec3 fj = fn * fr.nrm + im.pairShear[k];
             im.pairNormal[k] = fn;
             im.pairForceJ[k] = fj;
-            im.pairTorqueI[k] = armI.cross(-fj);
-            im.pairTorqueJ[k] = armJ.cross(fj);
+            im.pairTorqueI[k] = fr.armI.cross(-fj);
+            im.pairTorqueJ[k] = fr.armJ.cross(fj);
         }
     }
 
@@ -725,18 +760,15 @@ void Simulation::cycle() {
     const auto& rad = m_particles.radius();
     if (m_bonds) {
         BondStore& bs = *m_bonds;
-        if (im.activeBondsDirty) computeForces();  // refreshes the active list
+        refreshActiveBonds(im, bs);
         const std::size_t na = im.activeBonds.size();
 #pragma omp parallel for schedule(static) num_threads(nt) if (na > kParallelThreshold)
         for (std::size_t k = 0; k < na; ++k) {
             const BondIndex b = im.activeBonds[k];
             const ParticleIndex i = bs.i[b], j = bs.j[b];
-            const Vec3 d = pos[j] - pos[i];
-            const double dist = d.norm();
-            const Vec3 nrm = d / dist;
-            const double ci = rad[i] + 0.5 * (dist - rad[i] - rad[j]);
-            const Vec3 armI = ci * nrm, armJ = armI - d;
-            const Vec3 vrel = (vel[j] + omg[j].cross(armJ)) - (vel[i] + omg[i].cross(armI));
+            const BondFrame fr = bondFrame(pos[i], pos[j], rad[i], rad[j]);
+            const Vec3& nrm = fr.nrm;
+            const Vec3 vrel = (vel[j] + omg[j].cross(fr.armJ)) - (vel[i] + omg[i].cross(fr.armI));
             const Vec3 du = vrel * dt;
             const Vec3 dus = du - nrm * nrm.dot(du);
             const Vec3 dth = (omg[j] - omg[i]) * dt;
@@ -753,16 +785,14 @@ void Simulation::cycle() {
 #pragma omp parallel for schedule(static) num_threads(nt) if (m > kParallelThreshold)
         for (std::size_t k = 0; k < m; ++k) {
             const ParticleIndex i = im.pairI[k], j = im.pairJ[k];
-            const Vec3 d = pos[j] - pos[i];
-            const double dist = d.norm();
-            const double overlap = rad[i] + rad[j] - dist;
-            if (overlap <= 0.0) {
+            const ContactFrame fr = contactFrame(pos[i], pos[j], rad[i], rad[j]);
+            if (fr.overlap <= 0.0) {
                 im.pairShear[k].setZero();
                 continue;
             }
-            const Vec3 nrm = d / dist;
-            const Vec3 armI = (rad[i] - 0.5 * overlap) * nrm, armJ = armI - d;
-            const Vec3 vrel = (vel[j] + omg[j].cross(armJ)) - (vel[i] + omg[i].cross(armI));
+            const Vec3& nrm = fr.nrm;
+            const double overlap = fr.overlap;
+            const Vec3 vrel = (vel[j] + omg[j].cross(fr.armJ)) - (vel[i] + omg[i].cross(fr.armI));
             const Vec3 du = vrel * dt;
             const double kn = Kernels::pairKn(cm, rad[i], rad[j]);
             const double ks = kn / cm.stiffnessRatio;
