@@ -1,5 +1,4 @@
 #include <agedem/engine/BondStore.hpp>
-#include <agedem/engine/ParticleStore.hpp>
 
 namespace agedem::engine {
 
@@ -35,41 +34,6 @@ void BondStore::markBroken(BondIndex b) {
     if (state[b] == BondState::Broken) return;
     state[b] = BondState::Broken;
     --m_activeCount;
-}
-
-void BondStore::remapParticles(const std::vector<ParticleIndex>& oldToNew) {
-    std::size_t out = 0;
-    m_activeCount = 0;
-    for (std::size_t b = 0; b < size(); ++b) {
-        const ParticleIndex ni = oldToNew[i[b]], nj = oldToNew[j[b]];
-        if (ni == ParticleStore::kRemoved || nj == ParticleStore::kRemoved) continue;
-        id[out] = id[b];
-        i[out] = ni;
-        j[out] = nj;
-        radius[out] = radius[b];
-        radius0[out] = radius0[b];
-        knBar[out] = knBar[b];
-        ksBar[out] = ksBar[b];
-        sigmaC[out] = sigmaC[b];
-        tauC[out] = tauC[b];
-        restLength[out] = restLength[b];
-        shear[out] = shear[b];
-        twist[out] = twist[b];
-        bend[out] = bend[b];
-        normal[out] = normal[b];
-        state[out] = state[b];
-        if (state[out] == BondState::Active) ++m_activeCount;
-        ++out;
-    }
-    for (auto* v : {&radius, &radius0, &knBar, &ksBar, &sigmaC, &tauC, &restLength, &twist})
-        v->resize(out);
-    id.resize(out);
-    i.resize(out);
-    j.resize(out);
-    shear.resize(out);
-    bend.resize(out);
-    normal.resize(out);
-    state.resize(out);
 }
 
 }  // namespace agedem::engine

@@ -10,6 +10,7 @@
 #include <cmath>
 #include <fstream>
 #include <iostream>
+#include <numbers>
 #include <vector>
 
 namespace agedem::scenario {
@@ -38,9 +39,9 @@ Assembly buildAssembly(std::size_t particles, std::uint64_t seed, int threads) {
     Assembly a;
     const double r = 0.36e-6;
     // Cylinder 6 um thick whose radius gives ~particles at porosity 0.38.
-    const double solid = static_cast<double>(particles) * 4.0 / 3.0 * M_PI * r * r * r;
+    const double solid = static_cast<double>(particles) * 4.0 / 3.0 * std::numbers::pi * r * r * r;
     const double h = 6e-6;
-    const double R = std::sqrt(solid / 0.62 / (M_PI * h));
+    const double R = std::sqrt(solid / 0.62 / (std::numbers::pi * h));
     PackingSpec ps;
     ps.domain = CylinderDomain{Vec3(0, 0, 0.5 * h), R, h};
     ps.radius = RadiusField::uniform(r, 0.25);
@@ -69,7 +70,7 @@ Assembly buildAssembly(std::size_t particles, std::uint64_t seed, int threads) {
     a.sim.addWall(lid, ContactMaterial{});
     ServoSettings s;
     s.wall = 1;
-    s.targetForce = 1222e6 * M_PI * R * R * 0.5;  // about half the paper's sigma_rr
+    s.targetForce = 1222e6 * std::numbers::pi * R * R * 0.5;  // about half the paper's sigma_rr
     s.maxSpeed = 1e-3 * r;
     s.tolerance = 1e-3;
     a.sim.enableServo(s);
@@ -144,20 +145,17 @@ int runBench(const BenchOptions& o) {
                     worst = static_cast<BondIndex>(b);
                 }
             }
-            std::vector<double> relaxMs;
-            std::vector<double> relaxCycles;
             sim.breakBond(worst, FailureCause::StressCorrosion);
             t0 = Clock::now();
             const RelaxResult after = sim.relax(rs);
-            relaxMs.push_back(secondsSince(t0) * 1e3);
-            relaxCycles.push_back(static_cast<double>(after.cycles));
+            const double afterMs = secondsSince(t0) * 1e3;
             std::cout << "  re-equilibration after one bond failure: " << after.cycles
-                      << " cycles, " << relaxMs.back() << " ms ("
-                      << (after.converged ? "converged" : after.message) << ")\n";
+                      << " cycles, " << afterMs << " ms ("
+                      << (after.converged ? "converged" : after.message) << ")" << std::endl;
             out["relax_load_cycles"] = first.cycles;
             out["relax_load_ms"] = firstS * 1e3;
             out["relax_after_failure_cycles"] = after.cycles;
-            out["relax_after_failure_ms"] = relaxMs.back();
+            out["relax_after_failure_ms"] = afterMs;
         }
     }
     out["bond_evals_per_s"] = evals1;

@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <fstream>
+#include <optional>
 #include <set>
 #include <sstream>
 
@@ -40,6 +41,14 @@ class TableReader {
         const double v = number(key, fallback);
         if (!(v > 0.0)) fail(key, "must be > 0, got " + str(v));
         return v;
+    }
+    /// A positive number, or nothing when the key is absent.
+    std::optional<double> optionalPositive(const std::string& key) {
+        if (!has(key)) {
+            m_used.insert(key);
+            return std::nullopt;
+        }
+        return positive(key, 0.0);
     }
     double nonNegative(const std::string& key, double fallback) {
         const double v = number(key, fallback);
@@ -154,18 +163,9 @@ void parseGeometry(TableReader& r, GeometrySpec& g) {
     g.porosity = r.inRange("porosity", g.porosity, 0.0, 1.0, true, true);
     g.particleRadius = r.positive("particle_radius", g.particleRadius);
     g.radiusSpread = r.inRange("radius_spread", g.radiusSpread, 0.0, 1.0, false, true);
-    if (r.has("radius_near"))
-        g.radiusNear = r.positive("radius_near", 1.0);
-    else
-        r.number("radius_near", 0.0);
-    if (r.has("radius_far"))
-        g.radiusFar = r.positive("radius_far", 1.0);
-    else
-        r.number("radius_far", 0.0);
-    if (r.has("grading_length"))
-        g.gradingLength = r.positive("grading_length", 1.0);
-    else
-        r.number("grading_length", 0.0);
+    g.radiusNear = r.optionalPositive("radius_near");
+    g.radiusFar = r.optionalPositive("radius_far");
+    g.gradingLength = r.optionalPositive("grading_length");
     if (g.radiusNear.has_value() != g.radiusFar.has_value())
         r.fail("radius_near", "radius_near and radius_far go together");
     g.density = r.positive("density", g.density);
@@ -243,11 +243,9 @@ void parseClock(TableReader& r, corrosion::ClockSettings& c) {
                        ? corrosion::LoadModelKind::FrozenLoad
                        : corrosion::LoadModelKind::FrozenDeformation;
     ev.relaxAfterImplosion = r.boolean("relax_after_implosion", ev.relaxAfterImplosion);
-    if (r.has("step")) {  // a fixed step; absent = PSC automatic step
+    if (const auto step = r.optionalPositive("step")) {  // fixed step; absent = PSC automatic
         c.stepped.automatic = false;
-        c.stepped.fixedStep = r.positive("step", 1.0);
-    } else {
-        r.number("step", 0.0);
+        c.stepped.fixedStep = *step;
     }
     c.stepped.autoFraction =
         r.inRange("auto_fraction", c.stepped.autoFraction, 0.0, 1.0, true, false);

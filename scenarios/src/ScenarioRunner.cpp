@@ -142,10 +142,7 @@ int runCommand(const fs::path& scene, const std::string& outOverride) {
     RunResult run;
     try {
         run = runScene(spec);
-    } catch (const ParameterError& e) {
-        std::cerr << "agedem: " << scene.string() << ": " << e.what() << "\n";
-        return 2;
-    } catch (const std::invalid_argument& e) {
+    } catch (const std::invalid_argument& e) {  // engine::ParameterError included
         std::cerr << "agedem: " << scene.string() << ": " << e.what() << "\n";
         return 2;
     }
@@ -281,7 +278,12 @@ int compareCommand(const fs::path& scene, const fs::path& outDir, bool quick) {
         ScenarioSpec s = spec;
         s.clock = r.settings;
         spdlog::info("compare: {} {}", r.clock, r.setting);
-        r.result = runScene(s);
+        try {
+            r.result = runScene(s);
+        } catch (const std::invalid_argument& e) {  // engine::ParameterError included
+            std::cerr << "agedem: " << scene.string() << ": " << e.what() << "\n";
+            return 2;
+        }
         std::string tag = r.clock + "_" + r.setting;
         for (char& ch : tag)
             if (!std::isalnum(static_cast<unsigned char>(ch)) && ch != '.') ch = '_';

@@ -190,3 +190,21 @@ TEST(Composition, OnlyRequestedEffectsExistAndAbsentOnesCostNothing) {
     full.setGravity(Vec3(0, 0, -9.81));
     EXPECT_EQ(full.effects(), (std::vector<std::string>{"bonds", "contacts", "walls", "gravity"}));
 }
+
+TEST(ParticleStore, RemoveIfKeepsOrderAndStableIds) {
+    // Carving removes particles before bonding: survivors keep their order and stable ids.
+    ParticleStore ps;
+    for (int k = 0; k < 6; ++k) ps.add(Vec3(k, 0, 0), 0.1 * (k + 1), 2650);
+    const auto map = ps.removeIf({true, false, true, false, false, true});
+    ASSERT_EQ(ps.size(), 3u);
+    EXPECT_EQ(map[0], ParticleStore::kRemoved);
+    EXPECT_EQ(map[1], 0u);
+    EXPECT_EQ(map[3], 1u);
+    EXPECT_EQ(map[4], 2u);
+    EXPECT_EQ(ps.id(), (std::vector<ParticleId>{1, 3, 4}));
+    EXPECT_DOUBLE_EQ(ps.position()[2].x(), 4.0);
+    EXPECT_DOUBLE_EQ(ps.radius()[1], 0.4);
+    EXPECT_EQ(ps.indexOf(3), 1u);
+    EXPECT_EQ(ps.indexOf(2), ParticleStore::kRemoved);
+    EXPECT_THROW(ps.removeIf({true}), ParameterError);
+}

@@ -46,10 +46,6 @@ class BondStore {
     void markBroken(BondIndex b);
     bool isActive(BondIndex b) const { return state[b] == BondState::Active; }
 
-    /// Remaps particle indices after ParticleStore::removeIf; bonds to removed particles are
-    /// deleted (not recorded as failures).
-    void remapParticles(const std::vector<ParticleIndex>& oldToNew);
-
     // SoA columns.
     std::vector<BondId> id;
     std::vector<ParticleIndex> i, j;
