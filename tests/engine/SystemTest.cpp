@@ -107,8 +107,9 @@ TEST(Relaxation, ReportsFailureWhenTheSystemCannotEquilibrate) {
     EXPECT_NE(res.message.find("servo error"), std::string::npos) << res.message;
 }
 
-TEST(Relaxation, ReportsNumericalInstability) {
-    // Physical masses with a step far above the critical one blow up; relax must say so.
+TEST(Relaxation, ReportsFailureWithAnUnstableStep) {
+    // Physical masses with a step far above the critical one: relax must report that it did not
+    // converge (as instability or as non-convergence), never return "converged".
     Simulation sim;
     buildBondedBlock(sim, 3, 3, 3, 1e-5, 5);
     sim.applyLoad(0, Vec3(1e-3, 0, 0));
