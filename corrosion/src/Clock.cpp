@@ -61,6 +61,8 @@ void ClockSettings::validate() const {
         } catch (const engine::ParameterError& e) {
             fail("event.integrator", e.what());
         }
+        if (!(event.learningFraction > 0.0 && event.learningFraction <= 1.0))
+            fail("event.learningFraction", "must be in (0, 1], got " + str(event.learningFraction));
     }
 }
 
@@ -98,21 +100,28 @@ class ClockRun {
         m_report.failures = m_sim.failures().size() - m_failuresBefore;
         m_report.wallSeconds =
             std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+        m_report.corrosionSeconds = std::max(
+            0.0, m_report.wallSeconds - m_report.loadApplicationSeconds - m_report.relaxSeconds);
         logger()->info(
             "clock ({}): {} at t = {} s: {} failures, {} relaxations ({} cycles), "
-            "{} steps, worst servo error {:.3g}, {:.2f} s",
+            "{} steps, worst servo error {:.3g}, {:.2f} s ({:.2f} s relaxing, {:.2f} s corroding)",
             m_settings.kind == ClockKind::Event ? "event" : "stepped",
             m_report.completed ? "completed" : "stopped", m_sim.time(), m_report.failures,
             m_report.relaxations, m_report.relaxCycles, m_report.steps, m_report.worstServoError,
-            m_report.wallSeconds);
+            m_report.wallSeconds, m_report.relaxSeconds, m_report.corrosionSeconds);
         return std::move(m_report);
     }
 
   private:
+    /// m: servo platen displacement along its normal since the t = 0 equilibrium.
+    double convergenceNow() const {
+        return (m_sim.wall(m_servoWall).point - m_platen0).dot(m_normal);
+    }
+
     ConvergenceSample sample(double t) const {
         ConvergenceSample s;
         s.time = t;
-        s.convergence = (m_sim.wall(m_servoWall).point - m_platen0).dot(m_normal);
+        s.convergence = convergenceNow();
         s.platenForce = m_sim.wallForce(m_servoWall);
         s.failures = m_sim.failures().size() - m_failuresAfterLoad;
         const engine::BondStore& bs = *m_sim.bonds();
@@ -123,7 +132,10 @@ class ClockRun {
 
     /// Relaxes after an event/step; false (and the engine's message) if it did not converge.
     bool relax() {
+        const auto start = std::chrono::steady_clock::now();
         const engine::RelaxResult r = m_sim.relax(m_settings.relax);
+        m_report.relaxSeconds +=
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
         ++m_report.relaxations;
         m_report.relaxCycles += r.cycles;
         if (!r.converged) {
@@ -159,39 +171,137 @@ class ClockRun {
 
     // ---- event clock (physics.md 5.3) ----
 
-    /// Fills the static data and the frozen load model from the current equilibrium.
-    void refill(CorrodingBonds& cb, FrozenDeformation& fd, FrozenLoad& fl) const {
+    /// The three load models and what they learn; one of them is used (settings.event.loadModel).
+    struct EventModels {
+        CorrodingBonds bonds;
+        FrozenDeformation frozenDeformation;
+        FrozenLoad frozenLoad;
+        LearnedRedistribution redistribution;
+        RedistributionLearner learner;
+        std::size_t windowFailureIndex = 0;  // m_sim.failures() index where the window began
+        std::size_t windowsLearned = 0;
+        std::size_t windowsDiscarded = 0;
+        bool hasLearned = false;  // rho holds a learned window (not the 0 fallback)
+
+        const BondLoadModel& active(LoadModelKind kind) const {
+            switch (kind) {
+                case LoadModelKind::FrozenLoad: return frozenLoad;
+                case LoadModelKind::LearnedRedistribution: return redistribution;
+                default: return frozenDeformation;
+            }
+        }
+    };
+
+    /// Fills the static data and the load model from the current equilibrium.
+    void refill(EventModels& m) {
         const engine::BondStore& bs = *m_sim.bonds();
-        cb.assignFrom(bs);
-        const std::size_t n = cb.size();
-        const bool frozenLoad = m_settings.event.loadModel == LoadModelKind::FrozenLoad;
-        if (frozenLoad)
-            fl.resize(n);
-        else
-            fd.resize(n);
+        m.bonds.assignFrom(bs);
+        const std::size_t n = m.bonds.size();
+        const LoadModelKind kind = m_settings.event.loadModel;
+        if (kind == LoadModelKind::FrozenLoad) {
+            m.frozenLoad.resize(n);
+            for (std::size_t i = 0; i < n; ++i) {
+                const auto b = static_cast<engine::BondIndex>(i);
+                const engine::pbond::Deformation d = bs.isActive(b)
+                                                         ? m_sim.bondDeformation(b)
+                                                         : engine::pbond::Deformation{0, 0, 0, 0};
+                m.frozenLoad.assignFromDeformation(i, d, bs.radius[i], bs.knBar[i], bs.ksBar[i]);
+            }
+            return;
+        }
+        FrozenDeformation& fd = kind == LoadModelKind::LearnedRedistribution
+                                    ? m.redistribution.frozen
+                                    : m.frozenDeformation;
+        fd.resize(n);
+        std::vector<engine::pbond::Stress> actual(n, engine::pbond::Stress{0.0, 0.0});
         for (std::size_t i = 0; i < n; ++i) {
             const auto b = static_cast<engine::BondIndex>(i);
             const engine::pbond::Deformation d =
                 bs.isActive(b) ? m_sim.bondDeformation(b) : engine::pbond::Deformation{0, 0, 0, 0};
-            if (frozenLoad)
-                fl.assignFromDeformation(i, d, bs.radius[i], bs.knBar[i], bs.ksBar[i]);
-            else
-                fd.assign(i, d, bs.knBar[i], bs.ksBar[i]);
+            fd.assign(i, d, bs.knBar[i], bs.ksBar[i]);
+            actual[i] = fd.stress(i, 2.0 * bs.radius[i]);
+        }
+        if (kind != LoadModelKind::LearnedRedistribution) return;
+
+        // Learn the redistribution over the window that ends at this equilibrium, then make this
+        // equilibrium the model's reference (LoadRedistribution.hpp).
+        LearnedRedistribution& lr = m.redistribution;
+        const std::vector<double> d = CorrodingBonds::diametersOf(bs);
+        const bool wasSized = lr.rhoSigma.size() == n;
+        lr.resize(n);
+        if (!wasSized) {
+            std::fill(lr.rhoSigma.begin(), lr.rhoSigma.end(), 0.0);
+            std::fill(lr.rhoTau.begin(), lr.rhoTau.end(), 0.0);
+        }
+        bool startWindow = !m.learner.hasWindow();
+        if (!startWindow) {
+            const auto& failures = m_sim.failures();
+            const bool broken = std::any_of(
+                failures.begin() + static_cast<std::ptrdiff_t>(m.windowFailureIndex),
+                failures.end(), [](const engine::BondFailure& f) {
+                    return f.cause != engine::FailureCause::Implosion;
+                });
+            startWindow = m.learner.learn(actual, d, m.bonds.intact, convergenceNow(), broken, lr);
+            if (startWindow) {
+                ++(broken ? m.windowsDiscarded : m.windowsLearned);
+                m.hasLearned = !broken;
+            }
+        }
+        for (std::size_t i = 0; i < n; ++i) {
+            lr.diameter[i] = d[i];
+            const bool corroding = m.bonds.intact[i] && m_law.isActive(actual[i].sigma);
+            lr.shedWeight[i] =
+                corroding ? actual[i].sigma * engine::pbond::section(0.5 * d[i]).area : 0.0;
+        }
+        lr.indexContributors();
+        if (startWindow) {
+            m.learner.startWindow(lr.frozen, d, lr.shedWeight, convergenceNow());
+            m.windowFailureIndex = m_sim.failures().size();
         }
     }
 
+    /// The redistribution model has nothing learned at the start and after a discarded window:
+    /// frozen deformation is its fallback, so that interval ends early (eps x learningFraction)
+    /// to learn from a short window instead of running a long one on the biased model.
+    double triggerFraction(const EventModels& m) const {
+        const EventClockSettings& ev = m_settings.event;
+        if (ev.loadModel != LoadModelKind::LearnedRedistribution || m.hasLearned) return -1.0;
+        return ev.integrator.reequilibrationFraction * ev.learningFraction;
+    }
+
+    /// Output sample at time t predicted from the last equilibrium (EventClockSettings::
+    /// predictOutputs): bonds broken since then count as fully shed.
+    void recordPredicted(double t, const EventModels& m, std::span<const double> d) {
+        if (m_nextOutput >= m_settings.outputTimes.size() ||
+            t < m_settings.outputTimes[m_nextOutput])
+            return;
+        const engine::BondStore& bs = *m_sim.bonds();
+        std::vector<double> trial(d.begin(), d.end());
+        for (std::size_t i = 0; i < trial.size(); ++i)
+            if (!bs.isActive(static_cast<engine::BondIndex>(i))) trial[i] = 0.0;
+        ConvergenceSample s = sample(m_settings.outputTimes[m_nextOutput]);
+        s.convergence += m.redistribution.rhoPlaten * m.redistribution.shedLoad(trial);
+        m_report.samples.push_back(s);
+        ++m_nextOutput;
+    }
+
     void runEvent() {
-        CorrodingBonds cb;
-        FrozenDeformation fd;
-        FrozenLoad fl;
-        const BondLoadModel& model = m_settings.event.loadModel == LoadModelKind::FrozenLoad
-                                         ? static_cast<const BondLoadModel&>(fl)
-                                         : static_cast<const BondLoadModel&>(fd);
-        refill(cb, fd, fl);
+        EventModels models;
+        const bool predictOutputs =
+            m_settings.event.predictOutputs &&
+            m_settings.event.loadModel == LoadModelKind::LearnedRedistribution;
+        const BondLoadModel& model = models.active(m_settings.event.loadModel);
+        refill(models);
         // One integrator for the whole run: bond slots never move during a run.
-        DiameterIntegrator integrator(m_law, cb, model, m_settings.event.integrator);
-        integrator.reinit(m_sim.time(), CorrodingBonds::diametersOf(*m_sim.bonds()));
-        const auto finish = [&] { m_report.integrator = integrator.stats(); };
+        DiameterIntegrator integrator(m_law, models.bonds, model, m_settings.event.integrator);
+        integrator.reinit(m_sim.time(), CorrodingBonds::diametersOf(*m_sim.bonds()),
+                          triggerFraction(models));
+        const auto finish = [&] {
+            m_report.integrator = integrator.stats();
+            if (m_settings.event.loadModel == LoadModelKind::LearnedRedistribution)
+                logger()->info("clock: redistribution learned over {} windows ({} discarded)",
+                               models.windowsLearned, models.windowsDiscarded);
+        };
         for (;;) {
             // Nothing corroding: ask for +inf, so that the integrator reports Quiescent (or the
             // failures pending at the current time) without ever constructing a CVODE session.
@@ -234,6 +344,17 @@ class ClockRun {
                     logger()->debug("clock: t = {} s: stop time", res.time);
                     break;
             }
+            if (res.status == AdvanceStatus::StopTime && predictOutputs) {
+                // No relaxation: the platen is still at the last equilibrium; add the learned
+                // response to the load shed since then, and keep integrating (no reinit).
+                recordPredicted(res.time, models, integrator.diameters());
+                if (res.time >= m_settings.endTime) {
+                    m_report.completed = true;
+                    m_report.message = "reached endTime";
+                    break;
+                }
+                continue;
+            }
             if (!relax()) {
                 finish();
                 return;
@@ -246,8 +367,9 @@ class ClockRun {
                     break;
                 }
             }
-            refill(cb, fd, fl);
-            integrator.reinit(m_sim.time(), CorrodingBonds::diametersOf(*m_sim.bonds()));
+            refill(models);
+            integrator.reinit(m_sim.time(), CorrodingBonds::diametersOf(*m_sim.bonds()),
+                              triggerFraction(models));
         }
         finish();
     }

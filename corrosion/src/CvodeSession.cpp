@@ -65,7 +65,9 @@ std::shared_ptr<spdlog::logger> logger() {
         std::make_shared<spdlog::logger>("corrosion", spdlog::default_logger()->sinks().begin(),
                                          spdlog::default_logger()->sinks().end());
     try {
-        spdlog::register_logger(created);
+        // initialize_logger (not register_logger) applies the global level, so that
+        // `agedem --log debug` reaches this logger too.
+        spdlog::initialize_logger(created);
     } catch (const spdlog::spdlog_ex&) {
         // Another module registered it between get() and here.
         if (auto existing = spdlog::get("corrosion")) return existing;

@@ -48,7 +48,8 @@ DiameterIntegrator::DiameterIntegrator(const CorrosionLaw& law, const CorrodingB
 DiameterIntegrator::~DiameterIntegrator() = default;
 
 std::size_t DiameterIntegrator::corrodingCount() const {
-    return static_cast<std::size_t>(std::count(m_corroding.begin(), m_corroding.end(), 1));
+    return static_cast<std::size_t>(
+        std::count(m_state.begin(), m_state.end(), SlotState::Corroding));
 }
 
 double DiameterIntegrator::stressEvalDiameter(std::size_t i, double d) const {
@@ -58,16 +59,35 @@ double DiameterIntegrator::stressEvalDiameter(std::size_t i, double d) const {
 
 void DiameterIntegrator::rhs(double /*t*/, std::span<const double> y, std::span<double> ydot) {
     // physics.md 5.1: dD/dt = -beta1 exp(beta2 sigma(D)/sigma_c) (smooth extension, no tests).
+    // y holds only the bonds of the system (m_system); a bond that failed since the last restart
+    // keeps its rate at failure, so the right-hand side stays continuous and CVODE needs no
+    // restart (its y entry is then a dummy: m_d keeps the diameter at failure).
     const double logBeta1 = std::log(m_law.beta1);
-    for (std::size_t i = 0; i < y.size(); ++i) {
-        if (!m_corroding[i]) {
-            ydot[i] = 0.0;
+    prepareModel(y);
+    for (std::size_t k = 0; k < y.size(); ++k) {
+        const std::size_t i = m_system[k];
+        if (m_state[i] != SlotState::Corroding) {
+            ydot[k] = m_state[i] == SlotState::Spent ? m_spentRate[i] : 0.0;
             continue;
         }
-        const double sigma = m_model->stress(i, stressEvalDiameter(i, y[i])).sigma;
-        const double ratio = std::min(sigma / m_bonds->sigmaC[i], kMaxStressRatio);
-        ydot[i] = -clampedExp(logBeta1 + m_law.beta2 * ratio);
+        ydot[k] = rateAt(i, y[k], logBeta1);
     }
+}
+
+void DiameterIntegrator::prepareModel(std::span<const double> y) {
+    for (std::size_t k = 0; k < y.size(); ++k) {
+        const std::size_t i = m_system[k];
+        m_trial[i] = m_state[i] == SlotState::Corroding ? y[k]
+                     : m_state[i] == SlotState::Spent   ? 0.0
+                                                        : m_d[i];
+    }
+    m_model->prepare(m_trial);
+}
+
+double DiameterIntegrator::rateAt(std::size_t i, double d, double logBeta1) const {
+    const double sigma = m_model->stress(i, stressEvalDiameter(i, d)).sigma;
+    const double ratio = std::min(sigma / m_bonds->sigmaC[i], kMaxStressRatio);
+    return -clampedExp(logBeta1 + m_law.beta2 * ratio);
 }
 
 namespace {
@@ -79,23 +99,25 @@ double trigger(double d, double dRef, double d0, double eps) {
 }  // namespace
 
 void DiameterIntegrator::roots(double /*t*/, std::span<const double> y, std::span<double> g) {
-    const double eps = m_settings.reequilibrationFraction;
-    for (std::size_t i = 0; i < y.size(); ++i) {
-        double* gi = g.data() + i * kRootsPerBond;
-        if (!m_corroding[i]) {
+    const double eps = m_eps;
+    prepareModel(y);
+    for (std::size_t k = 0; k < y.size(); ++k) {
+        const std::size_t i = m_system[k];
+        double* gi = g.data() + k * kRootsPerBond;
+        if (m_state[i] != SlotState::Corroding) {
             std::fill(gi, gi + kRootsPerBond, kHeld);
             continue;
         }
-        const engine::pbond::Stress s = m_model->stress(i, stressEvalDiameter(i, y[i]));
+        const engine::pbond::Stress s = m_model->stress(i, stressEvalDiameter(i, y[k]));
         const double sigmaC = m_bonds->sigmaC[i];
         gi[kTension] = 1.0 - s.sigma / sigmaC;
         gi[kShear] = 1.0 - s.tau / m_bonds->tauC[i];
-        gi[kImplosion] = y[i] / m_bonds->diameter0[i] - m_law.implosionFraction;
+        gi[kImplosion] = y[k] / m_bonds->diameter0[i] - m_law.implosionFraction;
         // Re-equilibration trigger on the bond's stiffness (kn_bar A ~ D^2) measured against its
         // initial value: fires when (D/D0)^2 has dropped by eps since the last equilibrium, so a
         // bond near the end of its life (little stiffness left to redistribute) does not
         // dominate the trigger the way a relative test on D would.
-        gi[kTrigger] = eps > 0.0 ? trigger(y[i], m_dRef[i], m_bonds->diameter0[i], eps) : kHeld;
+        gi[kTrigger] = eps > 0.0 ? trigger(y[k], m_dRef[i], m_bonds->diameter0[i], eps) : kHeld;
         gi[kDeactivation] = (s.sigma - m_law.activationStress) / sigmaC;
     }
 }
@@ -121,27 +143,35 @@ IntegratorStats DiameterIntegrator::stats() const {
 }
 
 void DiameterIntegrator::restartSession(double t) {
-    const std::size_t n = m_d.size();
+    // The system is the bonds corroding now; failed and idle slots are left out, so the cost of
+    // a step (right-hand side, roots, norms) scales with the corroding bonds, not all bonds.
+    m_system.clear();
+    for (std::size_t i = 0; i < m_state.size(); ++i)
+        if (m_state[i] == SlotState::Corroding) m_system.push_back(i);
+    for (std::size_t i = 0; i < m_state.size(); ++i)
+        if (m_state[i] == SlotState::Spent) m_state[i] = SlotState::Idle;
+    const std::size_t n = m_system.size();
+    m_y.resize(n);
+    for (std::size_t k = 0; k < n; ++k) m_y[k] = m_d[m_system[k]];
+    accumulateStats();
     if (m_session && m_session->size() == n) {
-        accumulateStats();
-        m_session->reinit(t, m_d);
+        m_session->reinit(t, m_y);
         ++m_reinits;
     } else {
-        accumulateStats();
-        m_session.reset();  // SUNDIALS 6.4 cannot resize: recreate (compaction)
-        m_session.emplace(n, n * kRootsPerBond, static_cast<CvodeProblem&>(*this), t, m_d,
+        m_session.reset();  // SUNDIALS 6.4 cannot resize: recreate
+        m_session.emplace(n, n * kRootsPerBond, static_cast<CvodeProblem&>(*this), t, m_y,
                           CvodeOptions{m_settings.method, 100000, 0.0});
         m_session->setRootDirection(std::vector<int>(n * kRootsPerBond, -1));
         m_rootsFound.assign(n * kRootsPerBond, 0);
         ++m_done.sessions;
     }
     m_absTol.resize(n);
-    for (std::size_t i = 0; i < n; ++i)
-        m_absTol[i] = m_settings.absTolFraction * m_bonds->diameter0[i];
+    for (std::size_t k = 0; k < n; ++k)
+        m_absTol[k] = m_settings.absTolFraction * m_bonds->diameter0[m_system[k]];
     m_session->setTolerances(m_settings.relTol, m_absTol);
 }
 
-void DiameterIntegrator::reinit(double t, std::span<const double> d) {
+void DiameterIntegrator::reinit(double t, std::span<const double> d, double triggerFraction) {
     const std::size_t n = d.size();
     if (m_bonds->size() != n || m_bonds->sigmaC.size() != n || m_bonds->tauC.size() != n ||
         m_bonds->intact.size() != n || m_model->size() != n)
@@ -150,9 +180,13 @@ void DiameterIntegrator::reinit(double t, std::span<const double> d) {
     if (!std::isfinite(t))
         throw engine::ParameterError("corrosion.integrator.reinit: t not finite");
     m_t = t;
+    m_eps = triggerFraction >= 0.0 ? triggerFraction : m_settings.reequilibrationFraction;
     m_d.assign(d.begin(), d.end());
     m_dRef = m_d;
-    m_corroding.assign(n, 0);
+    m_state.assign(n, SlotState::Idle);
+    m_spentRate.assign(n, 0.0);
+    m_trial = m_d;
+    m_model->prepare(m_trial);
     m_pending.clear();
     for (std::size_t i = 0; i < n; ++i) {
         if (!m_bonds->intact[i]) continue;
@@ -172,7 +206,7 @@ void DiameterIntegrator::reinit(double t, std::span<const double> d) {
             f.limit = FailureLimit::Shear;
             m_pending.push_back(f);
         } else if (m_law.isActive(s.sigma)) {
-            m_corroding[i] = 1;
+            m_state[i] = SlotState::Corroding;
         }
     }
     if (corrodingCount() > 0) restartSession(t);
@@ -180,9 +214,10 @@ void DiameterIntegrator::reinit(double t, std::span<const double> d) {
 
 double DiameterIntegrator::timeScaleGuess() const {
     // Smallest constant-rate time to implosion: only a scale for CVODE's first step.
+    // (The model was prepared at the last evaluation point, close enough for a scale.)
     double tMin = kInf;
-    for (std::size_t i = 0; i < m_d.size(); ++i) {
-        if (!m_corroding[i]) continue;
+    for (const std::size_t i : m_system) {
+        if (m_state[i] != SlotState::Corroding) continue;
         const double s = m_model->stress(i, m_d[i]).sigma;
         const double dd = m_d[i] - m_law.implosionFraction * m_bonds->diameter0[i];
         tMin = std::min(tMin, m_law.timeToShrink(dd, s, m_bonds->sigmaC[i]));
@@ -230,11 +265,13 @@ AdvanceResult DiameterIntegrator::advance(double tStop) {
         if (++steps > m_settings.maxStepsPerAdvance)
             throw SolverError("corrosion.integrator.advance: maxStepsPerAdvance exceeded");
         const std::span<const double> y = m_session->y();
-        for (std::size_t i = 0; i < y.size(); ++i) {
-            if (!std::isfinite(y[i]))
+        for (std::size_t k = 0; k < y.size(); ++k) {
+            const std::size_t i = m_system[k];
+            if (m_state[i] != SlotState::Corroding) continue;  // failed: D frozen at failure
+            if (!std::isfinite(y[k]))
                 throw SolverError("corrosion.integrator.advance: non-finite diameter");
+            m_d[i] = y[k];
         }
-        std::copy(y.begin(), y.end(), m_d.begin());
         m_t = t;
 
         if (status == CvodeSession::Status::StopTime) {
@@ -250,10 +287,13 @@ AdvanceResult DiameterIntegrator::advance(double tStop) {
 
         // Root return: collect every root at this instant (CVODE groups simultaneous ones).
         m_session->rootInfo(m_rootsFound);
+        prepareModel(m_session->y());
         bool deactivated = false;
-        for (std::size_t i = 0; i < m_d.size(); ++i) {
-            if (!m_corroding[i]) continue;
-            const int* r = m_rootsFound.data() + i * kRootsPerBond;
+        const double logBeta1 = std::log(m_law.beta1);
+        for (std::size_t k = 0; k < m_system.size(); ++k) {
+            const std::size_t i = m_system[k];
+            if (m_state[i] != SlotState::Corroding) continue;
+            const int* r = m_rootsFound.data() + k * kRootsPerBond;
             const engine::pbond::Stress s = m_model->stress(i, stressEvalDiameter(i, m_d[i]));
             CorrosionFailure f{static_cast<engine::BondIndex>(i),
                                m_t,
@@ -266,7 +306,9 @@ AdvanceResult DiameterIntegrator::advance(double tStop) {
                           : r[kShear] != 0 ? FailureLimit::Shear
                                            : FailureLimit::Implosion;
                 result.failures.push_back(f);
-                m_corroding[i] = 0;
+                // Keep the rate at failure: y' stays continuous, no CVODE restart needed.
+                m_spentRate[i] = rateAt(i, m_d[i], logBeta1);
+                m_state[i] = SlotState::Spent;
                 continue;
             }
             if (r[kTrigger] != 0) {
@@ -274,15 +316,14 @@ AdvanceResult DiameterIntegrator::advance(double tStop) {
                 m_dRef[i] = m_d[i];  // re-arm: the next trigger is eps below this diameter
             }
             if (r[kDeactivation] != 0) {
-                m_corroding[i] = 0;
+                m_state[i] = SlotState::Idle;
                 deactivated = true;
             }
         }
-        if (!result.failures.empty() || !result.triggered.empty() || deactivated) {
-            // The right-hand side jumped (bonds switched off): restart from this instant so that
-            // a further advance() without reinit() stays consistent.
-            if (corrodingCount() > 0) restartSession(m_t);
-        }
+        // A deactivated bond's rate jumps to 0 (below sigma_a the law is off): the right-hand
+        // side is discontinuous, so restart from this instant. Failures and triggers change no
+        // rate: CVODE keeps its history.
+        if (deactivated && corrodingCount() > 0) restartSession(m_t);
         if (!result.failures.empty()) {
             result.status = AdvanceStatus::Failure;
             result.time = m_t;

@@ -238,11 +238,15 @@ void parseClock(TableReader& r, corrosion::ClockSettings& c) {
     auto& ev = c.event;
     ev.integrator.relTol = r.inRange("rel_tol", ev.integrator.relTol, 0.0, 1.0, true, true);
     ev.integrator.reequilibrationFraction = r.inRange("eps", 0.02, 0.0, 1.0, false, true);
-    ev.loadModel = r.text("load_model", "frozen-deformation",
-                          {"frozen-deformation", "frozen-load"}) == "frozen-load"
-                       ? corrosion::LoadModelKind::FrozenLoad
-                       : corrosion::LoadModelKind::FrozenDeformation;
+    const std::string model = r.text("load_model", "frozen-deformation",
+                                     {"frozen-deformation", "frozen-load", "redistribution"});
+    ev.loadModel = model == "frozen-load"      ? corrosion::LoadModelKind::FrozenLoad
+                   : model == "redistribution" ? corrosion::LoadModelKind::LearnedRedistribution
+                                               : corrosion::LoadModelKind::FrozenDeformation;
     ev.relaxAfterImplosion = r.boolean("relax_after_implosion", ev.relaxAfterImplosion);
+    ev.predictOutputs = r.boolean("predict_outputs", ev.predictOutputs);
+    ev.learningFraction =
+        r.inRange("learning_fraction", ev.learningFraction, 0.0, 1.0, true, false);
     if (const auto step = r.optionalPositive("step")) {  // fixed step; absent = PSC automatic
         c.stepped.automatic = false;
         c.stepped.fixedStep = *step;

@@ -119,6 +119,8 @@ void writeRunOutputs(const ScenarioSpec& spec, const RunResult& run, const fs::p
     j["failures_by_cause"] = causes;
     j["relaxations"] = run.clock.relaxations;
     j["relax_cycles"] = run.clock.relaxCycles;
+    j["relax_wall_s"] = run.clock.relaxSeconds;
+    j["corrosion_wall_s"] = run.clock.corrosionSeconds;
     j["worst_servo_error"] = run.clock.worstServoError;
     j["clock_wall_s"] = run.clock.wallSeconds;
     j["load_application_wall_s"] = run.clock.loadApplicationSeconds;
@@ -292,7 +294,8 @@ int compareCommand(const fs::path& scene, const fs::path& outDir, bool quick) {
     const RunResult& ref = ladder.front().result;
     std::ostringstream csv;
     csv << "clock,setting,wall_s,relaxations,failures,max_convergence_error,failure_time_error,"
-           "relax_cycles,cvode_steps,cvode_rhs_evals,cvode_root_evals\n";
+           "relax_cycles,relax_wall_s,corrosion_wall_s,cvode_steps,cvode_rhs_evals,"
+           "cvode_root_evals\n";
     std::cout << std::left << std::setw(10) << "clock" << std::setw(26) << "setting"
               << std::setw(10) << "wall_s" << std::setw(13) << "relaxations" << std::setw(10)
               << "failures" << std::setw(14) << "max_conv_err"
@@ -303,7 +306,9 @@ int compareCommand(const fs::path& scene, const fs::path& outDir, bool quick) {
         const auto& c = r.result.clock;
         csv << r.clock << ",\"" << r.setting << "\"," << fmt(clockSeconds(r)) << ","
             << c.relaxations << "," << r.result.failures.size() << "," << fmt(r.maxConvergenceError)
-            << "," << fmt(r.failureTimeError) << "\n";
+            << "," << fmt(r.failureTimeError) << "," << c.relaxCycles << ","
+            << fmt(c.relaxSeconds) << "," << fmt(c.corrosionSeconds) << "," << c.integrator.steps
+            << "," << c.integrator.rhsEvals << "," << c.integrator.rootEvals << "\n";
         std::cout << std::left << std::setw(10) << r.clock << std::setw(26) << r.setting
                   << std::setw(10) << std::setprecision(4) << clockSeconds(r) << std::setw(13)
                   << c.relaxations << std::setw(10) << r.result.failures.size() << std::setw(14)

@@ -51,7 +51,10 @@ TEST(Clock, EventClockConvergesMonotonicallyAndBreaksBonds) {
     // Well above the servo noise.
     EXPECT_GT(r.samples.back().convergence, 100.0 * test::displacementNoise());
     EXPECT_EQ(r.failures, r.loadApplicationFailures + r.samples.back().failures);
-    EXPECT_EQ(r.integrator.sessions, 1);
+    // The CVODE system holds the corroding bonds only: a session is (re)built at most once per
+    // equilibrium, never inside an interval.
+    EXPECT_GE(r.integrator.sessions, 1);
+    EXPECT_LE(r.integrator.sessions, static_cast<long>(r.relaxations) + 1);
     std::printf(
         "event eps 0.1: %zu relaxations, %ld cycles, %zu failures, conv(T) = %.6e m, "
         "%.2f s\n",

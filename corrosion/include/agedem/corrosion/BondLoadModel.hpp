@@ -50,6 +50,10 @@ class BondLoadModel {
   public:
     virtual ~BondLoadModel() = default;
     virtual std::size_t size() const = 0;
+    /// Called with the trial diameters of every slot (m; 0 for a bond that failed since the
+    /// equilibrium) before the stress() calls of one evaluation, for models in which a bond's
+    /// stress depends on the other bonds (LearnedRedistribution). Default: nothing.
+    virtual void prepare(std::span<const double> /*d*/) const {}
     /// sigma (tension-positive) and tau (Pa) of bond i at diameter d (m, > 0).
     virtual engine::pbond::Stress stress(std::size_t i, double d) const = 0;
 };

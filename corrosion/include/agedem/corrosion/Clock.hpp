@@ -25,6 +25,7 @@
 
 #include <agedem/corrosion/CorrosionLaw.hpp>
 #include <agedem/corrosion/DiameterIntegrator.hpp>
+#include <agedem/corrosion/LoadRedistribution.hpp>
 #include <agedem/engine/Simulation.hpp>
 
 #include <cstddef>
@@ -35,7 +36,8 @@
 namespace agedem::corrosion {
 
 enum class ClockKind : std::uint8_t { Stepped, Event };
-enum class LoadModelKind : std::uint8_t { FrozenDeformation, FrozenLoad };
+/// How bond stresses evolve between equilibria (BondLoadModel.hpp, LoadRedistribution.hpp).
+enum class LoadModelKind : std::uint8_t { FrozenDeformation, FrozenLoad, LearnedRedistribution };
 
 /// PSC stepped clock (physics.md 5.2).
 struct SteppedClockSettings {
@@ -54,6 +56,13 @@ struct EventClockSettings {
     /// bond keeps at most lambda_imp^2 of its stiffness, so its removal is deferred to the next
     /// trigger or output relaxation (measured on scenarios/quick/contact-disk.toml).
     bool relaxAfterImplosion = false;
+    /// LearnedRedistribution only: while nothing is learned (start, discarded window) the
+    /// trigger fraction is eps x learningFraction (in (0, 1]).
+    double learningFraction = 0.2;
+    /// LearnedRedistribution only: output samples between equilibria are predicted by the
+    /// learned platen sensitivity (convergence = last equilibrium + rhoPlaten Lambda(t)) instead
+    /// of relaxing at every output time. Ignored (outputs relaxed) with the other models.
+    bool predictOutputs = true;
 };
 
 struct ClockSettings {
@@ -90,6 +99,10 @@ struct ClockReport {
     /// s of wall-clock time of the t = 0 relaxation alone (the same for both clocks); the
     /// clock's own cost is wallSeconds - loadApplicationSeconds.
     double loadApplicationSeconds = 0.0;
+    double relaxSeconds = 0.0;   ///< s of wall time in the relaxations after load application
+    /// s of wall time advancing the diameters: CVODE (event) or the corrosion steps (stepped),
+    /// including the per-step stress evaluations and the load-model refills.
+    double corrosionSeconds = 0.0;
     long steps = 0;              ///< stepped: corrosion steps; event: advance() calls
     IntegratorStats integrator;  ///< event clock only
     bool completed = false;      ///< reached endTime (or quiescent with all samples written)

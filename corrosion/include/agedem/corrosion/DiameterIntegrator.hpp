@@ -121,7 +121,9 @@ class DiameterIntegrator final : private CvodeProblem {
     /// bond set changed (right-hand side jumped). Resets the eps-trigger reference to d. A bond
     /// already at or over a limit is reported by the next advance() as failing at t. The CVODE
     /// session is recreated if the number of slots changed (compaction), else CVodeReInit.
-    void reinit(double t, std::span<const double> d);
+    /// triggerFraction >= 0 replaces settings.reequilibrationFraction until the next reinit()
+    /// (the clock's short learning windows); < 0 keeps the setting.
+    void reinit(double t, std::span<const double> d, double triggerFraction = -1.0);
 
     /// Integrates from time() towards tStop (s, may be +inf) and stops at the first event.
     /// Failed bonds are switched off internally (rate 0), so calling advance() again without
@@ -133,7 +135,7 @@ class DiameterIntegrator final : private CvodeProblem {
     /// Diameters at time(), m.
     std::span<const double> diameters() const { return m_d; }
     /// True while bond i corrodes (intact, sigma >= sigma_a, not failed).
-    bool isCorroding(std::size_t i) const { return m_corroding[i] != 0; }
+    bool isCorroding(std::size_t i) const { return m_state[i] == SlotState::Corroding; }
     std::size_t corrodingCount() const;
     IntegratorStats stats() const;
 
@@ -141,10 +143,17 @@ class DiameterIntegrator final : private CvodeProblem {
 
   private:
     enum RootKind : std::size_t { kTension = 0, kShear, kImplosion, kTrigger, kDeactivation };
+    /// Idle: not integrated (not intact, below sigma_a, or switched off). Corroding: in the
+    /// CVODE system with the law's rate. Spent: failed since the last restart; still in the
+    /// system with its rate at failure as a constant (a continuous right-hand side), roots held.
+    enum class SlotState : std::uint8_t { Idle, Corroding, Spent };
 
     void rhs(double t, std::span<const double> y, std::span<double> ydot) override;
     void roots(double t, std::span<const double> y, std::span<double> g) override;
     double stressEvalDiameter(std::size_t i, double d) const;
+    double rateAt(std::size_t i, double d, double logBeta1) const;  ///< dD/dt of slot i, m/s
+    /// Scatters the system state y into m_trial (per slot) and calls the model's prepare().
+    void prepareModel(std::span<const double> y);
     void restartSession(double t);
     double timeScaleGuess() const;
     void accumulateStats();
@@ -154,13 +163,18 @@ class DiameterIntegrator final : private CvodeProblem {
     const BondLoadModel* m_model;
     DiameterIntegratorSettings m_settings;
     std::optional<CvodeSession> m_session;
-    std::vector<double> m_d;
-    std::vector<double> m_dRef;
-    std::vector<std::uint8_t> m_corroding;
+    std::vector<double> m_d;                ///< per slot, m
+    std::vector<double> m_dRef;             ///< per slot: trigger reference, m
+    std::vector<SlotState> m_state;         ///< per slot
+    std::vector<double> m_spentRate;        ///< per slot: dD/dt frozen at failure, m/s
+    std::vector<std::size_t> m_system;      ///< slot of each CVODE equation
+    std::vector<double> m_y;                ///< CVODE initial state (system order), m
+    std::vector<double> m_trial;            ///< per slot: diameters at the evaluation point, m
     std::vector<int> m_rootsFound;
     std::vector<double> m_absTol;
     std::vector<CorrosionFailure> m_pending;
     double m_t = 0.0;
+    double m_eps = 0.0;  // trigger fraction of the current interval
     IntegratorStats m_done;  // stats of destroyed sessions
     long m_reinits = 0;
 };
