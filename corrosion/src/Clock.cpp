@@ -227,6 +227,26 @@ class ClockRun {
         // equilibrium the model's reference (LoadRedistribution.hpp).
         LearnedRedistribution& lr = m.redistribution;
         const std::vector<double> d = CorrodingBonds::diametersOf(bs);
+        if (lr.rhoSigma.size() == n) {
+            // How wrong the model was at the end of the interval it just predicted, as the error
+            // of the log corrosion rate beta2 |sigma - sigma_model| / sigma_c.
+            std::vector<double> trial = shedTrial(d);
+            lr.prepare(trial);
+            double worst = 0.0;
+            std::size_t worstBond = 0;
+            for (std::size_t i = 0; i < n; ++i) {
+                if (!m.bonds.intact[i] || !(lr.shedWeight[i] > 0.0)) continue;
+                const double e = m_law.beta2 * std::abs(actual[i].sigma - lr.stress(i, d[i]).sigma) /
+                                 m.bonds.sigmaC[i];
+                if (e > worst) {
+                    worst = e;
+                    worstBond = i;
+                }
+            }
+            m_lastModelError = worst;
+            logger()->debug("clock: t = {} s: model log-rate error {:.3g} (bond {})", m_sim.time(),
+                            worst, worstBond);
+        }
         const bool wasSized = lr.rhoSigma.size() == n;
         lr.resize(n);
         if (!wasSized) {
@@ -254,6 +274,24 @@ class ClockRun {
                 corroding ? actual[i].sigma * engine::pbond::section(0.5 * d[i]).area : 0.0;
         }
         lr.indexContributors();
+        // Watch the bonds below sigma_a that the learned response could take to sigma_a or to
+        // a strength limit before the next equilibrium: at most every corroding bond's whole
+        // load (sum of w) can be shed.
+        double shedMax = 0.0;
+        for (const double w : lr.shedWeight) shedMax += w;
+        m.bonds.watch.assign(n, 0);
+        std::size_t watched = 0;
+        for (std::size_t i = 0; i < n; ++i) {
+            if (!m.bonds.intact[i] || m_law.isActive(actual[i].sigma)) continue;
+            const double sigmaMax = actual[i].sigma + std::max(0.0, lr.rhoSigma[i]) * shedMax;
+            const double tauMax = actual[i].tau + std::max(0.0, lr.rhoTau[i]) * shedMax;
+            if (m_law.isActive(sigmaMax) || sigmaMax >= m.bonds.sigmaC[i] ||
+                tauMax >= m.bonds.tauC[i]) {
+                m.bonds.watch[i] = 1;
+                ++watched;
+            }
+        }
+        logger()->debug("clock: t = {} s: {} bonds watched", m_sim.time(), watched);
         if (startWindow) {
             m.learner.startWindow(lr.frozen, d, lr.shedWeight, convergenceNow());
             m.windowFailureIndex = m_sim.failures().size();
@@ -269,18 +307,23 @@ class ClockRun {
         return ev.integrator.reequilibrationFraction * ev.learningFraction;
     }
 
+    /// Diameters for LearnedRedistribution::shedLoad: bonds broken since the equilibrium -> 0.
+    std::vector<double> shedTrial(std::span<const double> d) const {
+        const engine::BondStore& bs = *m_sim.bonds();
+        std::vector<double> trial(d.begin(), d.end());
+        for (std::size_t i = 0; i < trial.size(); ++i)
+            if (!bs.isActive(static_cast<engine::BondIndex>(i))) trial[i] = 0.0;
+        return trial;
+    }
+
     /// Output sample at time t predicted from the last equilibrium (EventClockSettings::
     /// predictOutputs): bonds broken since then count as fully shed.
     void recordPredicted(double t, const EventModels& m, std::span<const double> d) {
         if (m_nextOutput >= m_settings.outputTimes.size() ||
             t < m_settings.outputTimes[m_nextOutput])
             return;
-        const engine::BondStore& bs = *m_sim.bonds();
-        std::vector<double> trial(d.begin(), d.end());
-        for (std::size_t i = 0; i < trial.size(); ++i)
-            if (!bs.isActive(static_cast<engine::BondIndex>(i))) trial[i] = 0.0;
         ConvergenceSample s = sample(m_settings.outputTimes[m_nextOutput]);
-        s.convergence += m.redistribution.rhoPlaten * m.redistribution.shedLoad(trial);
+        s.convergence += m.redistribution.rhoPlaten * m.redistribution.shedLoad(shedTrial(d));
         m_report.samples.push_back(s);
         ++m_nextOutput;
     }
@@ -296,8 +339,12 @@ class ClockRun {
         DiameterIntegrator integrator(m_law, models.bonds, model, m_settings.event.integrator);
         integrator.reinit(m_sim.time(), CorrodingBonds::diametersOf(*m_sim.bonds()),
                           triggerFraction(models));
+        double advanceSeconds = 0.0, refillSeconds = 0.0;
         const auto finish = [&] {
             m_report.integrator = integrator.stats();
+            logger()->info("clock: {:.3f} s advancing the diameters, {:.3f} s refilling the load "
+                           "model",
+                           advanceSeconds, refillSeconds);
             if (m_settings.event.loadModel == LoadModelKind::LearnedRedistribution)
                 logger()->info("clock: redistribution learned over {} windows ({} discarded)",
                                models.windowsLearned, models.windowsDiscarded);
@@ -306,7 +353,11 @@ class ClockRun {
             // Nothing corroding: ask for +inf, so that the integrator reports Quiescent (or the
             // failures pending at the current time) without ever constructing a CVODE session.
             const double target = integrator.corrodingCount() == 0 ? kInf : nextTarget();
+            const auto advanceStart = std::chrono::steady_clock::now();
             const AdvanceResult res = integrator.advance(target);
+            advanceSeconds += std::chrono::duration<double>(std::chrono::steady_clock::now() -
+                                                            advanceStart)
+                                  .count();
             ++m_report.steps;
             if (res.status == AdvanceStatus::Quiescent) {
                 finishQuiescent("quiescent: no bond corrodes");
@@ -367,9 +418,13 @@ class ClockRun {
                     break;
                 }
             }
+            const auto refillStart = std::chrono::steady_clock::now();
             refill(models);
             integrator.reinit(m_sim.time(), CorrodingBonds::diametersOf(*m_sim.bonds()),
                               triggerFraction(models));
+            refillSeconds += std::chrono::duration<double>(std::chrono::steady_clock::now() -
+                                                           refillStart)
+                                 .count();
         }
         finish();
     }
@@ -486,6 +541,7 @@ class ClockRun {
     std::size_t m_failuresBefore = 0;
     std::size_t m_failuresAfterLoad = 0;
     std::size_t m_nextOutput = 0;
+    double m_lastModelError = 0.0;
     ClockReport m_report;
 };
 

@@ -104,6 +104,16 @@ void DiameterIntegrator::roots(double /*t*/, std::span<const double> y, std::spa
     for (std::size_t k = 0; k < y.size(); ++k) {
         const std::size_t i = m_system[k];
         double* gi = g.data() + k * kRootsPerBond;
+        if (m_state[i] == SlotState::Watched) {
+            // Not corroding, but its stress moves with the load shed elsewhere (a coupled load
+            // model): watch its strength limits and its activation (sigma rising past sigma_a).
+            const engine::pbond::Stress s = m_model->stress(i, stressEvalDiameter(i, y[k]));
+            std::fill(gi, gi + kRootsPerBond, kHeld);
+            gi[kTension] = 1.0 - s.sigma / m_bonds->sigmaC[i];
+            gi[kShear] = 1.0 - s.tau / m_bonds->tauC[i];
+            gi[kDeactivation] = (m_law.activationStress - s.sigma) / m_bonds->sigmaC[i];
+            continue;
+        }
         if (m_state[i] != SlotState::Corroding) {
             std::fill(gi, gi + kRootsPerBond, kHeld);
             continue;
@@ -147,7 +157,8 @@ void DiameterIntegrator::restartSession(double t) {
     // a step (right-hand side, roots, norms) scales with the corroding bonds, not all bonds.
     m_system.clear();
     for (std::size_t i = 0; i < m_state.size(); ++i)
-        if (m_state[i] == SlotState::Corroding) m_system.push_back(i);
+        if (m_state[i] == SlotState::Corroding || m_state[i] == SlotState::Watched)
+            m_system.push_back(i);
     for (std::size_t i = 0; i < m_state.size(); ++i)
         if (m_state[i] == SlotState::Spent) m_state[i] = SlotState::Idle;
     const std::size_t n = m_system.size();
@@ -192,8 +203,13 @@ void DiameterIntegrator::reinit(double t, std::span<const double> d, double trig
         if (!m_bonds->intact[i]) continue;
         const double di = m_d[i];
         const engine::pbond::Stress s = m_model->stress(i, std::max(di, 0.0));
-        CorrosionFailure f{
-            static_cast<engine::BondIndex>(i), t, FailureLimit::Tension, di, s.sigma, s.tau};
+        CorrosionFailure f{static_cast<engine::BondIndex>(i),
+                           t,
+                           FailureLimit::Tension,
+                           di,
+                           s.sigma,
+                           s.tau,
+                           m_law.isActive(s.sigma)};
         // Limits already met at t (e.g. sigma within rounding of sigma_c): fail now, not via
         // a root (CVODE only sees sign changes).
         if (di <= m_law.implosionFraction * m_bonds->diameter0[i]) {
@@ -207,6 +223,8 @@ void DiameterIntegrator::reinit(double t, std::span<const double> d, double trig
             m_pending.push_back(f);
         } else if (m_law.isActive(s.sigma)) {
             m_state[i] = SlotState::Corroding;
+        } else if (m_model->coupled() && i < m_bonds->watch.size() && m_bonds->watch[i]) {
+            m_state[i] = SlotState::Watched;
         }
     }
     if (corrodingCount() > 0) restartSession(t);
@@ -289,18 +307,36 @@ AdvanceResult DiameterIntegrator::advance(double tStop) {
         m_session->rootInfo(m_rootsFound);
         prepareModel(m_session->y());
         bool deactivated = false;
+        bool activated = false;
         const double logBeta1 = std::log(m_law.beta1);
         for (std::size_t k = 0; k < m_system.size(); ++k) {
             const std::size_t i = m_system[k];
-            if (m_state[i] != SlotState::Corroding) continue;
             const int* r = m_rootsFound.data() + k * kRootsPerBond;
+            if (m_state[i] == SlotState::Watched) {
+                if (r[kTension] != 0 || r[kShear] != 0) {
+                    const engine::pbond::Stress s = m_model->stress(i, m_d[i]);
+                    result.failures.push_back(
+                        CorrosionFailure{static_cast<engine::BondIndex>(i), m_t,
+                                         r[kTension] != 0 ? FailureLimit::Tension
+                                                          : FailureLimit::Shear,
+                                         m_d[i], s.sigma, s.tau, false});
+                    m_spentRate[i] = 0.0;  // it was not corroding: y' stays 0
+                    m_state[i] = SlotState::Spent;
+                } else if (r[kDeactivation] != 0) {
+                    m_state[i] = SlotState::Corroding;  // activated: its rate jumps from 0
+                    activated = true;
+                }
+                continue;
+            }
+            if (m_state[i] != SlotState::Corroding) continue;
             const engine::pbond::Stress s = m_model->stress(i, stressEvalDiameter(i, m_d[i]));
             CorrosionFailure f{static_cast<engine::BondIndex>(i),
                                m_t,
                                FailureLimit::Tension,
                                m_d[i],
                                s.sigma,
-                               s.tau};
+                               s.tau,
+                               true};
             if (r[kTension] != 0 || r[kShear] != 0 || r[kImplosion] != 0) {
                 f.limit = r[kTension] != 0 ? FailureLimit::Tension
                           : r[kShear] != 0 ? FailureLimit::Shear
@@ -323,7 +359,7 @@ AdvanceResult DiameterIntegrator::advance(double tStop) {
         // A deactivated bond's rate jumps to 0 (below sigma_a the law is off): the right-hand
         // side is discontinuous, so restart from this instant. Failures and triggers change no
         // rate: CVODE keeps its history.
-        if (deactivated && corrodingCount() > 0) restartSession(m_t);
+        if ((deactivated || activated) && corrodingCount() > 0) restartSession(m_t);
         if (!result.failures.empty()) {
             result.status = AdvanceStatus::Failure;
             result.time = m_t;

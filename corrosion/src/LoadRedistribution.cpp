@@ -63,6 +63,8 @@ bool RedistributionLearner::learn(std::span<const engine::pbond::Stress> actual,
         std::fill(model.rhoSigma.begin(), model.rhoSigma.end(), 0.0);
         std::fill(model.rhoTau.begin(), model.rhoTau.end(), 0.0);
         model.rhoPlaten = 0.0;
+        m_prevSecantSigma.clear();
+        m_prevSecantTau.clear();
         return true;
     }
     double lambda = 0.0;
@@ -70,16 +72,36 @@ bool RedistributionLearner::learn(std::span<const engine::pbond::Stress> actual,
         if (m_weight[j] > 0.0 && m_d[j] > 0.0)
             lambda += shed(m_weight[j], intact[j] ? d[j] : 0.0, m_d[j]);
     if (!(lambda > 0.0) || lambda < minWindowFraction * m_lastShed) return false;
+    m_secantSigma.assign(n, 0.0);
+    m_secantTau.assign(n, 0.0);
+    if (m_prevSecantSigma.size() != n) {
+        m_prevSecantSigma.assign(n, 0.0);
+        m_prevSecantTau.assign(n, 0.0);
+    }
     for (std::size_t i = 0; i < n; ++i) {
         if (!intact[i] || !(m_d[i] > 0.0)) {
             model.rhoSigma[i] = model.rhoTau[i] = 0.0;
             continue;
         }
         const engine::pbond::Stress predicted = m_frozen.stress(i, d[i]);
-        model.rhoSigma[i] = (actual[i].sigma - predicted.sigma) / lambda;
-        model.rhoTau[i] = (actual[i].tau - predicted.tau) / lambda;
+        const double rs = (actual[i].sigma - predicted.sigma) / lambda;
+        const double rt = (actual[i].tau - predicted.tau) / lambda;
+        // A bond losing its own section takes load faster and faster ((1 + c)/(s + c) in its
+        // area fraction s, for surroundings c times as stiff as the bond): a secant that grew
+        // since the last window is extrapolated, rho = r (1 + g (r/r_prev - 1)) capped at
+        // maxTrend r, so the next window is not systematically late.
+        const auto trend = [this](double now, double before) {
+            if (!(now > 0.0 && before > 0.0 && now > before)) return now;
+            return now * std::min(maxTrend, 1.0 + trendGain * (now / before - 1.0));
+        };
+        m_secantSigma[i] = rs;
+        m_secantTau[i] = rt;
+        model.rhoSigma[i] = trend(rs, m_prevSecantSigma[i]);
+        model.rhoTau[i] = trend(rt, m_prevSecantTau[i]);
     }
     model.rhoPlaten = (platen - m_platen) / lambda;
+    m_prevSecantSigma.swap(m_secantSigma);
+    m_prevSecantTau.swap(m_secantTau);
     m_lastShed = lambda;
     return true;
 }

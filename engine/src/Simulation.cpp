@@ -923,6 +923,8 @@ RelaxResult Simulation::relax(const RelaxSettings& s) {
         }
         r.ratio = ratio;
         r.servoError = servoError();
+        spdlog::trace("engine: relax check at {} cycles: ratio {:.3g}, servo error {:.3g}", cycles,
+                      ratio, r.servoError);
         const bool servoOk = !m_impl->servo || r.servoError <= m_impl->servo->tolerance;
         if (cycles >= s.minCycles && ratio <= s.ratio && servoOk) {
             r.converged = true;

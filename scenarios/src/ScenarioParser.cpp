@@ -236,13 +236,19 @@ void parseClock(TableReader& r, corrosion::ClockSettings& c) {
                  : corrosion::ClockKind::Event;
     c.endTime = r.positive("end_time", 86400.0);
     auto& ev = c.event;
-    ev.integrator.relTol = r.inRange("rel_tol", ev.integrator.relTol, 0.0, 1.0, true, true);
-    ev.integrator.reequilibrationFraction = r.inRange("eps", 0.02, 0.0, 1.0, false, true);
-    const std::string model = r.text("load_model", "frozen-deformation",
+    // 1e-6: the CVODE error is then far below the load model's (measured on the quick contact
+    // disk: 1e-8 -> 1e-6 halves the CVODE steps and leaves the max convergence error at 0.5 %).
+    ev.integrator.relTol = r.inRange("rel_tol", 1e-6, 0.0, 1.0, true, true);
+    const std::string model = r.text("load_model", "redistribution",
                                      {"frozen-deformation", "frozen-load", "redistribution"});
     ev.loadModel = model == "frozen-load"      ? corrosion::LoadModelKind::FrozenLoad
                    : model == "redistribution" ? corrosion::LoadModelKind::LearnedRedistribution
                                                : corrosion::LoadModelKind::FrozenDeformation;
+    // Default trigger: 0.2 with the learned redistribution, 0.02 with a frozen model (each
+    // within 1 % of the reference on scenarios/quick/contact-disk.toml, README).
+    const double epsDefault =
+        ev.loadModel == corrosion::LoadModelKind::LearnedRedistribution ? 0.2 : 0.02;
+    ev.integrator.reequilibrationFraction = r.inRange("eps", epsDefault, 0.0, 1.0, false, true);
     ev.relaxAfterImplosion = r.boolean("relax_after_implosion", ev.relaxAfterImplosion);
     ev.predictOutputs = r.boolean("predict_outputs", ev.predictOutputs);
     ev.learningFraction =

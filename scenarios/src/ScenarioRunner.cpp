@@ -238,23 +238,33 @@ int compareCommand(const fs::path& scene, const fs::path& outDir, bool quick) {
         ladder.push_back(std::move(r));
     };
     const corrosion::ClockSettings base = spec.clock;
-    // Reference: the event clock with a tight re-equilibration trigger and CVODE tolerance.
+    // Reference: the event clock with the model-free limit (frozen deformation at a tight
+    // re-equilibration trigger, relaxed at every output time) and a tight CVODE tolerance.
     {
         auto cs = base;
         cs.kind = corrosion::ClockKind::Event;
+        cs.event.loadModel = corrosion::LoadModelKind::FrozenDeformation;
         cs.event.integrator.reequilibrationFraction = quick ? 0.01 : 0.005;
         cs.event.integrator.relTol = 1e-10;
         add("reference",
-            "event eps=" + fmt(cs.event.integrator.reequilibrationFraction) + " rtol=1e-10", cs);
+            "frozen-deformation eps=" + fmt(cs.event.integrator.reequilibrationFraction) +
+                " rtol=1e-10",
+            cs);
     }
-    const std::vector<double> epsLadder = quick ? std::vector<double>{0.2, 0.05, 0.02}
-                                                : std::vector<double>{0.3, 0.1, 0.05, 0.02, 0.01};
-    for (double eps : epsLadder) {
-        auto cs = base;
-        cs.kind = corrosion::ClockKind::Event;
-        cs.event.integrator.reequilibrationFraction = eps;
-        add("event", "eps=" + fmt(eps), cs);
-    }
+    const auto eventLadder = [&](corrosion::LoadModelKind model, const std::string& name,
+                                 const std::vector<double>& epsLadder) {
+        for (double eps : epsLadder) {
+            auto cs = base;
+            cs.kind = corrosion::ClockKind::Event;
+            cs.event.loadModel = model;
+            cs.event.integrator.reequilibrationFraction = eps;
+            add("event", name + " eps=" + fmt(eps), cs);
+        }
+    };
+    eventLadder(corrosion::LoadModelKind::LearnedRedistribution, "redistribution",
+                quick ? std::vector<double>{0.3, 0.2} : std::vector<double>{0.4, 0.3, 0.2, 0.1, 0.05});
+    eventLadder(corrosion::LoadModelKind::FrozenDeformation, "frozen-deformation",
+                quick ? std::vector<double>{0.05} : std::vector<double>{0.1, 0.05, 0.02});
     const std::vector<double> fractions =
         quick ? std::vector<double>{0.25, 0.05} : std::vector<double>{0.25, 0.1, 0.05, 0.02};
     for (double f : fractions) {
@@ -296,7 +306,7 @@ int compareCommand(const fs::path& scene, const fs::path& outDir, bool quick) {
     csv << "clock,setting,wall_s,relaxations,failures,max_convergence_error,failure_time_error,"
            "relax_cycles,relax_wall_s,corrosion_wall_s,cvode_steps,cvode_rhs_evals,"
            "cvode_root_evals\n";
-    std::cout << std::left << std::setw(10) << "clock" << std::setw(26) << "setting"
+    std::cout << std::left << std::setw(10) << "clock" << std::setw(36) << "setting"
               << std::setw(10) << "wall_s" << std::setw(13) << "relaxations" << std::setw(10)
               << "failures" << std::setw(14) << "max_conv_err"
               << "fail_time_err\n";
@@ -309,7 +319,7 @@ int compareCommand(const fs::path& scene, const fs::path& outDir, bool quick) {
             << "," << fmt(r.failureTimeError) << "," << c.relaxCycles << ","
             << fmt(c.relaxSeconds) << "," << fmt(c.corrosionSeconds) << "," << c.integrator.steps
             << "," << c.integrator.rhsEvals << "," << c.integrator.rootEvals << "\n";
-        std::cout << std::left << std::setw(10) << r.clock << std::setw(26) << r.setting
+        std::cout << std::left << std::setw(10) << r.clock << std::setw(36) << r.setting
                   << std::setw(10) << std::setprecision(4) << clockSeconds(r) << std::setw(13)
                   << c.relaxations << std::setw(10) << r.result.failures.size() << std::setw(14)
                   << r.maxConvergenceError << r.failureTimeError << "\n";
@@ -355,9 +365,12 @@ int compareCommand(const fs::path& scene, const fs::path& outDir, bool quick) {
           "\nset ylabel 'max convergence error / final convergence'\nset key top right\n"
           "set title 'agedem: what accuracy costs in time'\n"
        << "plot '" << (outDir / "comparison.csv").string()
-       << "' using (strcol(1) eq 'event' ? $3 : 1/0):($6 > 0 ? $6 : 1e-6) with linespoints pt 7 "
-          "title 'event clock (eps ladder)', '' using (strcol(1) eq 'stepped' ? $3 : 1/0):6 "
-          "with points pt 5 ps 1.5 title 'stepped clock (PSC)'\n";
+       << "' using ((strcol(1) eq 'event' && strstrt(strcol(2), 'redistribution') > 0) ? $3 : "
+          "1/0):($6 > 0 ? $6 : 1e-6) with linespoints pt 7 title 'event clock, learned "
+          "redistribution (eps ladder)', '' using ((strcol(1) eq 'event' && strstrt(strcol(2), "
+          "'frozen') > 0) ? $3 : 1/0):($6 > 0 ? $6 : 1e-6) with linespoints pt 9 title 'event "
+          "clock, frozen deformation (eps ladder)', '' using (strcol(1) eq 'stepped' ? $3 : "
+          "1/0):6 with points pt 5 ps 1.5 title 'stepped clock (PSC)'\n";
     writeAtomically(outDir / "comparison.gp", gp.str());
     if (std::system("command -v gnuplot > /dev/null 2>&1") == 0) {
         const std::string cmd = "gnuplot '" + (outDir / "comparison.gp").string() + "' 2>/dev/null";

@@ -35,6 +35,9 @@ struct CorrodingBonds {
     std::vector<double> sigmaC;        ///< tensile strength, Pa (> 0)
     std::vector<double> tauC;          ///< shear strength, Pa (> 0)
     std::vector<std::uint8_t> intact;  ///< 1 = bond exists and may corrode; 0 = broken / absent
+    /// 1 = a bond below sigma_a whose stress a coupled load model moves: the integrator watches
+    /// its strength and activation (optional: empty = none).
+    std::vector<std::uint8_t> watch;
 
     std::size_t size() const { return diameter0.size(); }
     void resize(std::size_t n);
@@ -54,6 +57,9 @@ class BondLoadModel {
     /// equilibrium) before the stress() calls of one evaluation, for models in which a bond's
     /// stress depends on the other bonds (LearnedRedistribution). Default: nothing.
     virtual void prepare(std::span<const double> /*d*/) const {}
+    /// True if a bond's stress depends on the other bonds' diameters (prepare() matters): only
+    /// then can a bond that does not corrode reach a limit between equilibria.
+    virtual bool coupled() const { return false; }
     /// sigma (tension-positive) and tau (Pa) of bond i at diameter d (m, > 0).
     virtual engine::pbond::Stress stress(std::size_t i, double d) const = 0;
 };

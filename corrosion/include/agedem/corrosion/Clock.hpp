@@ -51,7 +51,9 @@ struct SteppedClockSettings {
 /// Event clock (physics.md 5.3).
 struct EventClockSettings {
     DiameterIntegratorSettings integrator;  ///< rtol, atol, eps (reequilibrationFraction)
-    LoadModelKind loadModel = LoadModelKind::FrozenDeformation;
+    /// The learned redistribution by default; frozen deformation is the model-free limit (the
+    /// compare reference), frozen load the dead-load bound.
+    LoadModelKind loadModel = LoadModelKind::LearnedRedistribution;
     /// Relax after an event in which only implosions happened. Off by default: an imploded
     /// bond keeps at most lambda_imp^2 of its stiffness, so its removal is deferred to the next
     /// trigger or output relaxation (measured on scenarios/quick/contact-disk.toml).

@@ -78,10 +78,16 @@ struct CorrosionFailure {
     double diameter = 0.0;  ///< D at failure, m
     double sigma = 0.0;     ///< Pa, tension-positive
     double tau = 0.0;       ///< Pa
-    /// Cause to log in engine::BondFailure: Implosion, else StressCorrosion.
+    /// The bond was corroding: its own shrinking section took it to the limit. False for a
+    /// watched bond overloaded by the load shed elsewhere (a coupled load model).
+    bool corroding = true;
+    /// Cause to log in engine::BondFailure: Implosion; StressCorrosion for a corroding bond;
+    /// Tension / Shear for a watched bond (a mechanical overload, predicted in time).
     engine::FailureCause cause() const {
-        return limit == FailureLimit::Implosion ? engine::FailureCause::Implosion
-                                                : engine::FailureCause::StressCorrosion;
+        if (limit == FailureLimit::Implosion) return engine::FailureCause::Implosion;
+        if (corroding) return engine::FailureCause::StressCorrosion;
+        return limit == FailureLimit::Shear ? engine::FailureCause::Shear
+                                            : engine::FailureCause::Tension;
     }
 };
 
@@ -144,9 +150,11 @@ class DiameterIntegrator final : private CvodeProblem {
   private:
     enum RootKind : std::size_t { kTension = 0, kShear, kImplosion, kTrigger, kDeactivation };
     /// Idle: not integrated (not intact, below sigma_a, or switched off). Corroding: in the
-    /// CVODE system with the law's rate. Spent: failed since the last restart; still in the
-    /// system with its rate at failure as a constant (a continuous right-hand side), roots held.
-    enum class SlotState : std::uint8_t { Idle, Corroding, Spent };
+    /// CVODE system with the law's rate. Watched: below sigma_a, rate 0, but in the system with
+    /// its tension, shear and activation roots (CorrodingBonds::watch, coupled models only).
+    /// Spent: failed since the last restart; still in the system with its rate at failure as a
+    /// constant (a continuous right-hand side), roots held.
+    enum class SlotState : std::uint8_t { Idle, Corroding, Watched, Spent };
 
     void rhs(double t, std::span<const double> y, std::span<double> ydot) override;
     void roots(double t, std::span<const double> y, std::span<double> g) override;

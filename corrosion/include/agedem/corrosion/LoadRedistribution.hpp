@@ -19,7 +19,8 @@
 ///
 ///     rhoSigma_i = (sigma_i^k - sigma_FD,i^W(D_i^k)) / Lambda^W(D^k)
 ///
-/// i.e. the stress each bond gained beyond what frozen deformation predicted, per newton shed.
+/// i.e. the stress each bond gained beyond what frozen deformation predicted, per newton shed
+/// (a secant that grew since the previous window is extrapolated: see trendGain).
 /// This assumes that the pattern of load transfer persists from one window to the next (the
 /// same bonds keep corroding at similar relative rates), which is what makes it a predictor; the
 /// re-equilibration trigger still bounds how far it is trusted. A window in which the engine
@@ -53,6 +54,7 @@ class LearnedRedistribution final : public BondLoadModel {
 
     std::size_t size() const override { return frozen.size(); }
     void prepare(std::span<const double> d) const override;
+    bool coupled() const override { return true; }
     engine::pbond::Stress stress(std::size_t i, double d) const override;
 
     /// Lambda(d), N (d per slot; 0 for a bond that failed since the equilibrium).
@@ -69,6 +71,12 @@ class RedistributionLearner {
     /// Minimum Lambda (relative to the last learned window's) for a window to be learned from:
     /// shorter windows (an output time right after a trigger) would amplify relaxation noise.
     double minWindowFraction = 0.25;
+    /// Extrapolation of a secant r that grew since the last learned window (r_prev):
+    /// rho = r min(maxTrend, 1 + trendGain (r/r_prev - 1)). trendGain 0 = none. Measured on
+    /// scenarios/quick/contact-disk.toml at eps 0.3: gain 0 -> -4.7 %, 1 -> +1.2 %, 0.5 -> +1.0 %
+    /// max convergence error (the gain-0 error is one avalanche timed late).
+    double trendGain = 0.5;
+    double maxTrend = 2.0;
 
     /// Starts a window at an equilibrium: snapshot of the deformation, diameters and weights.
     /// platen: the convergence (m) at that equilibrium.
@@ -89,6 +97,8 @@ class RedistributionLearner {
     std::vector<double> m_d;
     std::vector<double> m_weight;
     double m_platen = 0.0;
+    std::vector<double> m_secantSigma, m_secantTau;          // this window's secants, Pa/N
+    std::vector<double> m_prevSecantSigma, m_prevSecantTau;  // the last learned window's
     double m_lastShed = 0.0;
 };
 
