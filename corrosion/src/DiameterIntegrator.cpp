@@ -274,6 +274,9 @@ AdvanceResult DiameterIntegrator::advance(double tStop) {
             return result;
         }
         const double stop = std::min(tStop, kFarFuture);
+        // After a root return CVODE's internal time may already lie beyond the root (it reports
+        // the interpolated root state); a stop time behind it is illegal, so restart at the root.
+        if (stop < m_session->currentTime()) restartSession(m_t);
         m_session->setStopTime(stop);
         const double scale = timeScaleGuess();
         const double tout = std::isfinite(scale) ? std::min(stop, m_t + scale) : stop;

@@ -156,6 +156,34 @@ TEST(Clock, BothClocksConvergeToTheSameCurveAsSettingsTighten) {
     EXPECT_LT(automatic.back().error, 6e-2);
 }
 
+/// What the learned redistribution buys: at the same trigger eps its curve is closer to the
+/// tight reference than either frozen model's, with no more relaxations than frozen
+/// deformation needs at a 3x tighter eps.
+TEST(Clock, LearnedRedistributionIsMoreAccurateThanFrozenModelsAtEqualEps) {
+    ClockScene ref0;
+    ref0.settings = test::eventSettings(0.01);
+    const ClockReport ref = ref0.run();
+    ASSERT_TRUE(ref.completed) << ref.message;
+    const auto at = [](LoadModelKind model, double eps) {
+        ClockSettings s = test::eventSettings(eps);
+        s.event.loadModel = model;
+        return s;
+    };
+    const std::vector<LadderRow> rows = {
+        test::ladderRow("redistribution 0.1", at(LoadModelKind::LearnedRedistribution, 0.1), ref),
+        test::ladderRow("frozen-deformation 0.1", at(LoadModelKind::FrozenDeformation, 0.1), ref),
+        test::ladderRow("frozen-load 0.1", at(LoadModelKind::FrozenLoad, 0.1), ref),
+        test::ladderRow("frozen-deform. 0.03", at(LoadModelKind::FrozenDeformation, 0.03), ref)};
+    test::printLadder("load models at equal eps (error vs frozen-load eps 0.01)", rows);
+    for (const LadderRow& row : rows) {
+        EXPECT_TRUE(row.report.completed) << row.setting;
+        EXPECT_GT(row.report.samples.back().failures, 0u) << row.setting;
+    }
+    EXPECT_LT(rows[0].error, rows[1].error);
+    EXPECT_LT(rows[0].error, rows[2].error);
+    EXPECT_LE(rows[0].report.relaxations, rows[3].report.relaxations);
+}
+
 void expectRejected(const ClockSettings& s, const std::string& key) {
     try {
         s.validate();
@@ -188,6 +216,9 @@ TEST(Clock, BadSettingsAreRejectedNamingTheKey) {
     s = good;
     s.event.integrator.relTol = 0.0;
     expectRejected(s, "clock.event.integrator");
+    s = good;
+    s.event.learningFraction = 0.0;
+    expectRejected(s, "clock.event.learningFraction");
     // runClock validates too, and needs a servo.
     engine::Simulation sim = ClockScene::block();
     CorrosionLaw law;
