@@ -185,9 +185,12 @@ class ClockRun {
 
         const BondLoadModel& active(LoadModelKind kind) const {
             switch (kind) {
-                case LoadModelKind::FrozenLoad: return frozenLoad;
-                case LoadModelKind::LearnedRedistribution: return redistribution;
-                default: return frozenDeformation;
+                case LoadModelKind::FrozenLoad:
+                    return frozenLoad;
+                case LoadModelKind::LearnedRedistribution:
+                    return redistribution;
+                default:
+                    return frozenDeformation;
             }
         }
     };
@@ -236,7 +239,8 @@ class ClockRun {
             std::size_t worstBond = 0;
             for (std::size_t i = 0; i < n; ++i) {
                 if (!m.bonds.intact[i] || !(lr.shedWeight[i] > 0.0)) continue;
-                const double e = m_law.beta2 * std::abs(actual[i].sigma - lr.stress(i, d[i]).sigma) /
+                const double e = m_law.beta2 *
+                                 std::abs(actual[i].sigma - lr.stress(i, d[i]).sigma) /
                                  m.bonds.sigmaC[i];
                 if (e > worst) {
                     worst = e;
@@ -256,11 +260,11 @@ class ClockRun {
         bool startWindow = !m.learner.hasWindow();
         if (!startWindow) {
             const auto& failures = m_sim.failures();
-            const bool broken = std::any_of(
-                failures.begin() + static_cast<std::ptrdiff_t>(m.windowFailureIndex),
-                failures.end(), [](const engine::BondFailure& f) {
-                    return f.cause != engine::FailureCause::Implosion;
-                });
+            const bool broken =
+                std::any_of(failures.begin() + static_cast<std::ptrdiff_t>(m.windowFailureIndex),
+                            failures.end(), [](const engine::BondFailure& f) {
+                                return f.cause != engine::FailureCause::Implosion;
+                            });
             startWindow = m.learner.learn(actual, d, m.bonds.intact, convergenceNow(), broken, lr);
             if (startWindow) {
                 ++(broken ? m.windowsDiscarded : m.windowsLearned);
@@ -342,9 +346,10 @@ class ClockRun {
         double advanceSeconds = 0.0, refillSeconds = 0.0;
         const auto finish = [&] {
             m_report.integrator = integrator.stats();
-            logger()->info("clock: {:.3f} s advancing the diameters, {:.3f} s refilling the load "
-                           "model",
-                           advanceSeconds, refillSeconds);
+            logger()->info(
+                "clock: {:.3f} s advancing the diameters, {:.3f} s refilling the load "
+                "model",
+                advanceSeconds, refillSeconds);
             if (m_settings.event.loadModel == LoadModelKind::LearnedRedistribution)
                 logger()->info("clock: redistribution learned over {} windows ({} discarded)",
                                models.windowsLearned, models.windowsDiscarded);
@@ -355,9 +360,9 @@ class ClockRun {
             const double target = integrator.corrodingCount() == 0 ? kInf : nextTarget();
             const auto advanceStart = std::chrono::steady_clock::now();
             const AdvanceResult res = integrator.advance(target);
-            advanceSeconds += std::chrono::duration<double>(std::chrono::steady_clock::now() -
-                                                            advanceStart)
-                                  .count();
+            advanceSeconds +=
+                std::chrono::duration<double>(std::chrono::steady_clock::now() - advanceStart)
+                    .count();
             ++m_report.steps;
             if (res.status == AdvanceStatus::Quiescent) {
                 finishQuiescent("quiescent: no bond corrodes");
@@ -422,9 +427,9 @@ class ClockRun {
             refill(models);
             integrator.reinit(m_sim.time(), CorrodingBonds::diametersOf(*m_sim.bonds()),
                               triggerFraction(models));
-            refillSeconds += std::chrono::duration<double>(std::chrono::steady_clock::now() -
-                                                           refillStart)
-                                 .count();
+            refillSeconds +=
+                std::chrono::duration<double>(std::chrono::steady_clock::now() - refillStart)
+                    .count();
         }
         finish();
     }

@@ -318,11 +318,10 @@ AdvanceResult DiameterIntegrator::advance(double tStop) {
             if (m_state[i] == SlotState::Watched) {
                 if (r[kTension] != 0 || r[kShear] != 0) {
                     const engine::pbond::Stress s = m_model->stress(i, m_d[i]);
-                    result.failures.push_back(
-                        CorrosionFailure{static_cast<engine::BondIndex>(i), m_t,
-                                         r[kTension] != 0 ? FailureLimit::Tension
-                                                          : FailureLimit::Shear,
-                                         m_d[i], s.sigma, s.tau, false});
+                    result.failures.push_back(CorrosionFailure{
+                        static_cast<engine::BondIndex>(i), m_t,
+                        r[kTension] != 0 ? FailureLimit::Tension : FailureLimit::Shear, m_d[i],
+                        s.sigma, s.tau, false});
                     m_spentRate[i] = 0.0;  // it was not corroding: y' stays 0
                     m_state[i] = SlotState::Spent;
                 } else if (r[kDeactivation] != 0) {

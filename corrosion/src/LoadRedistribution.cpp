@@ -37,7 +37,9 @@ double LearnedRedistribution::shedLoad(std::span<const double> d) const {
     return sum;
 }
 
-void LearnedRedistribution::prepare(std::span<const double> d) const { m_shed = shedLoad(d); }
+void LearnedRedistribution::prepare(std::span<const double> d) const {
+    m_shed = shedLoad(d);
+}
 
 engine::pbond::Stress LearnedRedistribution::stress(std::size_t i, double d) const {
     engine::pbond::Stress s = frozen.stress(i, d);

@@ -261,8 +261,9 @@ int compareCommand(const fs::path& scene, const fs::path& outDir, bool quick) {
             add("event", name + " eps=" + fmt(eps), cs);
         }
     };
-    eventLadder(corrosion::LoadModelKind::LearnedRedistribution, "redistribution",
-                quick ? std::vector<double>{0.3, 0.2} : std::vector<double>{0.4, 0.3, 0.2, 0.1, 0.05});
+    eventLadder(
+        corrosion::LoadModelKind::LearnedRedistribution, "redistribution",
+        quick ? std::vector<double>{0.3, 0.2} : std::vector<double>{0.4, 0.3, 0.2, 0.1, 0.05});
     eventLadder(corrosion::LoadModelKind::FrozenDeformation, "frozen-deformation",
                 quick ? std::vector<double>{0.05} : std::vector<double>{0.1, 0.05, 0.02});
     const std::vector<double> fractions =
@@ -316,9 +317,9 @@ int compareCommand(const fs::path& scene, const fs::path& outDir, bool quick) {
         const auto& c = r.result.clock;
         csv << r.clock << ",\"" << r.setting << "\"," << fmt(clockSeconds(r)) << ","
             << c.relaxations << "," << r.result.failures.size() << "," << fmt(r.maxConvergenceError)
-            << "," << fmt(r.failureTimeError) << "," << c.relaxCycles << ","
-            << fmt(c.relaxSeconds) << "," << fmt(c.corrosionSeconds) << "," << c.integrator.steps
-            << "," << c.integrator.rhsEvals << "," << c.integrator.rootEvals << "\n";
+            << "," << fmt(r.failureTimeError) << "," << c.relaxCycles << "," << fmt(c.relaxSeconds)
+            << "," << fmt(c.corrosionSeconds) << "," << c.integrator.steps << ","
+            << c.integrator.rhsEvals << "," << c.integrator.rootEvals << "\n";
         std::cout << std::left << std::setw(10) << r.clock << std::setw(36) << r.setting
                   << std::setw(10) << std::setprecision(4) << clockSeconds(r) << std::setw(13)
                   << c.relaxations << std::setw(10) << r.result.failures.size() << std::setw(14)

@@ -28,9 +28,19 @@ LearnedRedistribution axialModel(const std::vector<double>& sigma, double d) {
     return m;
 }
 
-double area(double d) { return 0.25 * std::numbers::pi * d * d; }
+double area(double d) {
+    return 0.25 * std::numbers::pi * d * d;
+}
 
 const std::vector<std::uint8_t> kOne2 = {1, 1};  // two intact bonds
+
+/// CVODE tolerances tight enough for the closed-form times below (1e-6 relative).
+DiameterIntegratorSettings tightTolerances() {
+    DiameterIntegratorSettings s;
+    s.relTol = 1e-11;
+    s.absTolFraction = 1e-15;
+    return s;
+}
 
 TEST(LearnedRedistribution, ShedLoadIsTheForceLostUnderFrozenDeformation) {
     LearnedRedistribution m = axialModel({4e8, 6e8, 1e8}, kD0);
@@ -53,7 +63,7 @@ TEST(LearnedRedistribution, StressIsFrozenDeformationPlusSensitivityTimesShedLoa
     m.prepare(d);
     const double lambda = 4e8 * area(kD0) * 0.75;
     EXPECT_NEAR(m.stress(1, kD0).sigma, 1e8 + 2e6 * lambda, 1e-9 * 1e8);
-    EXPECT_EQ(m.stress(1, kD0).tau, 0.0);  // |tau| cannot go negative
+    EXPECT_EQ(m.stress(1, kD0).tau, 0.0);                        // |tau| cannot go negative
     EXPECT_NEAR(m.stress(0, 0.5 * kD0).sigma, 4e8, 1e-9 * 4e8);  // own axial stress: frozen
 }
 
@@ -67,7 +77,7 @@ TEST(RedistributionLearner, RecoversALinearResponseExactly) {
     learner.trendGain = 0.0;
     learner.startWindow(model.frozen, model.diameter, weights, 1e-9);
     const std::vector<double> rhoTrue = {5e5, -2e5, 3e6};  // Pa/N
-    const double rhoPlaten = 4e-9;                       // m/N
+    const double rhoPlaten = 4e-9;                         // m/N
     const std::vector<double> d = {0.9 * kD0, 0.7 * kD0, kD0};
     const double lambda =
         weights[0] * (1.0 - 0.81) + weights[1] * (1.0 - 0.49);  // bond 2 sheds nothing
@@ -91,7 +101,8 @@ TEST(RedistributionLearner, GrowingSecantIsExtrapolatedAndCapped) {
         learner.startWindow(model.frozen, model.diameter, weights, 0.0);
         const double lambda = weights[0] * (1.0 - (dEnd / kD0) * (dEnd / kD0));
         const std::vector<engine::pbond::Stress> actual = {{4e8, 0.0}, {1e8 + rho * lambda, 0.0}};
-        EXPECT_TRUE(learner.learn(actual, std::vector<double>{dEnd, kD0}, intact, 0.0, false, model));
+        EXPECT_TRUE(
+            learner.learn(actual, std::vector<double>{dEnd, kD0}, intact, 0.0, false, model));
     };
     window(1e6, 0.9 * kD0);
     EXPECT_NEAR(model.rhoSigma[1], 1e6, 1e-3);  // no history: the secant itself
@@ -111,7 +122,8 @@ TEST(RedistributionLearner, BrokenWindowFallsBackToFrozenDeformation) {
     learner.startWindow(model.frozen, model.diameter, std::vector<double>{4e8 * area(kD0), 0.0},
                         0.0);
     const std::vector<engine::pbond::Stress> actual = {{4e8, 0.0}, {2e8, 0.0}};
-    EXPECT_TRUE(learner.learn(actual, std::vector<double>{0.9 * kD0, kD0}, kOne2, 1.0, true, model));
+    EXPECT_TRUE(
+        learner.learn(actual, std::vector<double>{0.9 * kD0, kD0}, kOne2, 1.0, true, model));
     EXPECT_EQ(model.rhoSigma[0], 0.0);
     EXPECT_EQ(model.rhoSigma[1], 0.0);
     EXPECT_EQ(model.rhoPlaten, 0.0);
@@ -149,10 +161,7 @@ TEST(WatchedBonds, BondBelowActivationStartsCorrodingWhenTheShedLoadLiftsIt) {
     const double lambdaStar = 0.5 * w0;
     model.rhoSigma = {0.0, (sigmaA - s1) / lambdaStar};
     model.indexContributors();
-    DiameterIntegratorSettings st;
-    st.relTol = 1e-11;
-    st.absTolFraction = 1e-15;
-    DiameterIntegrator integ(law, bonds, model, st);
+    DiameterIntegrator integ(law, bonds, model, tightTolerances());
     integ.reinit(0.0, bonds.diameter0);
     ASSERT_EQ(integ.corrodingCount(), 1u);
     ASSERT_FALSE(integ.isCorroding(1));
@@ -188,10 +197,7 @@ TEST(WatchedBonds, WatchedBondOverloadedInShearFailsAtTheClosedFormTime) {
     const double lambdaStar = 0.36 * w0;  // (D/D0)^2 = 0.64 at failure
     model.rhoTau = {0.0, 0.5 * tauC / lambdaStar};
     model.indexContributors();
-    DiameterIntegratorSettings st;
-    st.relTol = 1e-11;
-    st.absTolFraction = 1e-15;
-    DiameterIntegrator integ(law, bonds, model, st);
+    DiameterIntegrator integ(law, bonds, model, tightTolerances());
     integ.reinit(0.0, bonds.diameter0);
     const double rate = law.rate(s0, kSigmaC);
     const double tStar = kD0 * (1.0 - 0.8) / rate;

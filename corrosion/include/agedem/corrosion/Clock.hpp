@@ -101,7 +101,7 @@ struct ClockReport {
     /// s of wall-clock time of the t = 0 relaxation alone (the same for both clocks); the
     /// clock's own cost is wallSeconds - loadApplicationSeconds.
     double loadApplicationSeconds = 0.0;
-    double relaxSeconds = 0.0;   ///< s of wall time in the relaxations after load application
+    double relaxSeconds = 0.0;  ///< s of wall time in the relaxations after load application
     /// s of wall time advancing the diameters: CVODE (event) or the corrosion steps (stepped),
     /// including the per-step stress evaluations and the load-model refills.
     double corrosionSeconds = 0.0;

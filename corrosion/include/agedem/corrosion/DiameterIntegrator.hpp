@@ -171,18 +171,18 @@ class DiameterIntegrator final : private CvodeProblem {
     const BondLoadModel* m_model;
     DiameterIntegratorSettings m_settings;
     std::optional<CvodeSession> m_session;
-    std::vector<double> m_d;                ///< per slot, m
-    std::vector<double> m_dRef;             ///< per slot: trigger reference, m
-    std::vector<SlotState> m_state;         ///< per slot
-    std::vector<double> m_spentRate;        ///< per slot: dD/dt frozen at failure, m/s
-    std::vector<std::size_t> m_system;      ///< slot of each CVODE equation
-    std::vector<double> m_y;                ///< CVODE initial state (system order), m
-    std::vector<double> m_trial;            ///< per slot: diameters at the evaluation point, m
+    std::vector<double> m_d;            ///< per slot, m
+    std::vector<double> m_dRef;         ///< per slot: trigger reference, m
+    std::vector<SlotState> m_state;     ///< per slot
+    std::vector<double> m_spentRate;    ///< per slot: dD/dt frozen at failure, m/s
+    std::vector<std::size_t> m_system;  ///< slot of each CVODE equation
+    std::vector<double> m_y;            ///< CVODE initial state (system order), m
+    std::vector<double> m_trial;        ///< per slot: diameters at the evaluation point, m
     std::vector<int> m_rootsFound;
     std::vector<double> m_absTol;
     std::vector<CorrosionFailure> m_pending;
     double m_t = 0.0;
-    double m_eps = 0.0;  // trigger fraction of the current interval
+    double m_eps = 0.0;      // trigger fraction of the current interval
     IntegratorStats m_done;  // stats of destroyed sessions
     long m_reinits = 0;
 };

@@ -39,11 +39,11 @@ namespace agedem::corrosion {
 /// Frozen deformation plus the learned redistribution (see the file comment).
 class LearnedRedistribution final : public BondLoadModel {
   public:
-    FrozenDeformation frozen;       ///< deformation at the last equilibrium
-    std::vector<double> diameter;   ///< D_eq, m, at the last equilibrium
-    std::vector<double> shedWeight; ///< w_j = sigma_eq A_eq, N (0 unless j corrodes)
-    std::vector<double> rhoSigma;   ///< Pa/N
-    std::vector<double> rhoTau;     ///< Pa/N
+    FrozenDeformation frozen;        ///< deformation at the last equilibrium
+    std::vector<double> diameter;    ///< D_eq, m, at the last equilibrium
+    std::vector<double> shedWeight;  ///< w_j = sigma_eq A_eq, N (0 unless j corrodes)
+    std::vector<double> rhoSigma;    ///< Pa/N
+    std::vector<double> rhoTau;      ///< Pa/N
     /// m/N: servo platen approach per newton shed, learned the same way; the event clock uses
     /// it to predict the convergence at output times between equilibria.
     double rhoPlaten = 0.0;
