@@ -184,6 +184,29 @@ TEST(Clock, LearnedRedistributionIsMoreAccurateThanFrozenModelsAtEqualEps) {
     EXPECT_LE(rows[0].report.relaxations, rows[3].report.relaxations);
 }
 
+/// Predicted output samples (EventClockSettings::predictOutputs) cost no relaxation and stay
+/// close to samples taken after a relaxation at every output time.
+TEST(Clock, PredictedOutputsSaveRelaxationsAndMatchRelaxedSamples) {
+    ClockScene c;
+    c.settings = test::eventSettings(0.1);
+    c.settings.event.loadModel = LoadModelKind::LearnedRedistribution;
+    c.settings.event.predictOutputs = false;
+    const ClockReport relaxed = c.run();
+    c.settings.event.predictOutputs = true;
+    const ClockReport predicted = c.run();
+    ASSERT_TRUE(relaxed.completed) << relaxed.message;
+    ASSERT_TRUE(predicted.completed) << predicted.message;
+    ASSERT_EQ(predicted.samples.size(), relaxed.samples.size());
+    EXPECT_LT(predicted.relaxations, relaxed.relaxations);
+    const double error = test::curveError(predicted, relaxed);
+    std::printf("predicted outputs: %zu relaxations against %zu, curve difference %.3e\n",
+                predicted.relaxations, relaxed.relaxations, error);
+    EXPECT_LT(error, 5e-3);  // measured 9.1e-4
+    for (std::size_t k = 1; k < predicted.samples.size(); ++k)
+        EXPECT_GE(predicted.samples[k].convergence,
+                  predicted.samples[k - 1].convergence - test::displacementNoise());
+}
+
 void expectRejected(const ClockSettings& s, const std::string& key) {
     try {
         s.validate();
