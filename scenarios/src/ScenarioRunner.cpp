@@ -307,7 +307,7 @@ int compareCommand(const fs::path& scene, const fs::path& outDir, bool quick) {
     csv << "clock,setting,wall_s,relaxations,failures,max_convergence_error,failure_time_error,"
            "relax_cycles,relax_wall_s,corrosion_wall_s,cvode_steps,cvode_rhs_evals,"
            "cvode_root_evals\n";
-    std::cout << std::left << std::setw(10) << "clock" << std::setw(36) << "setting"
+    std::cout << std::left << std::setw(10) << "clock" << std::setw(42) << "setting"
               << std::setw(10) << "wall_s" << std::setw(13) << "relaxations" << std::setw(10)
               << "failures" << std::setw(14) << "max_conv_err"
               << "fail_time_err\n";
@@ -320,7 +320,7 @@ int compareCommand(const fs::path& scene, const fs::path& outDir, bool quick) {
             << "," << fmt(r.failureTimeError) << "," << c.relaxCycles << "," << fmt(c.relaxSeconds)
             << "," << fmt(c.corrosionSeconds) << "," << c.integrator.steps << ","
             << c.integrator.rhsEvals << "," << c.integrator.rootEvals << "\n";
-        std::cout << std::left << std::setw(10) << r.clock << std::setw(36) << r.setting
+        std::cout << std::left << std::setw(10) << r.clock << std::setw(42) << r.setting
                   << std::setw(10) << std::setprecision(4) << clockSeconds(r) << std::setw(13)
                   << c.relaxations << std::setw(10) << r.result.failures.size() << std::setw(14)
                   << r.maxConvergenceError << r.failureTimeError << "\n";
