@@ -215,26 +215,23 @@ class ClockRun {
         FrozenDeformation& fd = kind == LoadModelKind::LearnedRedistribution
                                     ? m.redistribution.frozen
                                     : m.frozenDeformation;
-        fd.resize(n);
+        std::vector<engine::pbond::Deformation> deformation(n,
+                                                            engine::pbond::Deformation{0, 0, 0, 0});
         std::vector<engine::pbond::Stress> actual(n, engine::pbond::Stress{0.0, 0.0});
         for (std::size_t i = 0; i < n; ++i) {
             const auto b = static_cast<engine::BondIndex>(i);
-            const engine::pbond::Deformation d =
-                bs.isActive(b) ? m_sim.bondDeformation(b) : engine::pbond::Deformation{0, 0, 0, 0};
-            fd.assign(i, d, bs.knBar[i], bs.ksBar[i]);
-            actual[i] = fd.stress(i, 2.0 * bs.radius[i]);
+            if (!bs.isActive(b)) continue;
+            deformation[i] = m_sim.bondDeformation(b);
+            actual[i] = engine::pbond::stressFromDeformation(deformation[i], bs.radius[i],
+                                                             bs.knBar[i], bs.ksBar[i]);
         }
-        if (kind != LoadModelKind::LearnedRedistribution) return;
-
-        // Learn the redistribution over the window that ends at this equilibrium, then make this
-        // equilibrium the model's reference (LoadRedistribution.hpp).
-        LearnedRedistribution& lr = m.redistribution;
         const std::vector<double> d = CorrodingBonds::diametersOf(bs);
-        if (lr.rhoSigma.size() == n) {
-            // How wrong the model was at the end of the interval it just predicted, as the error
-            // of the log corrosion rate beta2 |sigma - sigma_model| / sigma_c.
-            std::vector<double> trial = shedTrial(d);
-            lr.prepare(trial);
+        LearnedRedistribution& lr = m.redistribution;
+        if (kind == LoadModelKind::LearnedRedistribution && lr.rhoSigma.size() == n) {
+            // How wrong the model was at the end of the interval it just predicted (still the
+            // previous equilibrium's model), as the error of the log corrosion rate,
+            // beta2 |sigma - sigma_model| / sigma_c, of the bonds that corroded (debug log).
+            lr.prepare(shedTrial(d));
             double worst = 0.0;
             std::size_t worstBond = 0;
             for (std::size_t i = 0; i < n; ++i) {
@@ -247,10 +244,15 @@ class ClockRun {
                     worstBond = i;
                 }
             }
-            m_lastModelError = worst;
             logger()->debug("clock: t = {} s: model log-rate error {:.3g} (bond {})", m_sim.time(),
                             worst, worstBond);
         }
+        fd.resize(n);
+        for (std::size_t i = 0; i < n; ++i) fd.assign(i, deformation[i], bs.knBar[i], bs.ksBar[i]);
+        if (kind != LoadModelKind::LearnedRedistribution) return;
+
+        // Learn the redistribution over the window that ends at this equilibrium, then make this
+        // equilibrium the model's reference (LoadRedistribution.hpp).
         const bool wasSized = lr.rhoSigma.size() == n;
         lr.resize(n);
         if (!wasSized) {
@@ -546,7 +548,6 @@ class ClockRun {
     std::size_t m_failuresBefore = 0;
     std::size_t m_failuresAfterLoad = 0;
     std::size_t m_nextOutput = 0;
-    double m_lastModelError = 0.0;
     ClockReport m_report;
 };
 
