@@ -3,10 +3,12 @@
 ///
 /// * Stepped (physics.md 5.2, Itasca PSC psc.fis): relax, corrode every active bond over dt at
 ///   its equilibrium stress (stepCorrosion), t += dt, relax again; dt fixed or PSC-automatic.
-/// * Event (physics.md 5.3): between equilibria all bond diameters are integrated by one
-///   DiameterIntegrator (CVODE + root finding) with a frozen load model; the clock jumps to the
-///   next failure, re-equilibration trigger (eps) or output time, writes the diameters back,
-///   breaks the failed bonds, relaxes and re-initialises the integrator.
+/// * Event (physics.md 5.3): between equilibria the corroding bond diameters are integrated by
+///   one DiameterIntegrator (CVODE + root finding) under a load model (default: the learned
+///   redistribution, LoadRedistribution.hpp); the clock jumps to the next failure or
+///   re-equilibration trigger (eps), writes the diameters back, breaks the failed bonds,
+///   relaxes, learns, refills the model and re-initialises the integrator. Implosion-only
+///   events and (with the learned model) output times are handled without a relaxation.
 ///
 /// Both clocks first relax at t = 0 (load application) and measure the convergence (servo platen
 /// displacement along its normal) from that equilibrium. Units: SI (s, m, N, Pa).

@@ -1,25 +1,29 @@
 #pragma once
-/// Event-driven integration of all bond diameters between two equilibria (physics.md 5.3).
+/// Event-driven integration of the corroding bond diameters between two equilibria
+/// (physics.md 5.3).
 ///
-///     dD_i/dt = -beta1 exp(beta2 sigma_i(D_i)/sigma_c,i)   for corroding bonds, 0 otherwise
+///     dD_i/dt = -beta1 exp(beta2 sigma_i(D)/sigma_c,i)   for corroding bonds, 0 otherwise
 ///
-/// with sigma_i(D) from a BondLoadModel (frozen deformation or frozen load). One CVODE instance
-/// for all bonds (a CvodeSession); the equations are decoupled, so BDF + CVDiag is exact Newton.
-/// Root functions, five per bond slot, all normalised and all crossing *downwards*
+/// with sigma_i(D) from a BondLoadModel (frozen deformation, frozen load, or the learned
+/// redistribution, in which a bond's stress also depends on the load the others shed). One
+/// CVODE instance (a CvodeSession, BDF + CVDiag) over the bonds that corrode at reinit() plus,
+/// with a coupled model, the *watched* bonds below sigma_a (CorrodingBonds::watch). Root
+/// functions, five per equation, all normalised and all crossing *downwards*
 /// (CVodeSetRootDirection -1):
 ///
-///     tension        1 - sigma(D)/sigma_c
-///     shear          1 - tau(D)/tau_c
+///     tension        1 - sigma/sigma_c
+///     shear          1 - tau/tau_c
 ///     implosion      D/D0 - lambda_imp
 ///     trigger        (D/D0)^2 - ((D_eq/D0)^2 - eps)   (re-equilibration; +1 when eps = 0)
-///     deactivation   (sigma(D) - sigma_a)/sigma_c   (stress fell below activation: rate -> 0)
+///     deactivation   (sigma - sigma_a)/sigma_c   (stress fell below activation: rate -> 0);
+///                    for a watched bond (sigma_a - sigma)/sigma_c (activation: rate 0 -> law)
 ///
-/// Bonds that are broken, not intact or not corroding have rate 0 and all five root functions
-/// held at +1 (never exactly 0: CVODE errors on roots that stay at zero).
-///
-/// The right-hand side never tests thresholds (CVODE guide: smooth extension across the
-/// discontinuity); the "switch" is the per-bond corroding flag, flipped only at a root followed
-/// by CVodeReInit. A deactivation root is handled internally (flag off, ReInit, continue).
+/// Roots that must not fire are held at +1 (never exactly 0: CVODE errors on roots that stay at
+/// zero). The right-hand side never tests thresholds (CVODE guide: smooth extension across the
+/// discontinuity). A bond that fails keeps its rate at failure as a constant: y' stays
+/// continuous, so failures need no CVODE restart (its equation is then a dummy; diameters()
+/// keeps D at failure). Only a rate that jumps, deactivation or activation, restarts CVODE
+/// internally (CVodeReInit) before advance() continues.
 ///
 /// The re-equilibration trigger is a root function (exact location, no per-step overshoot):
 /// advance() stops with Reequilibrate at the first instant any corroding bond's area fraction
