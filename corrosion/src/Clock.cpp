@@ -23,6 +23,11 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
     throw engine::ParameterError("clock." + key + ": " + what);
 }
 
+/// s of wall-clock time since start.
+double secondsSince(std::chrono::steady_clock::time_point start) {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
 std::string str(double v) {
     std::ostringstream os;
     os << v;
@@ -81,8 +86,7 @@ class ClockRun {
         // Load application (t = 0): immediate failures are mechanical.
         const engine::RelaxResult r0 = m_sim.relax(m_settings.relax);
         m_report.loadApplicationFailures = m_sim.failures().size() - before;
-        m_report.loadApplicationSeconds =
-            std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+        m_report.loadApplicationSeconds = secondsSince(start);
         m_failuresBefore = before;
         m_failuresAfterLoad = m_sim.failures().size();
         if (!r0.converged) {
@@ -98,8 +102,7 @@ class ClockRun {
                 runStepped();
         }
         m_report.failures = m_sim.failures().size() - m_failuresBefore;
-        m_report.wallSeconds =
-            std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+        m_report.wallSeconds = secondsSince(start);
         m_report.corrosionSeconds = std::max(
             0.0, m_report.wallSeconds - m_report.loadApplicationSeconds - m_report.relaxSeconds);
         logger()->info(
@@ -134,8 +137,7 @@ class ClockRun {
     bool relax() {
         const auto start = std::chrono::steady_clock::now();
         const engine::RelaxResult r = m_sim.relax(m_settings.relax);
-        m_report.relaxSeconds +=
-            std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+        m_report.relaxSeconds += secondsSince(start);
         ++m_report.relaxations;
         m_report.relaxCycles += r.cycles;
         if (!r.converged) {
@@ -227,38 +229,16 @@ class ClockRun {
         }
         const std::vector<double> d = CorrodingBonds::diametersOf(bs);
         LearnedRedistribution& lr = m.redistribution;
-        if (kind == LoadModelKind::LearnedRedistribution && lr.rhoSigma.size() == n) {
-            // How wrong the model was at the end of the interval it just predicted (still the
-            // previous equilibrium's model), as the error of the log corrosion rate,
-            // beta2 |sigma - sigma_model| / sigma_c, of the bonds that corroded (debug log).
-            lr.prepare(shedTrial(d));
-            double worst = 0.0;
-            std::size_t worstBond = 0;
-            for (std::size_t i = 0; i < n; ++i) {
-                if (!m.bonds.intact[i] || !(lr.shedWeight[i] > 0.0)) continue;
-                const double e = m_law.beta2 *
-                                 std::abs(actual[i].sigma - lr.stress(i, d[i]).sigma) /
-                                 m.bonds.sigmaC[i];
-                if (e > worst) {
-                    worst = e;
-                    worstBond = i;
-                }
-            }
-            logger()->debug("clock: t = {} s: model log-rate error {:.3g} (bond {})", m_sim.time(),
-                            worst, worstBond);
-        }
+        if (kind == LoadModelKind::LearnedRedistribution && lr.rhoSigma.size() == n &&
+            logger()->should_log(spdlog::level::debug))
+            logModelError(m, actual, d);
         fd.resize(n);
         for (std::size_t i = 0; i < n; ++i) fd.assign(i, deformation[i], bs.knBar[i], bs.ksBar[i]);
         if (kind != LoadModelKind::LearnedRedistribution) return;
 
         // Learn the redistribution over the window that ends at this equilibrium, then make this
         // equilibrium the model's reference (LoadRedistribution.hpp).
-        const bool wasSized = lr.rhoSigma.size() == n;
-        lr.resize(n);
-        if (!wasSized) {
-            std::fill(lr.rhoSigma.begin(), lr.rhoSigma.end(), 0.0);
-            std::fill(lr.rhoTau.begin(), lr.rhoTau.end(), 0.0);
-        }
+        lr.resize(n);  // rho starts at 0 (frozen deformation) until a window is learned
         bool startWindow = !m.learner.hasWindow();
         if (!startWindow) {
             const auto& failures = m_sim.failures();
@@ -280,9 +260,41 @@ class ClockRun {
                 corroding ? actual[i].sigma * engine::pbond::section(0.5 * d[i]).area : 0.0;
         }
         lr.indexContributors();
-        // Watch the bonds below sigma_a that the learned response could take to sigma_a or to
-        // a strength limit before the next equilibrium: at most every corroding bond's whole
-        // load (sum of w) can be shed.
+        markWatched(m, actual);
+        if (startWindow) {
+            m.learner.startWindow(lr.frozen, d, lr.shedWeight, convergenceNow());
+            m.windowFailureIndex = m_sim.failures().size();
+        }
+    }
+
+    /// Debug log: how wrong the model was at the end of the interval it just predicted (still
+    /// the previous equilibrium's model), as the error of the log corrosion rate,
+    /// beta2 |sigma - sigma_model| / sigma_c, worst over the bonds that corroded.
+    void logModelError(const EventModels& m, std::span<const engine::pbond::Stress> actual,
+                       std::span<const double> d) const {
+        const LearnedRedistribution& lr = m.redistribution;
+        lr.prepare(shedTrial(d));
+        double worst = 0.0;
+        std::size_t worstBond = 0;
+        for (std::size_t i = 0; i < actual.size(); ++i) {
+            if (!m.bonds.intact[i] || !(lr.shedWeight[i] > 0.0)) continue;
+            const double e = m_law.beta2 * std::abs(actual[i].sigma - lr.stress(i, d[i]).sigma) /
+                             m.bonds.sigmaC[i];
+            if (e > worst) {
+                worst = e;
+                worstBond = i;
+            }
+        }
+        logger()->debug("clock: t = {} s: model log-rate error {:.3g} (bond {})", m_sim.time(),
+                        worst, worstBond);
+    }
+
+    /// Watches the bonds below sigma_a that the learned response could take to sigma_a or to a
+    /// strength limit before the next equilibrium: at most every corroding bond's whole load
+    /// (the sum of the shed weights) can be shed.
+    void markWatched(EventModels& m, std::span<const engine::pbond::Stress> actual) const {
+        const LearnedRedistribution& lr = m.redistribution;
+        const std::size_t n = actual.size();
         double shedMax = 0.0;
         for (const double w : lr.shedWeight) shedMax += w;
         m.bonds.watch.assign(n, 0);
@@ -298,10 +310,6 @@ class ClockRun {
             }
         }
         logger()->debug("clock: t = {} s: {} bonds watched", m_sim.time(), watched);
-        if (startWindow) {
-            m.learner.startWindow(lr.frozen, d, lr.shedWeight, convergenceNow());
-            m.windowFailureIndex = m_sim.failures().size();
-        }
     }
 
     /// The redistribution model has nothing learned at the start and after a discarded window:
@@ -362,9 +370,7 @@ class ClockRun {
             const double target = integrator.corrodingCount() == 0 ? kInf : nextTarget();
             const auto advanceStart = std::chrono::steady_clock::now();
             const AdvanceResult res = integrator.advance(target);
-            advanceSeconds +=
-                std::chrono::duration<double>(std::chrono::steady_clock::now() - advanceStart)
-                    .count();
+            advanceSeconds += secondsSince(advanceStart);
             ++m_report.steps;
             if (res.status == AdvanceStatus::Quiescent) {
                 finishQuiescent("quiescent: no bond corrodes");
@@ -429,9 +435,7 @@ class ClockRun {
             refill(models);
             integrator.reinit(m_sim.time(), CorrodingBonds::diametersOf(*m_sim.bonds()),
                               triggerFraction(models));
-            refillSeconds +=
-                std::chrono::duration<double>(std::chrono::steady_clock::now() - refillStart)
-                    .count();
+            refillSeconds += secondsSince(refillStart);
         }
         finish();
     }

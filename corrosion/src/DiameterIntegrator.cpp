@@ -75,6 +75,7 @@ void DiameterIntegrator::rhs(double /*t*/, std::span<const double> y, std::span<
 }
 
 void DiameterIntegrator::prepareModel(std::span<const double> y) {
+    if (!m_model->coupled()) return;  // frozen models: no per-evaluation work
     for (std::size_t k = 0; k < y.size(); ++k) {
         const std::size_t i = m_system[k];
         m_trial[i] = m_state[i] == SlotState::Corroding ? y[k]
@@ -197,7 +198,7 @@ void DiameterIntegrator::reinit(double t, std::span<const double> d, double trig
     m_state.assign(n, SlotState::Idle);
     m_spentRate.assign(n, 0.0);
     m_trial = m_d;
-    m_model->prepare(m_trial);
+    if (m_model->coupled()) m_model->prepare(m_trial);
     m_pending.clear();
     for (std::size_t i = 0; i < n; ++i) {
         if (!m_bonds->intact[i]) continue;
@@ -358,9 +359,9 @@ AdvanceResult DiameterIntegrator::advance(double tStop) {
                 deactivated = true;
             }
         }
-        // A deactivated bond's rate jumps to 0 (below sigma_a the law is off): the right-hand
-        // side is discontinuous, so restart from this instant. Failures and triggers change no
-        // rate: CVODE keeps its history.
+        // A deactivated bond's rate jumps to 0 (below sigma_a the law is off) and an activated
+        // one's from 0: the right-hand side is discontinuous, so restart from this instant.
+        // Failures and triggers change no rate: CVODE keeps its history.
         if ((deactivated || activated) && corrodingCount() > 0) restartSession(m_t);
         if (!result.failures.empty()) {
             result.status = AdvanceStatus::Failure;

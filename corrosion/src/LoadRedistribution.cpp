@@ -74,36 +74,31 @@ bool RedistributionLearner::learn(std::span<const engine::pbond::Stress> actual,
         if (m_weight[j] > 0.0 && m_d[j] > 0.0)
             lambda += shed(m_weight[j], intact[j] ? d[j] : 0.0, m_d[j]);
     if (!(lambda > 0.0) || lambda < minWindowFraction * m_lastShed) return false;
-    m_secantSigma.assign(n, 0.0);
-    m_secantTau.assign(n, 0.0);
     if (m_prevSecantSigma.size() != n) {
         m_prevSecantSigma.assign(n, 0.0);
         m_prevSecantTau.assign(n, 0.0);
     }
+    // A bond losing its own section takes load faster and faster ((1 + c)/(s + c) in its area
+    // fraction s, for surroundings c times as stiff as the bond): a secant that grew since the
+    // last window is extrapolated, rho = r (1 + g (r/r_prev - 1)) capped at maxTrend r, so the
+    // next window is not systematically late.
+    const auto trend = [this](double now, double before) {
+        if (!(now > 0.0 && before > 0.0 && now > before)) return now;
+        return now * std::min(maxTrend, 1.0 + trendGain * (now / before - 1.0));
+    };
     for (std::size_t i = 0; i < n; ++i) {
-        if (!intact[i] || !(m_d[i] > 0.0)) {
-            model.rhoSigma[i] = model.rhoTau[i] = 0.0;
-            continue;
+        double rs = 0.0, rt = 0.0;
+        if (intact[i] && m_d[i] > 0.0) {
+            const engine::pbond::Stress predicted = m_frozen.stress(i, d[i]);
+            rs = (actual[i].sigma - predicted.sigma) / lambda;
+            rt = (actual[i].tau - predicted.tau) / lambda;
         }
-        const engine::pbond::Stress predicted = m_frozen.stress(i, d[i]);
-        const double rs = (actual[i].sigma - predicted.sigma) / lambda;
-        const double rt = (actual[i].tau - predicted.tau) / lambda;
-        // A bond losing its own section takes load faster and faster ((1 + c)/(s + c) in its
-        // area fraction s, for surroundings c times as stiff as the bond): a secant that grew
-        // since the last window is extrapolated, rho = r (1 + g (r/r_prev - 1)) capped at
-        // maxTrend r, so the next window is not systematically late.
-        const auto trend = [this](double now, double before) {
-            if (!(now > 0.0 && before > 0.0 && now > before)) return now;
-            return now * std::min(maxTrend, 1.0 + trendGain * (now / before - 1.0));
-        };
-        m_secantSigma[i] = rs;
-        m_secantTau[i] = rt;
         model.rhoSigma[i] = trend(rs, m_prevSecantSigma[i]);
         model.rhoTau[i] = trend(rt, m_prevSecantTau[i]);
+        m_prevSecantSigma[i] = rs;
+        m_prevSecantTau[i] = rt;
     }
     model.rhoPlaten = (platen - m_platen) / lambda;
-    m_prevSecantSigma.swap(m_secantSigma);
-    m_prevSecantTau.swap(m_secantTau);
     m_lastShed = lambda;
     return true;
 }

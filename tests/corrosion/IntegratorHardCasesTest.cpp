@@ -116,10 +116,8 @@ TEST(Trigger, StopsWhenAreaFractionDroppedByEps) {
 TEST(StopTime, OutputTimesDoNotChangeTheFailureTime) {
     const CorrosionLaw law = makeLaw(20.0);
     const CorrodingBonds bonds = makeBonds(1);
-    FrozenLoad model;
-    model.resize(1);
     const double force = axialForceFor(0.6 * kSigmaC, kD0);
-    model.assign(0, force, 0, 0, 0);
+    FrozenLoad model = singleBondLoad(force);
     const double tf = oracle::axialForceTimeToFailure(law, kD0, force, kSigmaC);
     DiameterIntegrator integ(law, bonds, model, tight());
     integ.reinit(0.0, bonds.diameter0);
@@ -165,10 +163,8 @@ TEST(HardCases, Beta2HundredNearStrength) {
     const CorrosionLaw law = makeLaw(100.0);
     for (double ratio : {0.5, 0.99, 0.999}) {
         const CorrodingBonds bonds = makeBonds(1);
-        FrozenLoad model;
-        model.resize(1);
         const double force = axialForceFor(ratio * kSigmaC, kD0);
-        model.assign(0, force, 0, 0, 0);
+        FrozenLoad model = singleBondLoad(force);
         DiameterIntegrator integ(law, bonds, model, tight());
         integ.reinit(0.0, bonds.diameter0);
         const AdvanceResult r = integ.advance(kInf);
@@ -182,10 +178,8 @@ TEST(HardCases, Beta2HundredNearStrength) {
 TEST(HardCases, StressWithinOneNanoOfStrength) {
     const CorrosionLaw law = makeLaw(40.0);
     const CorrodingBonds bonds = makeBonds(1);
-    FrozenLoad model;
-    model.resize(1);
     const double force = axialForceFor((1.0 - 1e-9) * kSigmaC, kD0);
-    model.assign(0, force, 0, 0, 0);
+    FrozenLoad model = singleBondLoad(force);
     DiameterIntegrator integ(law, bonds, model, tight());
     integ.reinit(0.0, bonds.diameter0);
     const AdvanceResult r = integ.advance(kInf);

@@ -41,4 +41,12 @@ inline double bendingMomentFor(double sigma, double d) {
     return sigma * std::numbers::pi * d * d * d / 32.0;
 }
 
+/// One bond carrying a frozen axial force fn (N) and bending moment mb (N m).
+inline FrozenLoad singleBondLoad(double fn, double mb = 0.0) {
+    FrozenLoad m;
+    m.resize(1);
+    m.assign(0, fn, 0.0, 0.0, mb);
+    return m;
+}
+
 }  // namespace agedem::corrosion::testing

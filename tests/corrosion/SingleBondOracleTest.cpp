@@ -66,10 +66,8 @@ TEST_P(ConstantLoad, AxialForceFailsAtQuadratureTime) {
     const auto [beta2, ratio] = GetParam();
     const CorrosionLaw law = makeLaw(beta2);
     const CorrodingBonds bonds = makeBonds(1);
-    FrozenLoad model;
-    model.resize(1);
     const double force = axialForceFor(ratio * kSigmaC, kD0);
-    model.assign(0, force, 0.0, 0.0, 0.0);
+    FrozenLoad model = singleBondLoad(force);
     IntegratorStats stats;
     const AdvanceResult r = runToFailure(law, bonds, model, tightSettings(), &stats);
     ASSERT_EQ(r.status, AdvanceStatus::Failure);
@@ -88,10 +86,8 @@ TEST_P(ConstantLoad, BendingMomentFailsAtQuadratureTime) {
     const auto [beta2, ratio] = GetParam();
     const CorrosionLaw law = makeLaw(beta2);
     const CorrodingBonds bonds = makeBonds(1);
-    FrozenLoad model;
-    model.resize(1);
     const double moment = bendingMomentFor(ratio * kSigmaC, kD0);
-    model.assign(0, 0.0, 0.0, 0.0, moment);
+    FrozenLoad model = singleBondLoad(0.0, moment);
     const AdvanceResult r = runToFailure(law, bonds, model, tightSettings());
     ASSERT_EQ(r.status, AdvanceStatus::Failure);
     ASSERT_EQ(r.failures.size(), 1u);
@@ -104,10 +100,8 @@ TEST_P(ConstantLoad, AdamsFixedPointAgreesToo) {
     const auto [beta2, ratio] = GetParam();
     const CorrosionLaw law = makeLaw(beta2);
     const CorrodingBonds bonds = makeBonds(1);
-    FrozenLoad model;
-    model.resize(1);
     const double force = axialForceFor(ratio * kSigmaC, kD0);
-    model.assign(0, force, 0.0, 0.0, 0.0);
+    FrozenLoad model = singleBondLoad(force);
     const AdvanceResult r =
         runToFailure(law, bonds, model, tightSettings(CvodeMethod::AdamsFixedPoint));
     ASSERT_EQ(r.status, AdvanceStatus::Failure);
@@ -122,11 +116,9 @@ INSTANTIATE_TEST_SUITE_P(Oracles, ConstantLoad,
 TEST(CombinedLoad, AxialPlusBendingMatchesGeneralQuadrature) {
     const CorrosionLaw law = makeLaw(25.0);
     const CorrodingBonds bonds = makeBonds(1);
-    FrozenLoad model;
-    model.resize(1);
     const double fn = axialForceFor(0.3 * kSigmaC, kD0);
     const double mb = bendingMomentFor(0.4 * kSigmaC, kD0);
-    model.assign(0, fn, 0.0, 0.0, mb);
+    FrozenLoad model = singleBondLoad(fn, mb);
     const AdvanceResult r = runToFailure(law, bonds, model, tightSettings());
     ASSERT_EQ(r.status, AdvanceStatus::Failure);
     const double expected =

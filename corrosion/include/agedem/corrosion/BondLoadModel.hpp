@@ -53,9 +53,8 @@ class BondLoadModel {
   public:
     virtual ~BondLoadModel() = default;
     virtual std::size_t size() const = 0;
-    /// Called with the trial diameters of every slot (m; 0 for a bond that failed since the
-    /// equilibrium) before the stress() calls of one evaluation, for models in which a bond's
-    /// stress depends on the other bonds (LearnedRedistribution). Default: nothing.
+    /// Called, for coupled() models only, with the trial diameters of every slot (m; 0 for a
+    /// bond that failed since the equilibrium) before the stress() calls of one evaluation.
     virtual void prepare(std::span<const double> /*d*/) const {}
     /// True if a bond's stress depends on the other bonds' diameters (prepare() matters): only
     /// then can a bond that does not corrode reach a limit between equilibria.

@@ -97,8 +97,7 @@ class RedistributionLearner {
     std::vector<double> m_d;
     std::vector<double> m_weight;
     double m_platen = 0.0;
-    std::vector<double> m_secantSigma, m_secantTau;          // this window's secants, Pa/N
-    std::vector<double> m_prevSecantSigma, m_prevSecantTau;  // the last learned window's
+    std::vector<double> m_prevSecantSigma, m_prevSecantTau;  // last learned window's, Pa/N
     double m_lastShed = 0.0;
 };
 
