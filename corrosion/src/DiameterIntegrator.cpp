@@ -76,11 +76,12 @@ void DiameterIntegrator::rhs(double /*t*/, std::span<const double> y, std::span<
 
 void DiameterIntegrator::prepareModel(std::span<const double> y) {
     if (!m_model->coupled()) return;  // frozen models: no per-evaluation work
+    // A failed (spent) bond keeps its diameter at failure, so the shed load, like y', stays
+    // continuous without a restart; the clock accounts for the rest of its load at the next
+    // equilibrium (an imploded bond's rest is at most lambda_imp^2 of it).
     for (std::size_t k = 0; k < y.size(); ++k) {
         const std::size_t i = m_system[k];
-        m_trial[i] = m_state[i] == SlotState::Corroding ? y[k]
-                     : m_state[i] == SlotState::Spent   ? 0.0
-                                                        : m_d[i];
+        m_trial[i] = m_state[i] == SlotState::Corroding ? y[k] : m_d[i];
     }
     m_model->prepare(m_trial);
 }

@@ -53,8 +53,9 @@ class BondLoadModel {
   public:
     virtual ~BondLoadModel() = default;
     virtual std::size_t size() const = 0;
-    /// Called, for coupled() models only, with the trial diameters of every slot (m; 0 for a
-    /// bond that failed since the equilibrium) before the stress() calls of one evaluation.
+    /// Called, for coupled() models only, with the trial diameters of every slot (m) before the
+    /// stress() calls of one evaluation. The integrator passes a bond that failed inside it at
+    /// its diameter at failure (continuity); a caller may pass a broken bond as 0 (fully shed).
     virtual void prepare(std::span<const double> /*d*/) const {}
     /// True if a bond's stress depends on the other bonds' diameters (prepare() matters): only
     /// then can a bond that does not corrode reach a limit between equilibria.
