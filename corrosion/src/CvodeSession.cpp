@@ -204,10 +204,6 @@ void CvodeSession::setStopTime(double tStop) {
     check(CVodeSetStopTime(m_impl->mem, tStop), "CVodeSetStopTime");
 }
 
-void CvodeSession::setMaxStep(double hMax) {
-    check(CVodeSetMaxStep(m_impl->mem, hMax), "CVodeSetMaxStep");
-}
-
 void CvodeSession::reinit(double t0, std::span<const double> y0) {
     if (y0.size() != m_impl->n) throw SolverError("CvodeSession::reinit: size mismatch");
     std::copy(y0.begin(), y0.end(), N_VGetArrayPointer(m_impl->y));

@@ -92,8 +92,6 @@ class CvodeSession {
     void setRootDirection(std::span<const int> direction);
     /// CVodeSetStopTime.
     void setStopTime(double tStop);
-    /// CVodeSetMaxStep (s, 0 = unlimited).
-    void setMaxStep(double hMax);
     /// CVodeReInit at (t0, y0): drops the history after a jump of the right-hand side.
     void reinit(double t0, std::span<const double> y0);
 
