@@ -408,15 +408,13 @@ class ClockRun {
                     logger()->debug("clock: t = {} s: stop time", res.time);
                     break;
             }
-            if (res.status == AdvanceStatus::StopTime && predictOutputs) {
+            // The end state is always relaxed: it is the run's result (final_convergence_m)
+            // and what a user inspects, so it is an equilibrium, not a prediction.
+            if (res.status == AdvanceStatus::StopTime && predictOutputs &&
+                res.time < m_settings.endTime) {
                 // No relaxation: the platen is still at the last equilibrium; add the learned
                 // response to the load shed since then, and keep integrating (no reinit).
                 recordPredicted(res.time, models, integrator.diameters());
-                if (res.time >= m_settings.endTime) {
-                    m_report.completed = true;
-                    m_report.message = "reached endTime";
-                    break;
-                }
                 continue;
             }
             if (!relax()) {

@@ -207,6 +207,21 @@ TEST(Clock, PredictedOutputsSaveRelaxationsAndMatchRelaxedSamples) {
                   predicted.samples[k - 1].convergence - test::displacementNoise());
 }
 
+TEST(Clock, PredictedOutputsStillEndAtAnEquilibrium) {
+    ClockScene c;
+    c.settings = test::eventSettings(0.1);
+    c.settings.event.loadModel = LoadModelKind::LearnedRedistribution;
+    c.settings.event.predictOutputs = true;
+    engine::Simulation sim = ClockScene::block();
+    const ClockReport r = runClock(sim, c.law, c.settings);
+    ASSERT_TRUE(r.completed) << r.message;
+    EXPECT_DOUBLE_EQ(sim.time(), c.settings.endTime);
+    // The end state was relaxed, not predicted: relaxing again converges at the first check.
+    const engine::RelaxResult again = sim.relax(c.settings.relax);
+    EXPECT_TRUE(again.converged);
+    EXPECT_EQ(again.cycles, 0);
+}
+
 void expectRejected(const ClockSettings& s, const std::string& key) {
     try {
         s.validate();
