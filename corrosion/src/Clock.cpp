@@ -60,6 +60,10 @@ void ClockSettings::validate() const {
         if (stepped.doublingInterval < 1)
             fail("stepped.doublingInterval",
                  "must be >= 1, got " + std::to_string(stepped.doublingInterval));
+        if (stepped.relaxBlock < 0 || stepped.relaxBlock > relax.maxCycles)
+            fail("stepped.relaxBlock", "must be in [0, relax.maxCycles = " +
+                                           std::to_string(relax.maxCycles) + "], got " +
+                                           std::to_string(stepped.relaxBlock));
     } else {
         try {
             event.integrator.validate();
@@ -134,9 +138,10 @@ class ClockRun {
     }
 
     /// Relaxes after an event/step; false (and the engine's message) if it did not converge.
-    bool relax() {
+    bool relax() { return relax(m_settings.relax); }
+    bool relax(const engine::RelaxSettings& settings) {
         const auto start = std::chrono::steady_clock::now();
-        const engine::RelaxResult r = m_sim.relax(m_settings.relax);
+        const engine::RelaxResult r = m_sim.relax(settings);
         m_report.relaxSeconds += secondsSince(start);
         ++m_report.relaxations;
         m_report.relaxCycles += r.cycles;
@@ -450,6 +455,11 @@ class ClockRun {
 
     void runStepped() {
         const SteppedClockSettings& st = m_settings.stepped;
+        engine::RelaxSettings stepRelax = m_settings.relax;
+        if (st.relaxBlock > 0) {  // psc.fis: cycle a block, then test the ratio
+            stepRelax.checkInterval = st.relaxBlock;
+            stepRelax.minCycles = st.relaxBlock;
+        }
         std::vector<double> sigma, radius;
         std::vector<std::uint8_t> intact;
         FrozenLoad loads;
@@ -535,7 +545,7 @@ class ClockRun {
                     logger()->debug("clock: t = {} s: bond {} failed by stress corrosion", t, b);
                 }
             }
-            if (!relax()) return;
+            if (!relax(stepRelax)) return;
             if (m_sim.failures().size() != failuresBefore) needEstimate = true;
             if (clipped) recordIfOutput(t);
         }

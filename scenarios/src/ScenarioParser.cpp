@@ -244,10 +244,10 @@ void parseClock(TableReader& r, corrosion::ClockSettings& c) {
     ev.loadModel = model == "frozen-load"      ? corrosion::LoadModelKind::FrozenLoad
                    : model == "redistribution" ? corrosion::LoadModelKind::LearnedRedistribution
                                                : corrosion::LoadModelKind::FrozenDeformation;
-    // Default trigger: 0.2 with the learned redistribution, 0.02 with a frozen model (each
+    // Default trigger: 0.25 with the learned redistribution, 0.02 with a frozen model (each
     // within 1 % of the reference on scenarios/quick/contact-disk.toml, README).
     const double epsDefault =
-        ev.loadModel == corrosion::LoadModelKind::LearnedRedistribution ? 0.2 : 0.02;
+        ev.loadModel == corrosion::LoadModelKind::LearnedRedistribution ? 0.25 : 0.02;
     ev.integrator.reequilibrationFraction = r.inRange("eps", epsDefault, 0.0, 1.0, false, true);
     ev.relaxAfterImplosion = r.boolean("relax_after_implosion", ev.relaxAfterImplosion);
     ev.predictOutputs = r.boolean("predict_outputs", ev.predictOutputs);
@@ -261,6 +261,7 @@ void parseClock(TableReader& r, corrosion::ClockSettings& c) {
         r.inRange("auto_fraction", c.stepped.autoFraction, 0.0, 1.0, true, false);
     c.stepped.doublingInterval =
         static_cast<int>(r.integer("doubling_interval", c.stepped.doublingInterval, 1, 1000));
+    c.stepped.relaxBlock = r.integer("relax_block", c.stepped.relaxBlock, 0, 1'000'000);
     r.rejectUnknown();
 }
 

@@ -263,7 +263,8 @@ int compareCommand(const fs::path& scene, const fs::path& outDir, bool quick) {
     };
     eventLadder(
         corrosion::LoadModelKind::LearnedRedistribution, "redistribution",
-        quick ? std::vector<double>{0.3, 0.2} : std::vector<double>{0.4, 0.3, 0.2, 0.1, 0.05});
+        quick ? std::vector<double>{0.3, 0.25}
+              : std::vector<double>{0.4, 0.3, 0.25, 0.2, 0.1, 0.05});
     eventLadder(corrosion::LoadModelKind::FrozenDeformation, "frozen-deformation",
                 quick ? std::vector<double>{0.05} : std::vector<double>{0.1, 0.05, 0.02});
     const std::vector<double> fractions =
@@ -277,6 +278,16 @@ int compareCommand(const fs::path& scene, const fs::path& outDir, bool quick) {
         // doubling every 4 substeps, so the ladder stretches the doubling interval to 1/f.
         cs.stepped.doublingInterval = std::max(4, static_cast<int>(std::lround(1.0 / f)));
         add("stepped", "auto fraction=" + fmt(f), cs);
+    }
+    // PSC as psc.fis runs it (physics.md 5.2): the automatic step at its defaults, relaxed in
+    // blocks of 500 cycles. The ladder above gives the same stepped clock agedem's relaxation
+    // (a convergence check every relax.checkInterval cycles), the stronger baseline.
+    {
+        auto cs = base;
+        cs.kind = corrosion::ClockKind::Stepped;
+        cs.stepped = corrosion::SteppedClockSettings{};
+        cs.stepped.relaxBlock = corrosion::kPscRelaxBlock;
+        add("stepped", "PSC auto fraction=0.25, 500-cycle relax blocks", cs);
     }
     const std::vector<int> divisions = quick ? std::vector<int>{30} : std::vector<int>{30, 100};
     for (int n : divisions) {
@@ -327,36 +338,45 @@ int compareCommand(const fs::path& scene, const fs::path& outDir, bool quick) {
     }
     writeAtomically(outDir / "comparison.csv", csv.str());
 
-    // Equal-accuracy ratios: the cheapest run of each clock within 1 % of the reference.
+    // Equal-accuracy ratios: the cheapest event run within 1 % of the reference against (a) the
+    // cheapest automatic stepped run with agedem's relaxation within 1 % and (b) PSC as psc.fis
+    // runs it (500-cycle blocks), if within 1 %.
     const LadderRun* bestEvent = nullptr;
     const LadderRun* bestStepped = nullptr;
+    const LadderRun* psc = nullptr;
     for (const auto& r : ladder) {
         if (r.maxConvergenceError > 0.01) continue;
         if (r.clock == "event" && (!bestEvent || clockSeconds(r) < clockSeconds(*bestEvent)))
             bestEvent = &r;
-        if (r.clock == "stepped" && r.settings.stepped.automatic &&
-            (!bestStepped || clockSeconds(r) < clockSeconds(*bestStepped)))
+        if (r.clock != "stepped" || !r.settings.stepped.automatic) continue;
+        if (r.settings.stepped.relaxBlock > 0)
+            psc = &r;
+        else if (!bestStepped || clockSeconds(r) < clockSeconds(*bestStepped))
             bestStepped = &r;
     }
     nlohmann::json summary;
     summary["reference"] = ladder.front().setting;
     summary["accuracy_target"] = 0.01;
-    if (bestEvent && bestStepped) {
+    const auto ratios = [&](const LadderRun* stepped, const std::string& key) {
+        if (!bestEvent || !stepped) {
+            summary[key] = "no run of one clock reached 1 % of the reference";
+            std::cout << key << ": no run of one clock reached 1 % of the reference\n";
+            return;
+        }
         const double relaxRatio =
-            static_cast<double>(bestStepped->result.clock.relaxations) /
+            static_cast<double>(stepped->result.clock.relaxations) /
             static_cast<double>(std::max<std::size_t>(1, bestEvent->result.clock.relaxations));
-        const double wallRatio = clockSeconds(*bestStepped) / clockSeconds(*bestEvent);
-        summary["event_setting"] = bestEvent->setting;
-        summary["stepped_setting"] = bestStepped->setting;
-        summary["relaxation_ratio_stepped_over_event"] = relaxRatio;
-        summary["wall_ratio_stepped_over_event"] = wallRatio;
+        const double wallRatio = clockSeconds(*stepped) / clockSeconds(*bestEvent);
+        summary[key] = {{"event_setting", bestEvent->setting},
+                        {"stepped_setting", stepped->setting},
+                        {"relaxation_ratio_stepped_over_event", relaxRatio},
+                        {"wall_ratio_stepped_over_event", wallRatio}};
         std::cout << "at max_convergence_error <= 1 %: event (" << bestEvent->setting << ") vs "
-                  << "stepped automatic (" << bestStepped->setting << "): " << relaxRatio
+                  << "stepped (" << stepped->setting << "): " << relaxRatio
                   << "x fewer relaxations, " << wallRatio << "x less wall time\n";
-    } else {
-        summary["note"] = "no run of one clock reached 1 % of the reference";
-        std::cout << "no event or no automatic stepped run reached 1 % of the reference\n";
-    }
+    };
+    ratios(bestStepped, "against_stepped_with_agedem_relaxation");
+    ratios(psc, "against_psc");
     writeAtomically(outDir / "comparison_summary.json", summary.dump(2) + "\n");
 
     // Error against wall time, both clocks (gnuplot, when available).
@@ -371,7 +391,7 @@ int compareCommand(const fs::path& scene, const fs::path& outDir, bool quick) {
           "redistribution (eps ladder)', '' using ((strcol(1) eq 'event' && strstrt(strcol(2), "
           "'frozen') > 0) ? $3 : 1/0):($6 > 0 ? $6 : 1e-6) with linespoints pt 9 title 'event "
           "clock, frozen deformation (eps ladder)', '' using (strcol(1) eq 'stepped' ? $3 : "
-          "1/0):6 with points pt 5 ps 1.5 title 'stepped clock (PSC)'\n";
+          "1/0):6 with points pt 5 ps 1.5 title 'stepped clock (PSC step control)'\n";
     writeAtomically(outDir / "comparison.gp", gp.str());
     if (std::system("command -v gnuplot > /dev/null 2>&1") == 0) {
         const std::string cmd = "gnuplot '" + (outDir / "comparison.gp").string() + "' 2>/dev/null";

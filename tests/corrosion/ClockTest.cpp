@@ -86,6 +86,28 @@ TEST(Clock, SteppedClockAutomaticStepClipsToOutputTimes) {
     EXPECT_GT(r.samples.back().failures, 0u);
 }
 
+TEST(Clock, SteppedPscRelaxationCyclesWholeBlocksAndReachesTheSameEquilibria) {
+    Case c;
+    c.settings.kind = ClockKind::Stepped;  // PSC automatic step
+    const ClockReport agedemRelax = c.run();
+    constexpr long kBlock = 200;
+    c.settings.stepped.relaxBlock = kBlock;
+    const ClockReport psc = c.run();
+    expectSane(agedemRelax, c.settings);
+    expectSane(psc, c.settings);
+    // psc.fis: at least one block per step, whole blocks only.
+    EXPECT_EQ(psc.relaxCycles % kBlock, 0);
+    EXPECT_GE(psc.relaxCycles, kBlock * static_cast<long>(psc.relaxations));
+    EXPECT_GT(psc.relaxCycles, agedemRelax.relaxCycles);
+    // Same load application, same steps: the curves differ only by the relaxation residual.
+    ASSERT_EQ(psc.samples.size(), agedemRelax.samples.size());
+    EXPECT_EQ(psc.samples.front().convergence, agedemRelax.samples.front().convergence);
+    const double error = test::curveError(psc, agedemRelax);
+    std::printf("PSC 200-cycle blocks: %ld cycles against %ld; curve difference %.3e\n",
+                psc.relaxCycles, agedemRelax.relaxCycles, error);
+    EXPECT_LT(error, 0.02);
+}
+
 TEST(Clock, SameSettingsGiveIdenticalSamples) {
     Case c;
     c.settings.endTime = 300.0;
@@ -257,6 +279,10 @@ TEST(Clock, BadSettingsAreRejectedNamingTheKey) {
     s = good;
     s.event.learningFraction = 0.0;
     expectRejected(s, "clock.event.learningFraction");
+    s = good;
+    s.kind = ClockKind::Stepped;
+    s.stepped.relaxBlock = -1;
+    expectRejected(s, "clock.stepped.relaxBlock");
     // runClock validates too, and needs a servo.
     engine::Simulation sim = ClockScene::block();
     CorrosionLaw law;

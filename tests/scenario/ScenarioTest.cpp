@@ -81,6 +81,10 @@ TEST(ScenarioParser, ReadsAValidSceneWithUnitsAndDefaults) {
     EXPECT_DOUBLE_EQ(s.clock.outputTimes.front(), 10.0);
     EXPECT_DOUBLE_EQ(s.clock.outputTimes.back(), 1000.0);
     EXPECT_NEAR(s.clock.outputTimes[2], 100.0, 1e-9);  // log-spaced
+    EXPECT_EQ(s.clock.stepped.relaxBlock, 0);  // agedem's relaxation unless asked for PSC's
+    const ScenarioSpec psc = parseScenarioText(
+        replaced(kSmallScene, "eps = 0.1", "eps = 0.1\nrelax_block = 500"), "scene.toml");
+    EXPECT_EQ(psc.clock.stepped.relaxBlock, 500);
 }
 
 TEST(ScenarioParser, ErrorsNameTheFileAndTheKey) {
@@ -106,6 +110,9 @@ TEST(ScenarioParser, ErrorsNameTheFileAndTheKey) {
                   .find("output.first_time"),
               std::string::npos);
     EXPECT_NE(errorOf(replaced(kSmallScene, "[platen]\nforce = 1e-4", "")).find("platen"),
+              std::string::npos);
+    EXPECT_NE(errorOf(replaced(kSmallScene, "eps = 0.1", "eps = 0.1\nrelax_block = -5"))
+                  .find("scene.toml: clock.relax_block"),
               std::string::npos);
     // Malformed TOML: one line with the file and line number.
     const std::string m = errorOf(replaced(kSmallScene, "[clock]", "[clock"));

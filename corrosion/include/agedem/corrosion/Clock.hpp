@@ -41,6 +41,9 @@ enum class ClockKind : std::uint8_t { Stepped, Event };
 /// How bond stresses evolve between equilibria (BondLoadModel.hpp, LoadRedistribution.hpp).
 enum class LoadModelKind : std::uint8_t { FrozenDeformation, FrozenLoad, LearnedRedistribution };
 
+/// psc.fis relaxes in blocks of this many cycles (physics.md 5.2): SteppedClockSettings::relaxBlock.
+inline constexpr long kPscRelaxBlock = 500;
+
 /// PSC stepped clock (physics.md 5.2).
 struct SteppedClockSettings {
     bool automatic = true;   ///< PSC automatic step; false = fixed step
@@ -48,6 +51,12 @@ struct SteppedClockSettings {
     double autoFraction =
         0.25;                  ///< dt = fraction x smallest estimated time to failure after a break
     int doublingInterval = 4;  ///< dt doubles every this many substeps without a break
+    /// Relaxation after each step, in cycles per block. 0: agedem's relaxation
+    /// (ClockSettings::relax as given, checked every relax.checkInterval cycles, possibly 0
+    /// cycles). > 0: psc.fis' loop (physics.md 5.2): cycle a block of this many, then test the
+    /// ratio, repeat; at least one block per step (kPscRelaxBlock). Load application (t = 0) always
+    /// uses ClockSettings::relax, so both clocks start from the same equilibrium.
+    long relaxBlock = 0;
 };
 
 /// Event clock (physics.md 5.3).
@@ -65,8 +74,12 @@ struct EventClockSettings {
     double learningFraction = 0.2;
     /// LearnedRedistribution only: output samples between equilibria are predicted by the
     /// learned platen sensitivity (convergence = last equilibrium + rhoPlaten Lambda(t)) instead
-    /// of relaxing at every output time. Ignored (outputs relaxed) with the other models.
-    bool predictOutputs = true;
+    /// of relaxing at every output time (the end state is relaxed regardless). Ignored (outputs
+    /// relaxed) with the other models. Off by default: each output relaxation is also a fresh
+    /// equilibrium for the model, and on scenarios/quick/contact-disk.toml at eps 0.2 the
+    /// predicted run saved 11 of 87 relaxations but ended 1.01 % off the reference, against
+    /// 0.39 % relaxed; relaxed at eps 0.25 it needs 68 relaxations for 0.64 %.
+    bool predictOutputs = false;
 };
 
 struct ClockSettings {
