@@ -159,6 +159,20 @@ Simulation::~Simulation() = default;
 Simulation::Simulation(Simulation&&) noexcept = default;
 Simulation& Simulation::operator=(Simulation&&) noexcept = default;
 
+Simulation::Simulation(const Simulation& other)
+    : m_particles(other.m_particles),
+      m_bonds(other.m_bonds ? std::make_unique<BondStore>(*other.m_bonds) : nullptr),
+      m_impl(std::make_unique<Impl>(*other.m_impl)),
+      m_integrator(other.m_integrator),
+      m_failures(other.m_failures),
+      m_time(other.m_time),
+      m_bondEvaluations(other.m_bondEvaluations),
+      m_cycles(other.m_cycles) {}
+
+Simulation Simulation::clone() const {
+    return Simulation(*this);
+}
+
 // ---- set-up ---------------------------------------------------------------------------------
 
 BondStore& Simulation::enableBonds() {

@@ -71,6 +71,37 @@ RunResult runScene(const ScenarioSpec& spec) {
     return out;
 }
 
+LoadedScene applyLoad(const ScenarioSpec& spec) {
+    LoadedScene out;
+    out.scene = buildScene(spec);
+    out.relax = spec.clock.relax;
+    const auto t0 = std::chrono::steady_clock::now();
+    out.scene.sim.setTime(0.0);  // as runClock does before its load application
+    const RelaxResult r = out.scene.sim.relax(out.relax);
+    out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    out.failures = out.scene.sim.failures().size();
+    out.converged = r.converged;
+    out.message = r.message;
+    return out;
+}
+
+RunResult runFromLoaded(const LoadedScene& loaded, const corrosion::CorrosionLaw& law,
+                        const corrosion::ClockSettings& settings) {
+    if (!(settings.relax == loaded.relax))
+        throw ParameterError("clock.relax: must be the criterion the shared load application used");
+    RunResult out;
+    out.build = loaded.scene.report;
+    Simulation sim = loaded.scene.sim.clone();
+    out.clock = corrosion::runClock(sim, law, settings);
+    // The clock saw the load application as already done (0 cycles, no failures): add it back.
+    out.clock.wallSeconds += loaded.seconds;
+    out.clock.loadApplicationSeconds += loaded.seconds;
+    out.clock.loadApplicationFailures += loaded.failures;
+    out.clock.failures += loaded.failures;
+    out.failures = sim.failures();
+    return out;
+}
+
 void writeRunOutputs(const ScenarioSpec& spec, const RunResult& run, const fs::path& dir) {
     fs::create_directories(dir);
     std::ostringstream conv;
@@ -261,10 +292,9 @@ int compareCommand(const fs::path& scene, const fs::path& outDir, bool quick) {
             add("event", name + " eps=" + fmt(eps), cs);
         }
     };
-    eventLadder(
-        corrosion::LoadModelKind::LearnedRedistribution, "redistribution",
-        quick ? std::vector<double>{0.3, 0.25}
-              : std::vector<double>{0.4, 0.3, 0.25, 0.2, 0.1, 0.05});
+    eventLadder(corrosion::LoadModelKind::LearnedRedistribution, "redistribution",
+                quick ? std::vector<double>{0.3, 0.25}
+                      : std::vector<double>{0.4, 0.3, 0.25, 0.2, 0.1, 0.05});
     eventLadder(corrosion::LoadModelKind::FrozenDeformation, "frozen-deformation",
                 quick ? std::vector<double>{0.05} : std::vector<double>{0.1, 0.05, 0.02});
     const std::vector<double> fractions =
@@ -287,7 +317,7 @@ int compareCommand(const fs::path& scene, const fs::path& outDir, bool quick) {
         cs.kind = corrosion::ClockKind::Stepped;
         cs.stepped = corrosion::SteppedClockSettings{};
         cs.stepped.relaxBlock = corrosion::kPscRelaxBlock;
-        add("stepped", "PSC auto fraction=0.25, 500-cycle relax blocks", cs);
+        add("stepped", "psc.fis auto fraction=0.25 blocks=500", cs);
     }
     const std::vector<int> divisions = quick ? std::vector<int>{30} : std::vector<int>{30, 100};
     for (int n : divisions) {
@@ -298,12 +328,26 @@ int compareCommand(const fs::path& scene, const fs::path& outDir, bool quick) {
         add("stepped", "fixed dt=end/" + std::to_string(n), cs);
     }
     fs::create_directories(outDir);
+    // One build and one load application for the whole ladder: every run starts from a copy
+    // of the same t = 0 equilibrium (bit for bit what a separate run would do).
+    LoadedScene loaded;
+    try {
+        loaded = applyLoad(spec);
+    } catch (const std::invalid_argument& e) {  // engine::ParameterError included
+        std::cerr << "agedem: " << scene.string() << ": " << e.what() << "\n";
+        return 2;
+    }
+    if (!loaded.converged) {
+        std::cerr << "agedem: " << scene.string() << ": load application: " << loaded.message
+                  << "\n";
+        return 1;
+    }
+    spdlog::info("compare: load application shared by all runs: {:.1f} s, {} failures",
+                 loaded.seconds, loaded.failures);
     for (auto& r : ladder) {
-        ScenarioSpec s = spec;
-        s.clock = r.settings;
         spdlog::info("compare: {} {}", r.clock, r.setting);
         try {
-            r.result = runScene(s);
+            r.result = runFromLoaded(loaded, *spec.corrosion, r.settings);
         } catch (const std::invalid_argument& e) {  // engine::ParameterError included
             std::cerr << "agedem: " << scene.string() << ": " << e.what() << "\n";
             return 2;

@@ -81,7 +81,7 @@ TEST(ScenarioParser, ReadsAValidSceneWithUnitsAndDefaults) {
     EXPECT_DOUBLE_EQ(s.clock.outputTimes.front(), 10.0);
     EXPECT_DOUBLE_EQ(s.clock.outputTimes.back(), 1000.0);
     EXPECT_NEAR(s.clock.outputTimes[2], 100.0, 1e-9);  // log-spaced
-    EXPECT_EQ(s.clock.stepped.relaxBlock, 0);  // agedem's relaxation unless asked for PSC's
+    EXPECT_EQ(s.clock.stepped.relaxBlock, 0);          // agedem's relaxation unless asked for PSC's
     const ScenarioSpec psc = parseScenarioText(
         replaced(kSmallScene, "eps = 0.1", "eps = 0.1\nrelax_block = 500"), "scene.toml");
     EXPECT_EQ(psc.clock.stepped.relaxBlock, 500);
@@ -184,6 +184,35 @@ TEST(ScenarioRun, SmallSceneRunsAndWritesOutputs) {
     ASSERT_EQ(again.clock.samples.size(), run.clock.samples.size());
     for (std::size_t k = 0; k < run.clock.samples.size(); ++k)
         EXPECT_EQ(again.clock.samples[k].convergence, run.clock.samples[k].convergence);
+}
+
+TEST(ScenarioRun, SharedLoadApplicationGivesTheSeparateRunBitForBit) {
+    const ScenarioSpec spec = parseScenarioText(kSmallScene, "small.toml");
+    const LoadedScene loaded = applyLoad(spec);
+    ASSERT_TRUE(loaded.converged) << loaded.message;
+    for (const auto kind :
+         {agedem::corrosion::ClockKind::Event, agedem::corrosion::ClockKind::Stepped}) {
+        ScenarioSpec s = spec;
+        s.clock.kind = kind;
+        const RunResult separate = runScene(s);
+        // Twice from the same loaded scene: the copy leaves the shared state untouched.
+        for (int pass = 0; pass < 2; ++pass) {
+            const RunResult shared = runFromLoaded(loaded, *s.corrosion, s.clock);
+            ASSERT_EQ(shared.clock.samples.size(), separate.clock.samples.size());
+            for (std::size_t k = 0; k < shared.clock.samples.size(); ++k)
+                EXPECT_EQ(shared.clock.samples[k].convergence,
+                          separate.clock.samples[k].convergence);
+            EXPECT_EQ(shared.clock.relaxations, separate.clock.relaxations);
+            EXPECT_EQ(shared.clock.relaxCycles, separate.clock.relaxCycles);
+            EXPECT_EQ(shared.failures.size(), separate.failures.size());
+            EXPECT_EQ(shared.clock.loadApplicationFailures, separate.clock.loadApplicationFailures);
+        }
+    }
+    // The shared equilibrium holds only for the criterion it was reached with.
+    ScenarioSpec looser = spec;
+    looser.clock.relax.ratio *= 10.0;
+    EXPECT_THROW(runFromLoaded(loaded, *looser.corrosion, looser.clock),
+                 agedem::engine::ParameterError);
 }
 
 TEST(ScenarioRun, SceneWithoutCorrosionRunsNoClock) {

@@ -49,6 +49,7 @@ struct RelaxSettings {
     long checkInterval = 100;  ///< cycles between convergence checks (> 0)
     long maxCycles = 50000;    ///< give up after this many cycles ("system may be failing")
     long minCycles = 0;        ///< never stop before this many cycles
+    bool operator==(const RelaxSettings&) const = default;
 };
 
 struct RelaxResult {
@@ -85,6 +86,11 @@ class Simulation {
     ~Simulation();
     Simulation(Simulation&&) noexcept;
     Simulation& operator=(Simulation&&) noexcept;
+    /// A deep copy of the whole state (particles, bonds, contact and wall histories, servo,
+    /// time, failure log): continuing the copy is bit-for-bit continuing the original. Explicit,
+    /// so that no copy of a large system happens by accident (agedem compare shares one load
+    /// application between its runs this way).
+    Simulation clone() const;
 
     // ---- set-up (before setup() or between runs) ----
     ParticleStore& particles() { return m_particles; }
@@ -173,6 +179,7 @@ class Simulation {
     struct Impl;  ///< private state (opaque; defined in Simulation.cpp)
 
   private:
+    Simulation(const Simulation& other);
     /// Appends the failure record of bond b (stresses at the current state) to the log.
     void recordFailure(BondIndex b, FailureCause cause);
 

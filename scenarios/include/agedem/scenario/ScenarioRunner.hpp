@@ -20,6 +20,26 @@ struct RunResult {
 /// corrosion. Throws ScenarioError / engine::ParameterError for bad set-ups.
 RunResult runScene(const ScenarioSpec& spec);
 
+/// A built scene at its t = 0 equilibrium (load application done), to share between runs.
+struct LoadedScene {
+    BuiltScene scene;
+    double seconds = 0.0;      ///< wall time of the load application, s
+    std::size_t failures = 0;  ///< bonds broken by it
+    bool converged = false;
+    std::string message;          ///< the relaxation's, when !converged
+    engine::RelaxSettings relax;  ///< the criterion the load was applied with
+};
+
+/// Builds the scene and relaxes it under the platen load (spec.clock.relax).
+LoadedScene applyLoad(const ScenarioSpec& spec);
+
+/// Runs the clock with `settings` on a copy of `loaded`: bit for bit the result of runScene with
+/// spec.clock = settings (the clock's own t = 0 relaxation finds the equilibrium at its first
+/// check), with the shared load application's wall time and failures added to the report.
+/// settings.relax must equal the one the load was applied with (ParameterError otherwise).
+RunResult runFromLoaded(const LoadedScene& loaded, const corrosion::CorrosionLaw& law,
+                        const corrosion::ClockSettings& settings);
+
 /// Writes convergence.csv, failures.csv and summary.json into dir (created). Each file is
 /// written to a temporary name and renamed, so a crash never leaves a half-written file and
 /// earlier results are replaced only by complete new ones.
