@@ -41,7 +41,8 @@ enum class ClockKind : std::uint8_t { Stepped, Event };
 /// How bond stresses evolve between equilibria (BondLoadModel.hpp, LoadRedistribution.hpp).
 enum class LoadModelKind : std::uint8_t { FrozenDeformation, FrozenLoad, LearnedRedistribution };
 
-/// psc.fis relaxes in blocks of this many cycles (physics.md 5.2): SteppedClockSettings::relaxBlock.
+/// psc.fis relaxes in blocks of this many cycles (physics.md 5.2); see
+/// SteppedClockSettings::relaxBlock.
 inline constexpr long kPscRelaxBlock = 500;
 
 /// PSC stepped clock (physics.md 5.2).
