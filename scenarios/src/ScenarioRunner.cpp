@@ -307,17 +307,17 @@ int compareCommand(const fs::path& scene, const fs::path& outDir, bool quick) {
         // A smaller fraction alone does not tighten PSC: its error floor is set by the step
         // doubling every 4 substeps, so the ladder stretches the doubling interval to 1/f.
         cs.stepped.doublingInterval = std::max(4, static_cast<int>(std::lround(1.0 / f)));
-        add("stepped", "auto fraction=" + fmt(f), cs);
+        cs.stepped.relaxBlock = 0;
+        add("stepped", "auto fraction=" + fmt(f) + ", agedem relax", cs);
     }
-    // PSC as psc.fis runs it (physics.md 5.2): the automatic step at its defaults, relaxed in
-    // blocks of 500 cycles. The ladder above gives the same stepped clock agedem's relaxation
-    // (a convergence check every relax.checkInterval cycles), the stronger baseline.
+    // PSC as psc.fis runs it (physics.md 5.2; the stepped clock's defaults): the automatic step,
+    // relaxed in blocks of 500 cycles. The ladder above gives the same step control agedem's
+    // relaxation (the ratio tested every relax.checkInterval cycles), the stronger baseline.
     {
         auto cs = base;
         cs.kind = corrosion::ClockKind::Stepped;
         cs.stepped = corrosion::SteppedClockSettings{};
-        cs.stepped.relaxBlock = corrosion::kPscRelaxBlock;
-        add("stepped", "psc.fis auto fraction=0.25 blocks=500", cs);
+        add("stepped", "PSC auto fraction=0.25 (psc.fis)", cs);
     }
     const std::vector<int> divisions = quick ? std::vector<int>{30} : std::vector<int>{30, 100};
     for (int n : divisions) {
@@ -325,7 +325,8 @@ int compareCommand(const fs::path& scene, const fs::path& outDir, bool quick) {
         cs.kind = corrosion::ClockKind::Stepped;
         cs.stepped.automatic = false;
         cs.stepped.fixedStep = base.endTime / n;
-        add("stepped", "fixed dt=end/" + std::to_string(n), cs);
+        cs.stepped.relaxBlock = corrosion::kPscRelaxBlock;
+        add("stepped", "PSC fixed dt=end/" + std::to_string(n) + " (psc.fis)", cs);
     }
     fs::create_directories(outDir);
     // One build and one load application for the whole ladder: every run starts from a copy

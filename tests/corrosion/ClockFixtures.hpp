@@ -144,6 +144,7 @@ inline corrosion::ClockSettings steppedSettings(double dt, double f = 0.25) {
     s.stepped.fixedStep = dt;
     s.stepped.autoFraction = f;
     s.stepped.doublingInterval = static_cast<int>(std::lround(1.0 / f));
+    s.stepped.relaxBlock = 0;  // agedem's relaxation: these runs are about step control
     return s;
 }
 

@@ -89,6 +89,7 @@ TEST(Clock, SteppedClockAutomaticStepClipsToOutputTimes) {
 TEST(Clock, SteppedPscRelaxationCyclesWholeBlocksAndReachesTheSameEquilibria) {
     Case c;
     c.settings.kind = ClockKind::Stepped;  // PSC automatic step
+    c.settings.stepped.relaxBlock = 0;     // agedem's relaxation
     const ClockReport agedemRelax = c.run();
     constexpr long kBlock = 200;
     c.settings.stepped.relaxBlock = kBlock;

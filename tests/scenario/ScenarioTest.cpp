@@ -81,10 +81,10 @@ TEST(ScenarioParser, ReadsAValidSceneWithUnitsAndDefaults) {
     EXPECT_DOUBLE_EQ(s.clock.outputTimes.front(), 10.0);
     EXPECT_DOUBLE_EQ(s.clock.outputTimes.back(), 1000.0);
     EXPECT_NEAR(s.clock.outputTimes[2], 100.0, 1e-9);  // log-spaced
-    EXPECT_EQ(s.clock.stepped.relaxBlock, 0);          // agedem's relaxation unless asked for PSC's
-    const ScenarioSpec psc = parseScenarioText(
-        replaced(kSmallScene, "eps = 0.1", "eps = 0.1\nrelax_block = 500"), "scene.toml");
-    EXPECT_EQ(psc.clock.stepped.relaxBlock, 500);
+    EXPECT_EQ(s.clock.stepped.relaxBlock, 500);        // PSC's relaxation unless asked for agedem's
+    const ScenarioSpec fast = parseScenarioText(
+        replaced(kSmallScene, "eps = 0.1", "eps = 0.1\nrelax_block = 0"), "scene.toml");
+    EXPECT_EQ(fast.clock.stepped.relaxBlock, 0);
 }
 
 TEST(ScenarioParser, ErrorsNameTheFileAndTheKey) {

@@ -52,12 +52,13 @@ struct SteppedClockSettings {
     double autoFraction =
         0.25;                  ///< dt = fraction x smallest estimated time to failure after a break
     int doublingInterval = 4;  ///< dt doubles every this many substeps without a break
-    /// Relaxation after each step, in cycles per block. 0: agedem's relaxation
-    /// (ClockSettings::relax as given, checked every relax.checkInterval cycles, possibly 0
-    /// cycles). > 0: psc.fis' loop (physics.md 5.2): cycle a block of this many, then test the
-    /// ratio, repeat; at least one block per step (kPscRelaxBlock). Load application (t = 0) always
-    /// uses ClockSettings::relax, so both clocks start from the same equilibrium.
-    long relaxBlock = 0;
+    /// Relaxation after each step, in cycles per block. > 0: psc.fis' loop (physics.md 5.2):
+    /// cycle a block of this many, then test the ratio, repeat; at least one block per step
+    /// (PSC: kPscRelaxBlock, the default, so that the stepped clock is the peer as it is).
+    /// 0: agedem's relaxation (ClockSettings::relax as given, ratio tested every
+    /// relax.checkInterval cycles, possibly 0 cycles), a stronger baseline than PSC. Load
+    /// application (t = 0) always uses ClockSettings::relax, so all runs start alike.
+    long relaxBlock = kPscRelaxBlock;
 };
 
 /// Event clock (physics.md 5.3).
