@@ -308,7 +308,7 @@ int compareCommand(const fs::path& scene, const fs::path& outDir, bool quick) {
         // doubling every 4 substeps, so the ladder stretches the doubling interval to 1/f.
         cs.stepped.doublingInterval = std::max(4, static_cast<int>(std::lround(1.0 / f)));
         cs.stepped.relaxBlock = 0;
-        add("stepped", "auto fraction=" + fmt(f) + ", agedem relax", cs);
+        add("stepped", "auto fraction=" + fmt(f) + " agedem-relax", cs);
     }
     // PSC as psc.fis runs it (physics.md 5.2; the stepped clock's defaults): the automatic step,
     // relaxed in blocks of 500 cycles. The ladder above gives the same step control agedem's
