@@ -435,8 +435,11 @@ int compareCommand(const fs::path& scene, const fs::path& outDir, bool quick) {
           "1/0):($6 > 0 ? $6 : 1e-6) with linespoints pt 7 title 'event clock, learned "
           "redistribution (eps ladder)', '' using ((strcol(1) eq 'event' && strstrt(strcol(2), "
           "'frozen') > 0) ? $3 : 1/0):($6 > 0 ? $6 : 1e-6) with linespoints pt 9 title 'event "
-          "clock, frozen deformation (eps ladder)', '' using (strcol(1) eq 'stepped' ? $3 : "
-          "1/0):6 with points pt 5 ps 1.5 title 'stepped clock (PSC step control)'\n";
+          "clock, frozen deformation (eps ladder)', '' using ((strcol(1) eq 'stepped' && "
+          "strstrt(strcol(2), 'psc.fis') > 0) ? $3 : 1/0):6 with points pt 5 ps 1.5 title "
+          "'stepped clock, PSC (psc.fis)', '' using ((strcol(1) eq 'stepped' && "
+          "strstrt(strcol(2), 'psc.fis') == 0) ? $3 : 1/0):6 with points pt 4 ps 1.5 title "
+          "'stepped clock, PSC step control + agedem relaxation'\n";
     writeAtomically(outDir / "comparison.gp", gp.str());
     if (std::system("command -v gnuplot > /dev/null 2>&1") == 0) {
         const std::string cmd = "gnuplot '" + (outDir / "comparison.gp").string() + "' 2>/dev/null";
