@@ -106,7 +106,7 @@ TEST(Clock, SteppedPscRelaxationCyclesWholeBlocksAndReachesTheSameEquilibria) {
     const double error = test::curveError(psc, agedemRelax);
     std::printf("PSC 200-cycle blocks: %ld cycles against %ld; curve difference %.3e\n",
                 psc.relaxCycles, agedemRelax.relaxCycles, error);
-    EXPECT_LT(error, 0.02);
+    EXPECT_LT(error, 0.02);  // measured 2.6e-3 (44,200 cycles against 21,700)
 }
 
 TEST(Clock, SameSettingsGiveIdenticalSamples) {
@@ -224,7 +224,7 @@ TEST(Clock, PredictedOutputsSaveRelaxationsAndMatchRelaxedSamples) {
     const double error = test::curveError(predicted, relaxed);
     std::printf("predicted outputs: %zu relaxations against %zu, curve difference %.3e\n",
                 predicted.relaxations, relaxed.relaxations, error);
-    EXPECT_LT(error, 5e-3);  // measured 9.1e-4
+    EXPECT_LT(error, 5e-3);  // measured 1.0e-3 (104 against 109 relaxations)
     for (std::size_t k = 1; k < predicted.samples.size(); ++k)
         EXPECT_GE(predicted.samples[k].convergence,
                   predicted.samples[k - 1].convergence - test::displacementNoise());
