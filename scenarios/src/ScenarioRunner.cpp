@@ -68,6 +68,7 @@ RunResult runScene(const ScenarioSpec& spec) {
         out.clock.loadApplicationSeconds = out.clock.wallSeconds;
     }
     out.failures = sim.failures();
+    out.stateHash = sim.stateHash();
     return out;
 }
 
@@ -99,6 +100,7 @@ RunResult runFromLoaded(const LoadedScene& loaded, const corrosion::CorrosionLaw
     out.clock.loadApplicationFailures += loaded.failures;
     out.clock.failures += loaded.failures;
     out.failures = sim.failures();
+    out.stateHash = sim.stateHash();
     return out;
 }
 
@@ -160,6 +162,7 @@ void writeRunOutputs(const ScenarioSpec& spec, const RunResult& run, const fs::p
     j["cvode_root_evals"] = run.clock.integrator.rootEvals;
     j["final_convergence_m"] =
         run.clock.samples.empty() ? 0.0 : run.clock.samples.back().convergence;
+    j["state_hash"] = fmt::format("{:016x}", run.stateHash);
     writeAtomically(dir / "summary.json", j.dump(2) + "\n");
 }
 

@@ -5,6 +5,7 @@
 #include <agedem/corrosion/Clock.hpp>
 #include <agedem/scenario/ScenarioBuilder.hpp>
 
+#include <cstdint>
 #include <filesystem>
 #include <string>
 
@@ -14,6 +15,7 @@ struct RunResult {
     BuildReport build;
     corrosion::ClockReport clock;
     std::vector<engine::BondFailure> failures;  ///< every failure, load application included
+    std::uint64_t stateHash = 0;  ///< Simulation::stateHash() of the end state (determinism)
 };
 
 /// Builds the scene and runs it: load application, then the clock when the scene has
