@@ -34,7 +34,7 @@ double clampedExp(double x) {
 }
 
 double CorrosionLaw::logRate(double sigma, double sigmaC) const {
-    // physics.md 5.1: log(beta1 exp(beta2 sigma/sigma_c)).
+    // Paper Eq. 1 in log space, log(beta1 exp(beta2 sigma/sigma_c)), so that it never overflows.
     return std::log(beta1) + beta2 * (sigma / sigmaC);
 }
 

@@ -58,7 +58,8 @@ double DiameterIntegrator::stressEvalDiameter(std::size_t i, double d) const {
 }
 
 void DiameterIntegrator::rhs(double /*t*/, std::span<const double> y, std::span<double> ydot) {
-    // physics.md 5.1: dD/dt = -beta1 exp(beta2 sigma(D)/sigma_c) (smooth extension, no tests).
+    // Paper Eq. 1: dD/dt = -beta1 exp(beta2 sigma(D)/sigma_c), smoothly extended past every
+    // threshold (no tests here: the root functions find them; docs/physics.md, "Event clock").
     // y holds only the bonds of the system (m_system); a bond that failed since the last restart
     // keeps its rate at failure, so the right-hand side stays continuous and CVODE needs no
     // restart (its y entry is then a dummy: m_d keeps the diameter at failure).
@@ -125,10 +126,10 @@ void DiameterIntegrator::roots(double /*t*/, std::span<const double> y, std::spa
         gi[kTension] = 1.0 - s.sigma / sigmaC;
         gi[kShear] = 1.0 - s.tau / m_bonds->tauC[i];
         gi[kImplosion] = y[k] / m_bonds->diameter0[i] - m_law.implosionFraction;
-        // Re-equilibration trigger on the bond's stiffness (kn_bar A ~ D^2) measured against its
-        // initial value: fires when (D/D0)^2 has dropped by eps since the last equilibrium, so a
-        // bond near the end of its life (little stiffness left to redistribute) does not
-        // dominate the trigger the way a relative test on D would.
+        // Re-equilibration trigger on the bond's stiffness (kn_bar A ~ D^2) relative to its
+        // initial value (docs/physics.md, "Event clock"): fires when (D/D0)^2 has dropped by eps
+        // since the last equilibrium, so a bond near the end of its life (little stiffness left
+        // to redistribute) does not dominate the trigger the way a relative test on D would.
         gi[kTrigger] = eps > 0.0 ? trigger(y[k], m_dRef[i], m_bonds->diameter0[i], eps) : kHeld;
         gi[kDeactivation] = (s.sigma - m_law.activationStress) / sigmaC;
     }

@@ -33,14 +33,16 @@ double timeFromLog(double logT) {
 
 double constantStressTimeToFailure(const CorrosionLaw& law, double d0, double sigma,
                                    double sigmaC) {
-    // physics.md 5.4: t_f = D0 (1 - lambda_imp) / (beta1 exp(beta2 sigma/sigma_c)).
+    // docs/physics.md, "Analytic oracles": t_f = D0 (1 - lambda_imp) / (beta1 exp(beta2
+    // sigma/sigma_c)), paper Eq. 1 at constant stress until implosion.
     if (sigma >= sigmaC) return 0.0;
     return law.timeToShrink(d0 * (1.0 - law.implosionFraction), sigma, sigmaC);
 }
 
 double logPowerIntegral(double beta2, double p, double a, double b) {
     if (!(b > a)) return -kInf;
-    // Integrand increasing in x: scale by its maximum exp(-beta2/b^p) (log-space, physics.md 5.4).
+    // Integrand increasing in x: scale by its maximum exp(-beta2/b^p) and combine in log space
+    // (docs/physics.md, "Analytic oracles"), so beta2 = 100 neither underflows nor overflows.
     const double logMax = -beta2 / std::pow(b, p);
     const double scaled = integrate(
         [&](double x) { return std::exp(beta2 / std::pow(b, p) - beta2 / std::pow(x, p)); }, a, b);

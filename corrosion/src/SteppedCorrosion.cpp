@@ -25,7 +25,8 @@ CorrosionStepOutcome stepCorrosion(const CorrosionLaw& law, double dt, std::span
     for (std::size_t b = 0; b < n; ++b) {
         if (!beta.empty()) beta[b] = 1.0;
         if (!intact[b] || !law.isActive(sigma[b])) continue;
-        // physics.md 5.2: beta = (Rb - gamma dt/2)/Rb, gamma = beta1 exp(beta2 sigma/sigma_c).
+        // docs/physics.md, "PSC step control": beta = (Rb - gamma dt/2)/Rb with
+        // gamma = beta1 exp(beta2 sigma/sigma_c) = |dD/dt| (paper Eq. 1); Rb moves at gamma/2.
         const double gamma = law.rate(sigma[b], sigmaC[b]);
         const double rb = radius[b];
         const double shrink = 0.5 * gamma * dt;

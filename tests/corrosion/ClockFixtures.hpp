@@ -55,20 +55,20 @@ inline engine::Simulation clockBlock(int n, double target, double sigmaCMean,
     return sim;
 }
 
-/// The calibrated clock scene (measured with the correct, density-scaled rotational inertia of
-/// engine commit 8e71a88; relaxations take ~100 cycles):
+/// The calibrated clock scene, chosen so that one run shows an early creep-like phase, an
+/// avalanche and a tail within endTime:
 ///
 /// * clockBlock(4, 0.5 N, 70 MPa): 4x4x4 spheres, 144 bonds. At the t = 0 equilibrium the peak
-///   tensile rim stresses (physics.md 5.1 sigma, axial + bending) reach 56 MPa, about half of the
-///   bonds are in tension, and sigma_c ~ U(0.8, 1.2) x 70 MPa >= 56 MPa, so no bond breaks at
-///   load application; the spread orders the failures.
-/// * beta2 = 20 (physics.md 5.4's middle column), sigma_a = 2 MPa (~60 bonds corrode),
-///   beta1 = 1e-10 m/s: the most loaded bond (sigma/sigma_c ~ 0.7) needs ~10-100 s, so over
-///   endTime = 1000 s the block loses ~20 bonds by stress corrosion (2 by 100 s, 14 by 300 s,
-///   20 by 1000 s: an early creep-like phase, an avalanche, then a tail) and the platens approach
-///   monotonically by ~9e-9 m, ~400x the servo displacement noise (displacementNoise()).
-///   beta1 = 1e-12 or 1e-11 gives only 2 failures; 3e-10 breaks 15 of 26 before the first sample.
-/// * Relaxation: ratio 1e-4 (psc.fis, physics.md 5.2); output every 100 s.
+///   tensile rim stresses (docs/physics.md, "Bond law": sigma, axial + bending) stay below the
+///   weakest strength of sigma_c ~ U(0.8, 1.2) x 70 MPa, so no bond breaks at load application;
+///   the spread orders the failures.
+/// * beta2 = 20 (the middle row of the table in docs/physics.md, "Analytic oracles"),
+///   sigma_a = 2 MPa (only bonds in clear tension corrode), beta1 = 1e-10 m/s: the most loaded
+///   bonds fail within the first output intervals and the rest follow over endTime = 1000 s, so
+///   the platens approach monotonically by far more than the servo displacement noise
+///   (displacementNoise()). A beta1 ten times smaller leaves almost no failures; three times
+///   larger breaks most of the failing bonds before the first sample.
+/// * Relaxation: ratio 1e-4 (psc.fis, docs/physics.md, "PSC step control"); output every 100 s.
 struct ClockScene {
     static constexpr int kN = 4;
     static constexpr double kLoad = 0.5;             ///< N on the servo lid
@@ -95,7 +95,7 @@ struct ClockScene {
 };
 
 /// Platen displacement noise allowed between two samples (m): twice the servo tolerance times
-/// the load over the block's secant stiffness, measured on the scene (load -> 1.01 x load).
+/// the load over the block's secant stiffness, computed on the scene (load -> 1.01 x load).
 inline double displacementNoise() {
     engine::Simulation sim = ClockScene::block();
     engine::RelaxSettings rs;

@@ -1,5 +1,5 @@
-// The stepped (physics.md 5.2) and event (physics.md 5.3) clocks on a small bonded block under a
-// servo platen.
+// The stepped (docs/physics.md, "PSC step control") and event (docs/physics.md, "Event clock")
+// clocks on a small bonded block under a servo platen.
 #include "ClockFixtures.hpp"
 
 #include <agedem/corrosion/Clock.hpp>
@@ -106,7 +106,7 @@ TEST(Clock, SteppedPscRelaxationCyclesWholeBlocksAndReachesTheSameEquilibria) {
     const double error = test::curveError(psc, agedemRelax);
     std::printf("PSC 200-cycle blocks: %ld cycles against %ld; curve difference %.3e\n",
                 psc.relaxCycles, agedemRelax.relaxCycles, error);
-    EXPECT_LT(error, 0.02);  // measured 2.6e-3 (44,200 cycles against 21,700)
+    EXPECT_LT(error, 0.02);  // same equilibria up to the residual of ratio 1e-4
 }
 
 TEST(Clock, SameSettingsGiveIdenticalSamples) {
@@ -143,7 +143,7 @@ TEST(Clock, QuiescentWhenActivationStressExceedsAllStresses) {
 
 /// Short form of tests/corrosion/validation/ClockConvergenceValidation.cpp: the issue's "both
 /// clocks converge to the same convergence curve as their settings tighten", against the event
-/// clock at eps = 0.01 (~8 s; the validation ladder uses 0.003). Error = max over output times of
+/// clock at eps = 0.01 (the validation ladder uses 0.003). Error = max over output times of
 /// |conv - conv_ref| / conv_ref(T).
 TEST(Clock, BothClocksConvergeToTheSameCurveAsSettingsTighten) {
     const double T = ClockScene().settings.endTime;
@@ -174,7 +174,8 @@ TEST(Clock, BothClocksConvergeToTheSameCurveAsSettingsTighten) {
             }
         }
     }
-    // Measured 5.1e-3 and 3.3e-2 (8e71a88); bounds ~2x.
+    // The tightest rows must be close to the reference; the bounds leave about a factor 2 of
+    // headroom over the errors the ladders print.
     EXPECT_LT(event.back().error, 1e-2);
     EXPECT_LT(automatic.back().error, 6e-2);
 }
@@ -224,7 +225,7 @@ TEST(Clock, PredictedOutputsSaveRelaxationsAndMatchRelaxedSamples) {
     const double error = test::curveError(predicted, relaxed);
     std::printf("predicted outputs: %zu relaxations against %zu, curve difference %.3e\n",
                 predicted.relaxations, relaxed.relaxations, error);
-    EXPECT_LT(error, 5e-3);  // measured 1.0e-3 (104 against 109 relaxations)
+    EXPECT_LT(error, 5e-3);  // only output relaxations are replaced: the curves stay close
     for (std::size_t k = 1; k < predicted.samples.size(); ++k)
         EXPECT_GE(predicted.samples[k].convergence,
                   predicted.samples[k - 1].convergence - test::displacementNoise());

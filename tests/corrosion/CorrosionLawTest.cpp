@@ -33,7 +33,7 @@ TEST(CorrosionLaw, ValidateNamesTheParameter) {
 
 TEST(CorrosionLaw, RateFollowsEquationOne) {
     CorrosionLaw law{2e-12, 30.0, 100e6, 0.01};
-    // physics.md 5.1: zero below sigma_a, beta1 exp(beta2 sigma/sigma_c) above.
+    // Paper Eq. 1: zero below sigma_a, beta1 exp(beta2 sigma/sigma_c) above.
     EXPECT_EQ(law.rate(99e6, 750e6), 0.0);
     const double r1 = 2e-12 * std::exp(30.0 * 100.0 / 750.0);
     EXPECT_NEAR(law.rate(100e6, 750e6), r1, 1e-13 * r1);

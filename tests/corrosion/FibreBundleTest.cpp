@@ -1,7 +1,7 @@
 // Fibre bundle with equal load sharing (ELS), a pure corrosion-level model: N fibres share a
 // constant total force F among the intact ones; each fibre's stress is its share over its area
 // (FrozenLoad, Fn = F/k); after each failure the load is redistributed (the "relaxation" of a
-// bundle) and the integrator re-initialised (Kun et al.; physics.md 5.4).
+// bundle) and the integrator re-initialised (Kun et al.; docs/physics.md, "Analytic oracles").
 #include "SingleBondFixtures.hpp"
 
 #include <agedem/corrosion/DiameterIntegrator.hpp>

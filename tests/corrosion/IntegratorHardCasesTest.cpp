@@ -187,8 +187,8 @@ TEST(HardCases, StressWithinOneNanoOfStrength) {
     const double tf = oracle::axialForceTimeToFailure(law, kD0, force, kSigmaC);
     EXPECT_GT(r.time, 0.0);
     // The bond only loses 5e-10 D0 before failing: relTol x D (2e-16 m) is 2 % of that and D
-    // itself carries 3e6 ULPs of it, so 1e-6 is out of reach when integrating D (measured
-    // 2e-5). Integrating the loss D_eq - D would fix it (not done: see the report).
+    // itself carries 3e6 ULPs of it, so 1e-6 is out of reach when integrating D and the bound
+    // allows for that rounding. Integrating the loss D_eq - D instead would remove it.
     EXPECT_NEAR(r.time, tf, 1e-4 * tf);
     // At the strength exactly: failure at t0, no CVODE call.
     model.assign(0, axialForceFor(kSigmaC, kD0) * (1 + 1e-15), 0, 0, 0);

@@ -1,5 +1,6 @@
-// The dimensionless constant-force integral against the table of physics.md 5.4, and the sign
-// convention: t_f = (D_f/beta1) Integral_1^x0 exp(-beta2/x^2) dx follows from dt = -dD/rate.
+// The dimensionless constant-force integral against the table of docs/physics.md, "Analytic
+// oracles", and the sign convention: t_f = (D_f/beta1) Integral_1^x0 exp(-beta2/x^2) dx follows
+// from dt = -dD/rate.
 #include "SingleBondFixtures.hpp"
 
 #include <agedem/corrosion/Oracles.hpp>
@@ -31,7 +32,7 @@ double simpson(double beta2, double p, double x0, int intervals) {
 TEST(OracleTable, AxialIntegralReproducesPhysicsTable) {
     const std::array<double, 3> beta2s{10.0, 20.0, 40.0};
     const std::array<double, 5> ratios{0.5, 0.7, 0.8, 0.9, 0.95};
-    // physics.md 5.4 (Simpson, 2e5 intervals), 4 significant digits.
+    // docs/physics.md, "Analytic oracles" (Simpson, 2e5 intervals), 4 significant digits.
     const double table[3][5] = {{7.528e-4, 6.326e-5, 1.803e-5, 4.275e-6, 1.535e-6},
                                 {2.819e-6, 3.219e-8, 3.563e-9, 3.651e-10, 9.259e-11},
                                 {6.799e-11, 1.403e-14, 2.115e-16, 3.212e-18, 3.568e-19}};
@@ -68,7 +69,7 @@ TEST(OracleTable, BendingIntegralMatchesSimpson) {
 }
 
 TEST(OracleTable, ConstantStressIsTheStaticFatigueLine) {
-    // ln t_f linear in sigma/sigma_c with slope -beta2 (physics.md 5.4).
+    // ln t_f linear in sigma/sigma_c with slope -beta2 (docs/physics.md, "Analytic oracles").
     const CorrosionLaw law = makeLaw(30.0);
     const double t1 = oracle::constantStressTimeToFailure(law, kD0, 0.4 * kSigmaC, kSigmaC);
     const double t2 = oracle::constantStressTimeToFailure(law, kD0, 0.6 * kSigmaC, kSigmaC);

@@ -1,4 +1,5 @@
-// Single-bond failure times through the DiameterIntegrator against the oracles (physics.md 5.4).
+// Single-bond failure times through the DiameterIntegrator against the oracles (docs/physics.md,
+// "Analytic oracles").
 #include "SingleBondFixtures.hpp"
 
 #include <agedem/corrosion/DiameterIntegrator.hpp>
@@ -20,7 +21,7 @@ constexpr double kTimeTol = 1e-6;  // relative, required by issue 4
 DiameterIntegratorSettings tightSettings(CvodeMethod method = CvodeMethod::BdfDiagonal) {
     DiameterIntegratorSettings s;
     s.method = method;
-    s.relTol = 1e-11;  // measured: 1e-10 gives 1.3e-6 at beta2 = 100 (bending, 0.95)
+    s.relTol = 1e-11;  // 1e-10 misses kTimeTol at beta2 = 100 (bending, sigma near sigma_c)
     s.absTolFraction = 1e-15;
     return s;
 }

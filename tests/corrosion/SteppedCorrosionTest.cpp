@@ -1,5 +1,5 @@
-// PSC stepped scheme (physics.md 5.2): one step, the automatic-step estimate, and convergence of
-// the fixed-step scheme to the quadrature oracle as dt shrinks.
+// PSC stepped scheme (docs/physics.md, "PSC step control"): one step, the automatic-step
+// estimate, and convergence of the fixed-step scheme to the quadrature oracle as dt shrinks.
 #include "SingleBondFixtures.hpp"
 
 #include <agedem/corrosion/Oracles.hpp>

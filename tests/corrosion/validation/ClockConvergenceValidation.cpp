@@ -1,6 +1,7 @@
 // Both clocks converge to the same convergence curve on a small bonded assembly as their
-// settings tighten (issue 4; physics.md 5.2 stepped, 5.3 event), full ladders (~35 s). The unit
-// suite (tests/corrosion/ClockTest.cpp) runs a short one against a looser reference.
+// settings tighten (issue 4; docs/physics.md, "PSC step control" and "Event clock"), full
+// ladders (long: label validation). The unit suite (tests/corrosion/ClockTest.cpp) runs a short
+// one against a looser reference.
 #include "corrosion/ClockFixtures.hpp"
 
 #include <gtest/gtest.h>
@@ -20,8 +21,9 @@ TEST(ClockConvergence, BothClocksConvergeToTheSameCurve) {
     const double T = ClockScene().settings.endTime;
     // Reference: the event clock at eps = 0.003. Between equilibria CVODE integrates every D to
     // relTol 1e-8, so the event clock's only approximation is the load frozen between
-    // re-equilibrations, which vanishes with eps (its ladder falls ~eps^0.85, the steepest);
-    // the stepped clock's constant-stress Euler step (physics.md 5.2) converges slower.
+    // re-equilibrations, which vanishes with eps (its ladder falls the steepest); the stepped
+    // clock's constant-stress Euler step (docs/physics.md, "PSC step control") converges
+    // slower.
     ClockScene ref0;
     ref0.settings = test::eventSettings(0.003);
     const ClockReport ref = ref0.run();
@@ -51,11 +53,10 @@ TEST(ClockConvergence, BothClocksConvergeToTheSameCurve) {
     expectDecreasing(event);
     expectDecreasing(fixed);
     expectDecreasing(automatic);
-    // Measured (2026-12): event 3.5e-2, 1.2e-2, 7.1e-3; fixed 0.44, 0.24, 0.14; automatic
-    // 5.3e-2, 3.3e-2, 1.5e-2. The event values are those of the area-fraction trigger
-    // ((D/D0)^2 drops by eps); with the earlier trigger on D/D_eq they were 1.6e-2, 7.2e-3,
-    // 2.5e-3 at 2.4x to 4x the relaxations (that trigger re-fires ever faster on dying bonds).
-    // Bounds are ~1.5x the measured tightest values.
+    // The event errors are those of the area-fraction trigger ((D/D0)^2 drops by eps): a
+    // trigger on D/D_eq would be more accurate at equal eps but re-fires ever faster on dying
+    // bonds, at several times the relaxations. The bounds leave about 1.5x headroom over the
+    // tightest errors the ladders print.
     EXPECT_LT(event.back().error, 1e-2);
     // The tightest stepped run agrees with the tightest event run (the reference).
     EXPECT_LT(automatic.back().error, 2.5e-2);

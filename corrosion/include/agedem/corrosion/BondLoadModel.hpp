@@ -1,5 +1,6 @@
 #pragma once
-/// How a bond's peak stresses depend on its diameter D between two equilibria (physics.md 5.3).
+/// How a bond's peak stresses depend on its diameter D between two equilibria (docs/physics.md,
+/// "Event clock"; the stresses of "Bond law").
 ///
 /// The engine relaxes to equilibrium, the clock freezes a per-bond quantity, and the corrosion
 /// integrator then evolves D with sigma(D), tau(D) from the frozen quantity until the next
@@ -88,7 +89,8 @@ class FrozenDeformation final : public BondLoadModel {
 };
 
 /// Frozen loads: sigma(D) = 4 Fn/(pi D^2) + 32 |Mb|/(pi D^3),
-/// tau(D) = 4 |Fs|/(pi D^2) + 16 |Mt|/(pi D^3) (physics.md 1, Potyondy & Cundall 2004).
+/// tau(D) = 4 |Fs|/(pi D^2) + 16 |Mt|/(pi D^3) (docs/physics.md, "Bond law"; Potyondy &
+/// Cundall 2004 Eqs. 11-12).
 class FrozenLoad final : public BondLoadModel {
   public:
     std::vector<double> fn;  ///< normal force, N (tension-positive)

@@ -1,11 +1,13 @@
 #pragma once
-/// The two clocks that drive a set-up Simulation through physical time (physics.md 5.2, 5.3).
+/// The two clocks that drive a set-up Simulation through physical time (docs/physics.md,
+/// "PSC step control" and "Event clock").
 ///
-/// * Stepped (physics.md 5.2, Itasca PSC psc.fis): relax, corrode every active bond over dt at
-///   its equilibrium stress (stepCorrosion), t += dt, relax again; dt fixed or PSC-automatic.
-/// * Event (physics.md 5.3): between equilibria the corroding bond diameters are integrated by
-///   one DiameterIntegrator (CVODE + root finding) under a load model (default: the learned
-///   redistribution, LoadRedistribution.hpp); the clock jumps to the next failure or
+/// * Stepped (docs/physics.md, "PSC step control"; Itasca PSC psc.fis): relax, corrode every
+///   active bond over dt at its equilibrium stress (stepCorrosion), t += dt, relax again; dt
+///   fixed or PSC-automatic.
+/// * Event (docs/physics.md, "Event clock"): between equilibria the corroding bond diameters are
+///   integrated by one DiameterIntegrator (CVODE + root finding) under a load model (default:
+///   the learned redistribution, LoadRedistribution.hpp); the clock jumps to the next failure or
 ///   re-equilibration trigger (eps), writes the diameters back, breaks the failed bonds,
 ///   relaxes, learns, refills the model and re-initialises the integrator. Implosion-only
 ///   events and (with the learned model) output times are handled without a relaxation.
@@ -15,8 +17,9 @@
 ///
 /// Failure causes. Bonds the engine breaks during a relaxation keep the engine's mechanical cause
 /// (Tension / Shear). Bonds the clock breaks get StressCorrosion (strength met by the bond's own
-/// shrinking section) or Implosion (Rb < lambda_imp Rb0, physics.md 5.1):
-///   - event clock: every bond the integrator reports (its root functions, physics.md 5.3);
+/// shrinking section) or Implosion (Rb < lambda_imp Rb0, docs/physics.md, "Corrosion law"):
+///   - event clock: every bond the integrator reports (its root functions, docs/physics.md,
+///     "Event clock");
 ///   - stepped clock: imploded bonds after stepCorrosion, and any intact bond whose stress at the
 ///     new radius and the *unchanged* geometry (before any motion) meets its strength, checked
 ///     before the relaxation. With the engine's total formulation (and in PSC) a corrosion step
@@ -41,27 +44,28 @@ enum class ClockKind : std::uint8_t { Stepped, Event };
 /// How bond stresses evolve between equilibria (BondLoadModel.hpp, LoadRedistribution.hpp).
 enum class LoadModelKind : std::uint8_t { FrozenDeformation, FrozenLoad, LearnedRedistribution };
 
-/// psc.fis relaxes in blocks of this many cycles (physics.md 5.2); see
+/// psc.fis relaxes in blocks of this many cycles (docs/physics.md, "PSC step control"); see
 /// SteppedClockSettings::relaxBlock.
 inline constexpr long kPscRelaxBlock = 500;
 
-/// PSC stepped clock (physics.md 5.2).
+/// PSC stepped clock (docs/physics.md, "PSC step control").
 struct SteppedClockSettings {
     bool automatic = true;   ///< PSC automatic step; false = fixed step
     double fixedStep = 0.0;  ///< s (> 0 when !automatic)
     double autoFraction =
         0.25;                  ///< dt = fraction x smallest estimated time to failure after a break
     int doublingInterval = 4;  ///< dt doubles every this many substeps without a break
-    /// Relaxation after each step, in cycles per block. > 0: psc.fis' loop (physics.md 5.2):
-    /// cycle a block of this many, then test the ratio, repeat; at least one block per step
-    /// (PSC: kPscRelaxBlock, the default, so that the stepped clock is the peer as it is).
+    /// Relaxation after each step, in cycles per block. > 0: psc.fis' loop (docs/physics.md,
+    /// "PSC step control"): cycle a block of this many, then test the ratio, repeat; at least one
+    /// block per step (PSC: kPscRelaxBlock, the default, so that the stepped clock is the peer as
+    /// it is).
     /// 0: agedem's relaxation (ClockSettings::relax as given, ratio tested every
     /// relax.checkInterval cycles, possibly 0 cycles), a stronger baseline than PSC. Load
     /// application (t = 0) always uses ClockSettings::relax, so all runs start alike.
     long relaxBlock = kPscRelaxBlock;
 };
 
-/// Event clock (physics.md 5.3).
+/// Event clock (docs/physics.md, "Event clock").
 struct EventClockSettings {
     DiameterIntegratorSettings integrator;  ///< rtol, atol, eps (reequilibrationFraction)
     /// The learned redistribution by default; frozen deformation is the model-free limit (the
@@ -69,7 +73,7 @@ struct EventClockSettings {
     LoadModelKind loadModel = LoadModelKind::LearnedRedistribution;
     /// Relax after an event in which only implosions happened. Off by default: an imploded
     /// bond keeps at most lambda_imp^2 of its stiffness, so its removal is deferred to the next
-    /// trigger or output relaxation (measured on scenarios/quick/contact-disk.toml).
+    /// trigger or output relaxation.
     bool relaxAfterImplosion = false;
     /// LearnedRedistribution only: while nothing is learned (start, discarded window) the
     /// trigger fraction is eps x learningFraction (in (0, 1]).
@@ -78,9 +82,8 @@ struct EventClockSettings {
     /// learned platen sensitivity (convergence = last equilibrium + rhoPlaten Lambda(t)) instead
     /// of relaxing at every output time (the end state is relaxed regardless). Ignored (outputs
     /// relaxed) with the other models. Off by default: each output relaxation is also a fresh
-    /// equilibrium for the model, and on scenarios/quick/contact-disk.toml at eps 0.2 the
-    /// predicted run saved 11 of 87 relaxations but ended 1.01 % off the reference, against
-    /// 0.39 % relaxed; relaxed at eps 0.25 it needs 68 relaxations for 0.64 %.
+    /// equilibrium for the model, so skipping it saves relaxations but lets the model drift
+    /// further from the truth at equal eps; `agedem compare` shows the trade-off on a scene.
     bool predictOutputs = false;
 };
 

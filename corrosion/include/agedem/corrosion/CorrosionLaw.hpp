@@ -1,5 +1,6 @@
 #pragma once
-/// Stress-corrosion law of the bond diameter (paper Eq. 1; physics.md 5.1; Potyondy 2007):
+/// Stress-corrosion law of the bond diameter (paper Eq. 1; docs/physics.md, "Corrosion law";
+/// Potyondy 2007):
 ///
 ///     dD/dt = 0                                   sigma <  sigma_a
 ///     dD/dt = -beta1 exp(beta2 sigma / sigma_c)    sigma_a <= sigma < sigma_c
@@ -29,7 +30,7 @@ struct CorrosionLaw {
     /// True when the law corrodes a bond at stress sigma (Pa): sigma >= sigma_a.
     bool isActive(double sigma) const { return sigma >= activationStress; }
 
-    /// |dD/dt| in m/s (physics.md 5.1). 0 below sigma_a. At and above sigma_c the smooth
+    /// |dD/dt| in m/s (paper Eq. 1). 0 below sigma_a. At and above sigma_c the smooth
     /// extension beta1 exp(beta2 sigma/sigma_c) is returned (the caller decides failure); the
     /// result saturates at the largest finite double instead of overflowing.
     double rate(double sigma, double sigmaC) const;

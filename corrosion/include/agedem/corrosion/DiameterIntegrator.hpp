@@ -1,6 +1,6 @@
 #pragma once
 /// Event-driven integration of the corroding bond diameters between two equilibria
-/// (physics.md 5.3).
+/// (docs/physics.md, "Event clock").
 ///
 ///     dD_i/dt = -beta1 exp(beta2 sigma_i(D)/sigma_c,i)   for corroding bonds, 0 otherwise
 ///
@@ -50,16 +50,16 @@ namespace agedem::corrosion {
 
 struct DiameterIntegratorSettings {
     CvodeMethod method = CvodeMethod::BdfDiagonal;
-    /// CVODE relative tolerance on D (> 0). Measured on the single-bond oracles (blow-up under a
-    /// frozen load is the worst case): relTol 1e-8 -> failure time to ~1e-5 relative,
-    /// 1e-10 -> ~1e-6, 1e-11 -> ~1e-7 (tests/corrosion/SingleBondOracleTest.cpp).
+    /// CVODE relative tolerance on D (> 0). The failure-time error it buys is bounded by the
+    /// single-bond oracle tests (tests/corrosion/SingleBondOracleTest.cpp); blow-up under a
+    /// frozen load is the worst case and needs the tightest tolerance.
     double relTol = 1e-8;
     /// Absolute tolerance per bond = absTolFraction x D0_i (m): a vector atol, so that bonds of
     /// very different sizes (half-grain vs contact disk) are resolved alike (> 0).
     double absTolFraction = 1e-12;
     /// eps: stop with Reequilibrate when any corroding bond's area fraction (D/D0)^2 has dropped
-    /// by eps since the last reinit() (0 = off; in [0, 1)). Measured against the initial area,
-    /// the stiffness change the frozen load model ignores, so dying bonds do not dominate.
+    /// by eps since the last reinit() (0 = off; in [0, 1)). Relative to the initial
+    /// area (the stiffness change the frozen load model ignores), so dying bonds do not dominate.
     double reequilibrationFraction = 0.0;
     /// Guard against runaway integrations: SolverError after this many internal steps in one
     /// advance() call (> 0).

@@ -1,12 +1,13 @@
 #pragma once
-/// A load model that predicts where the load shed by corroding bonds goes (physics.md 5.3).
+/// A load model that predicts where the load shed by corroding bonds goes (docs/physics.md,
+/// "Learned redistribution").
 ///
 /// Between two equilibria the frozen-deformation model (BondLoadModel.hpp) lets a shrinking bond
 /// shed its load into nowhere: its neighbours do not pick it up until the next relaxation, so
-/// they corrode too slowly and the convergence curve is biased low (measured on
-/// scenarios/quick/contact-disk.toml: -0.8 % at eps 0.05, -6.7 % at eps 0.3). The truth is
-/// the linear response of the assembly, which this model learns from the equilibria the clock
-/// already computes instead of solving for it:
+/// they corrode too slowly and the convergence curve is biased low, the more so the larger eps
+/// (`agedem compare` shows it against a tight reference). The truth is the linear response of
+/// the assembly, which this model learns from the equilibria the clock already computes instead
+/// of solving for it:
 ///
 ///     sigma_i(t) = sigma_FD,i(D_i) + rhoSigma_i Lambda(t)
 ///     tau_i(t)   = tau_FD,i(D_i)   + rhoTau_i   Lambda(t)
@@ -14,7 +15,7 @@
 ///
 /// Lambda is the load (N) the corroding bonds have shed since the last equilibrium under frozen
 /// deformation (axial stress at frozen deformation does not depend on D, so the force of bond j
-/// falls with its area). The sensitivities rho (Pa/N) are secants measured over a learning
+/// falls with its area). The sensitivities rho (Pa/N) are secants taken over a learning
 /// window of equilibria W -> k:
 ///
 ///     rhoSigma_i = (sigma_i^k - sigma_FD,i^W(D_i^k)) / Lambda^W(D^k)
@@ -72,9 +73,9 @@ class RedistributionLearner {
     /// shorter windows (an output time right after a trigger) would amplify relaxation noise.
     double minWindowFraction = 0.25;
     /// Extrapolation of a secant r that grew since the last learned window (r_prev):
-    /// rho = r min(maxTrend, 1 + trendGain (r/r_prev - 1)). trendGain 0 = none. Measured on
-    /// scenarios/quick/contact-disk.toml at eps 0.3: gain 0 -> -4.7 %, 1 -> +1.2 %, 0.5 -> +1.0 %
-    /// max convergence error (the gain-0 error is one avalanche timed late).
+    /// rho = r min(maxTrend, 1 + trendGain (r/r_prev - 1)). trendGain 0 = none. Without it a
+    /// bond that takes load faster and faster (it is losing its own section) is predicted late,
+    /// and so is the avalanche it starts.
     double trendGain = 0.5;
     double maxTrend = 2.0;
 

@@ -1,14 +1,14 @@
 #pragma once
-/// Single-bond analytic / quadrature times to failure (physics.md 5.4): test oracles for the
-/// event clock and the stepped PSC scheme.
+/// Single-bond analytic / quadrature times to failure (docs/physics.md, "Analytic oracles"):
+/// test oracles for the event clock and the stepped PSC scheme.
 ///
-/// Derivation (constant axial force F, FrozenLoad with Fn only; physics.md 5.1):
+/// Derivation (constant axial force F, FrozenLoad with Fn only; paper Eq. 1):
 ///   sigma = 4F/(pi D^2); failure where sigma = sigma_c, i.e. at D_f = sqrt(4F/(pi sigma_c)).
 ///   With x = D/D_f, sigma/sigma_c = 1/x^2 and dD/dt = -beta1 exp(beta2/x^2), hence
 ///   dt = -(D_f/beta1) exp(-beta2/x^2) dx and, from x0 = D0/D_f = sqrt(sigma_c/sigma_0) down to 1,
 ///       t_f = (D_f/beta1) Integral_1^x0 exp(-beta2/x^2) dx.
-///   The minus sign in the integrand comes from 1/rate: the table of physics.md 5.4 is the
-///   dimensionless integral with exp(-beta2/x^2) (checked to 4 digits in OraclesTest).
+///   The minus sign in the integrand comes from 1/rate: the table of docs/physics.md,
+///   "Analytic oracles" is the dimensionless integral with exp(-beta2/x^2) (OracleTableTest).
 /// Constant bending moment M (Fn = 0): sigma = 32M/(pi D^3), D_f = (32M/(pi sigma_c))^(1/3),
 ///   x0 = (sigma_c/sigma_0)^(1/3), integrand exp(-beta2/x^3).
 /// If implosion (D = lambda_imp D0) comes before the strength is met (D_f < lambda_imp D0), the
@@ -21,15 +21,16 @@
 
 namespace agedem::corrosion::oracle {
 
-/// Constant stress sigma (Pa): implosion after D0 (1 - lambda_imp) / rate (physics.md 5.4).
-/// 0 when sigma >= sigma_c (immediate failure), +inf below sigma_a.
+/// Constant stress sigma (Pa): implosion after D0 (1 - lambda_imp) / rate (docs/physics.md,
+/// "Analytic oracles"). 0 when sigma >= sigma_c (immediate failure), +inf below sigma_a.
 double constantStressTimeToFailure(const CorrosionLaw& law, double d0, double sigma, double sigmaC);
 
 /// log of Integral_a^b exp(-beta2 / x^p) dx (dimensionless), 1 <= a <= b; -inf if a == b.
 double logPowerIntegral(double beta2, double p, double a, double b);
 
-/// Dimensionless axial-force integral of physics.md 5.4: Integral_1^x0 exp(-beta2/x^2) dx with
-/// x0 = sqrt(sigma_c/sigma_0); stressRatio = sigma_0/sigma_c in (0, 1].
+/// Dimensionless axial-force integral of docs/physics.md, "Analytic oracles":
+/// Integral_1^x0 exp(-beta2/x^2) dx with x0 = sqrt(sigma_c/sigma_0); stressRatio =
+/// sigma_0/sigma_c in (0, 1].
 double axialForceIntegral(double beta2, double stressRatio);
 /// Bending analogue: Integral_1^x0 exp(-beta2/x^3) dx, x0 = cbrt(sigma_c/sigma_0).
 double bendingMomentIntegral(double beta2, double stressRatio);

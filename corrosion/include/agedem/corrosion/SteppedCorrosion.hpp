@@ -1,7 +1,8 @@
 #pragma once
-/// The time-stepped reference scheme of Itasca's PSC (psc.fis; physics.md 5.2), as pure functions
-/// over SoA arrays so the stepped clock can call them on the engine's BondStore columns
-/// (radius, radius0, sigmaC, tauC, state) and the stresses of the last equilibrium.
+/// The time-stepped reference scheme of Itasca's PSC (psc.fis; docs/physics.md, "PSC step
+/// control"), as pure functions over SoA arrays so the stepped clock can call them on the
+/// engine's BondStore columns (radius, radius0, sigmaC, tauC, state) and the stresses of the
+/// last equilibrium.
 ///
 ///   corrode every active bond over dt at constant stress (forward Euler in Rb):
 ///       gamma = beta1 exp(beta2 sigma/sigma_c)          (= |dD/dt|, m/s)
@@ -29,10 +30,11 @@ struct CorrosionStepOutcome {
     std::vector<engine::BondIndex> imploded;  ///< radius fell below lambda_imp radius0: break them
 };
 
-/// One PSC corrosion step of dt (s) at constant stress (physics.md 5.2). For each bond with
-/// intact[b] != 0 and sigma[b] >= sigma_a: radius[b] <- beta radius[b] (clamped at 0), and
-/// beta[b] is written when `beta` is non-empty (1 for untouched bonds). radius, radius0 in m,
-/// sigma and sigmaC in Pa (sigma tension-positive). The caller breaks the imploded bonds.
+/// One PSC corrosion step of dt (s) at constant stress (docs/physics.md, "PSC step control").
+/// For each bond with intact[b] != 0 and sigma[b] >= sigma_a: radius[b] <- beta radius[b]
+/// (clamped at 0), and beta[b] is written when `beta` is non-empty (1 for untouched bonds).
+/// radius, radius0 in m, sigma and sigmaC in Pa (sigma tension-positive). The caller breaks the
+/// imploded bonds.
 CorrosionStepOutcome stepCorrosion(const CorrosionLaw& law, double dt, std::span<double> radius,
                                    std::span<const double> radius0, std::span<const double> sigma,
                                    std::span<const double> sigmaC,
