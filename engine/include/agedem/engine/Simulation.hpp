@@ -23,6 +23,10 @@
 
 namespace agedem::engine {
 
+namespace detail {
+struct State;  // private state of a Simulation (engine/src/SimulationState.hpp)
+}  // namespace detail
+
 struct IntegratorSettings {
     /// Step, s (pseudo-time when densityScaling). 0 = 1.0 with density scaling, else
     /// 0.2 x the critical step estimated from the physical masses.
@@ -176,16 +180,16 @@ class Simulation {
     std::uint64_t bondEvaluations() const { return m_bondEvaluations; }
     std::uint64_t cyclesDone() const { return m_cycles; }
 
-    struct Impl;  ///< private state (opaque; defined in Simulation.cpp)
-
   private:
     Simulation(const Simulation& other);
     /// Appends the failure record of bond b (stresses at the current state) to the log.
     void recordFailure(BondIndex b, FailureCause cause);
+    /// Logs and breaks the bonds the last bond force pass found at or over strength.
+    void breakFailingBonds();
 
     ParticleStore m_particles;
     std::unique_ptr<BondStore> m_bonds;
-    std::unique_ptr<Impl> m_impl;
+    std::unique_ptr<detail::State> m_state;
     IntegratorSettings m_integrator;
     std::vector<BondFailure> m_failures;
     double m_time = 0.0;

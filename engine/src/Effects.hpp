@@ -1,0 +1,90 @@
+#pragma once
+/// The effects of a Simulation as free functions over detail::State (not installed).
+///
+/// Each block below is one translation unit. An effect has up to three parts:
+///  * compute...Forces: its interaction forces from the current geometry and histories;
+///  * add...Loads: adds them to the per-particle force and torque sums, in a fixed order, so
+///    that the sums do not depend on the thread count;
+///  * apply...Increments: advances its history (shear, twist, bending) for the current
+///    particle and wall velocity field over a step dt.
+/// Simulation::computeForces() and applyDeformationIncrements() (Simulation.cpp) call them in
+/// evaluation order; adding an effect is one file here plus one call line in each.
+
+#include "SimulationState.hpp"
+
+#include <cstddef>
+#include <vector>
+
+namespace agedem::engine::detail {
+
+// ---- bonds (effects/Bonds.cpp) -----------------------------------------------------------------
+
+/// Rebuilds the compact list of active bond slots after bonds broke (both force and
+/// deformation passes loop over it).
+void refreshActiveBonds(State& st, const BondStore& bs);
+/// Bond forces and moments from the stored total deformation and the current radius. Bonds at
+/// or over strength get zero loads and a cause in st.bondFail; returns how many.
+std::size_t computeBondForces(State& st, const ParticleStore& ps, const BondStore& bs);
+void addBondLoads(const State& st, std::vector<Vec3>& force, std::vector<Vec3>& torque);
+/// Incremental shear, twist and bending of every active bond, and the new axis.
+void applyBondIncrements(State& st, const ParticleStore& ps, BondStore& bs, double dt);
+
+// ---- particle-particle contacts (effects/Contacts.cpp) -----------------------------------------
+
+void computeContactForces(State& st, const ParticleStore& ps);
+void addContactLoads(const State& st, std::vector<Vec3>& force, std::vector<Vec3>& torque);
+/// Incremental contact shear force with Coulomb slip; history dropped when a pair separates.
+void applyContactIncrements(State& st, const ParticleStore& ps, double dt);
+
+// ---- neighbour lists (effects/Neighbours.cpp) --------------------------------------------------
+
+/// Builds (or rebuilds) the contact candidate list within the Verlet skin, carrying shear
+/// history over by a merge of the old and new sorted pair lists; records the reference
+/// positions of particles and walls.
+void rebuildNeighbours(State& st, const ParticleStore& ps);
+/// True when a particle or a wall moved more than half the skin since the last rebuild (a pair
+/// not listed could then touch). False when no effect uses the lists.
+bool verletSkinExceeded(const State& st, const ParticleStore& ps);
+
+// ---- walls (effects/Walls.cpp) -----------------------------------------------------------------
+
+/// Particle-wall contact forces, added to the per-particle sums after the interaction loads;
+/// also sets each wall's summed normal force and contact stiffness.
+void addWallLoads(State& st, const ParticleStore& ps, std::vector<Vec3>& force,
+                  std::vector<Vec3>& torque);
+void applyWallIncrements(State& st, const ParticleStore& ps, double dt);
+
+// ---- body forces and applied loads (effects/BodyForces.cpp) ------------------------------------
+
+void addGravity(const State& st, const ParticleStore& ps, std::vector<Vec3>& force);
+void addAppliedLoads(const State& st, std::vector<Vec3>& force, std::vector<Vec3>& torque);
+
+// ---- servo platen (effects/Servo.cpp) ----------------------------------------------------------
+
+/// Sets the servo wall's velocity for the next step from its force error.
+void updateServo(State& st, const IntegratorSettings& is);
+
+// ---- density scaling (DensityScaling.cpp) ------------------------------------------------------
+
+/// Inverse masses and inertias: physical, or scaled so that st.dt is stable.
+void refreshInertia(State& st, const ParticleStore& ps, const BondStore* bonds,
+                    const IntegratorSettings& is);
+
+// ---- integrator (Integrator.cpp) ---------------------------------------------------------------
+
+/// One leapfrog step of every particle with Cundall local damping, then the walls move with
+/// their velocities.
+void leapfrog(State& st, ParticleStore& ps, double localDamping);
+
+// ---- one cycle (Simulation.cpp) ----------------------------------------------------------------
+
+/// Advances every history (bonds, contacts, walls) for the current particle and wall velocity
+/// field over dt. Independent of how the motion was made: a solver that moves particles by a
+/// displacement increment du sets v = du / dt and calls this.
+void applyDeformationIncrements(State& st, const ParticleStore& ps, BondStore* bonds, double dt);
+/// Rebuilds the neighbour lists and the scaled inertias when the Verlet skin is exceeded;
+/// returns whether it did.
+bool refreshNeighboursIfStale(State& st, const ParticleStore& ps, const BondStore* bonds,
+                              const IntegratorSettings& is);
+
+}  // namespace agedem::engine::detail

@@ -1,0 +1,124 @@
+/// Quasi-static relaxation: cycles until the unbalanced-force ratio (and the servo force) is
+/// met, and the aggregate diagnostics it is judged on.
+
+#include "SimulationState.hpp"
+
+#include <spdlog/spdlog.h>
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+namespace agedem::engine {
+
+Diagnostics Simulation::diagnostics() const {
+    Diagnostics d;
+    const detail::State& st = *m_state;
+    const std::size_t n = m_particles.size();
+    std::size_t free = 0;
+    for (std::size_t p = 0; p < n; ++p) {
+        if (m_particles.fixed()[p]) continue;
+        ++free;
+        const double u = st.unbalanced.empty() ? 0.0 : st.unbalanced[p];
+        d.meanUnbalancedForce += u;
+        d.maxUnbalancedForce = std::max(d.maxUnbalancedForce, u);
+        if (!st.invMass.empty() && st.invMass[p] > 0.0) {
+            d.kineticEnergy += 0.5 * m_particles.velocity()[p].squaredNorm() / st.invMass[p];
+            d.kineticEnergy +=
+                0.5 * m_particles.angularVelocity()[p].squaredNorm() / st.invInertia[p];
+        }
+    }
+    if (free) d.meanUnbalancedForce /= static_cast<double>(free);
+    std::size_t count = 0;
+    double sum = 0.0;
+    if (m_bonds) {
+        for (const BondIndex b : st.activeBonds) {
+            const double f = st.bondForceJ[b].norm();
+            sum += f;
+            d.maxInteractionForce = std::max(d.maxInteractionForce, f);
+            ++count;
+        }
+    }
+    for (std::size_t k = 0; k < st.pairNormal.size(); ++k) {
+        if (st.pairNormal[k] <= 0.0) continue;
+        const double f = st.pairForceJ[k].norm();
+        sum += f;
+        d.maxInteractionForce = std::max(d.maxInteractionForce, f);
+        ++count;
+        ++d.touchingContacts;
+    }
+    for (const auto& wd : st.walls) {
+        for (std::size_t p = 0; p < wd.normalForce.size(); ++p) {
+            if (wd.normalForce[p] <= 0.0) continue;
+            const double f = wd.normalForce[p];
+            sum += f;
+            d.maxInteractionForce = std::max(d.maxInteractionForce, f);
+            ++count;
+            ++d.touchingContacts;
+        }
+    }
+    for (const auto& l : st.loads) {
+        sum += l.force.norm() + l.torque.norm() / m_particles.radius()[l.p];
+        ++count;
+    }
+    if (count) d.meanInteractionForce = sum / static_cast<double>(count);
+    return d;
+}
+
+RelaxResult Simulation::relax(const RelaxSettings& s) {
+    requirePositive("relax.ratio", s.ratio);
+    if (s.checkInterval <= 0) throw ParameterError("relax.checkInterval: must be > 0");
+    if (s.maxCycles <= 0) throw ParameterError("relax.maxCycles: must be > 0");
+    if (!m_state->setUp) setup();
+    if (!m_state->forcesCurrent) computeForces();
+    RelaxResult r;
+    const std::size_t failuresBefore = m_failures.size();
+    auto ratioNow = [&](double& ratio) {
+        const Diagnostics d = diagnostics();
+        const double num = s.kind == RatioKind::Mean ? d.meanUnbalancedForce : d.maxUnbalancedForce;
+        if (!std::isfinite(num) || !std::isfinite(d.meanInteractionForce)) return false;
+        ratio =
+            d.meanInteractionForce > 0.0 ? num / d.meanInteractionForce : (num == 0.0 ? 0.0 : 1.0);
+        return true;
+    };
+    long cycles = 0;
+    for (;;) {
+        double ratio = 0.0;
+        if (!ratioNow(ratio)) {
+            r.message = "numerical instability: non-finite forces after " + std::to_string(cycles) +
+                        " cycles";
+            r.cycles = cycles;
+            break;
+        }
+        r.ratio = ratio;
+        r.servoError = servoError();
+        spdlog::trace("engine: relax check at {} cycles: ratio {:.3g}, servo error {:.3g}", cycles,
+                      ratio, r.servoError);
+        const bool servoOk = !m_state->servo || r.servoError <= m_state->servo->tolerance;
+        if (cycles >= s.minCycles && ratio <= s.ratio && servoOk) {
+            r.converged = true;
+            r.cycles = cycles;
+            r.message = "converged";
+            break;
+        }
+        if (cycles >= s.maxCycles) {
+            std::ostringstream os;
+            os << "did not converge in " << cycles << " cycles: ratio " << ratio << " (target "
+               << s.ratio << ")";
+            if (m_state->servo) os << ", servo error " << r.servoError;
+            os << "; the system may be failing";
+            r.message = os.str();
+            r.cycles = cycles;
+            break;
+        }
+        for (long c = 0; c < s.checkInterval; ++c) cycle();
+        cycles += s.checkInterval;
+    }
+    r.failures = m_failures.size() - failuresBefore;
+    spdlog::debug("engine: relax {} after {} cycles (ratio {:.3g}, servo {:.3g}, {} failures)",
+                  r.converged ? "converged" : "FAILED", r.cycles, r.ratio, r.servoError,
+                  r.failures);
+    return r;
+}
+
+}  // namespace agedem::engine

@@ -1,0 +1,164 @@
+#pragma once
+/// Private state of a Simulation and the geometry shared by its effects (not installed).
+///
+/// Every effect is a few free functions over detail::State, declared in Effects.hpp and
+/// defined in one translation unit under effects/; Simulation.cpp owns set-up and the order
+/// of one cycle.
+
+#include <agedem/engine/BondStore.hpp>
+#include <agedem/engine/ParticleStore.hpp>
+#include <agedem/engine/Simulation.hpp>
+#include <agedem/engine/Wall.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <numbers>
+#include <optional>
+#include <vector>
+
+namespace agedem::engine::detail {
+
+/// Below this many items a loop runs on one thread (thread start-up would dominate).
+inline constexpr std::size_t kParallelThreshold = 4096;
+
+/// Keeps a vector in the plane normal to n, preserving its length (small-rotation update of a
+/// history vector when the contact plane rotates, as in PFC's incremental shear update).
+inline Vec3 rotateIntoPlane(const Vec3& v, const Vec3& n) {
+    const double len2 = v.squaredNorm();
+    if (len2 == 0.0) return v;
+    Vec3 p = v - n * n.dot(v);
+    const double p2 = p.squaredNorm();
+    if (p2 == 0.0) return Vec3::Zero();
+    return p * std::sqrt(len2 / p2);
+}
+
+/// Geometry of a bond between centres xi and xj: the contact point is mid-way across the gap
+/// between the two surfaces, on the axis (shared by the force and the deformation passes).
+struct BondFrame {
+    Vec3 d;       // xj - xi, m
+    double dist;  // |d|, m
+    Vec3 nrm;     // unit axis i -> j
+    Vec3 armI;    // centre of i -> contact point, m
+    Vec3 armJ;    // centre of j -> contact point, m
+};
+inline BondFrame bondFrame(const Vec3& xi, const Vec3& xj, double ri, double rj) {
+    BondFrame f;
+    f.d = xj - xi;
+    f.dist = f.d.norm();
+    f.nrm = f.d / f.dist;
+    const double ci = ri + 0.5 * (f.dist - ri - rj);
+    f.armI = ci * f.nrm;
+    f.armJ = f.armI - f.d;
+    return f;
+}
+
+/// Geometry of a particle-particle contact: overlap > 0 when touching; the contact point is
+/// in the middle of the overlap. The frame vectors are only set when touching.
+struct ContactFrame {
+    double overlap;  // m (<= 0: not touching)
+    Vec3 d, nrm, armI, armJ;
+};
+inline ContactFrame contactFrame(const Vec3& xi, const Vec3& xj, double ri, double rj) {
+    ContactFrame f;
+    f.d = xj - xi;
+    const double dist = f.d.norm();
+    f.overlap = ri + rj - dist;
+    if (f.overlap <= 0.0) return f;
+    f.nrm = f.d / dist;
+    f.armI = (ri - 0.5 * f.overlap) * f.nrm;
+    f.armJ = f.armI - f.d;
+    return f;
+}
+
+/// Normal stiffness of the linear contact law (PFC5 `linear`, docs/physics.md "contact law").
+struct Kernels {
+    /// Ball-ball: A = pi min(R)^2, L = R1 + R2, kn = E A / L.
+    static double pairKn(const ContactMaterial& m, double ri, double rj) {
+        const double rmin = std::min(ri, rj);
+        return m.youngsModulus * std::numbers::pi * rmin * rmin / (ri + rj);
+    }
+    /// Ball-wall: A = pi R^2, L = R, kn = E pi R.
+    static double wallKn(const ContactMaterial& m, double r) {
+        return m.youngsModulus * std::numbers::pi * r;
+    }
+};
+
+/// CSR incidence list: for every particle, the interactions it takes part in, with a flag
+/// telling whether it is the second (j) partner. Gathering through it is what makes the
+/// per-particle force sums independent of the thread count.
+struct Incidence {
+    std::vector<std::uint32_t> start;    // size n + 1
+    std::vector<std::uint32_t> entries;  // (interaction << 1) | isJ
+
+    template <class GetI, class GetJ>
+    void build(std::size_t nParticles, std::size_t nItems, GetI gi, GetJ gj) {
+        start.assign(nParticles + 1, 0);
+        for (std::size_t k = 0; k < nItems; ++k) {
+            ++start[gi(k) + 1];
+            ++start[gj(k) + 1];
+        }
+        for (std::size_t p = 0; p < nParticles; ++p) start[p + 1] += start[p];
+        entries.resize(start[nParticles]);
+        std::vector<std::uint32_t> fill(start.begin(), start.end() - 1);
+        for (std::size_t k = 0; k < nItems; ++k) {
+            entries[fill[gi(k)]++] = static_cast<std::uint32_t>(k << 1);
+            entries[fill[gj(k)]++] = static_cast<std::uint32_t>((k << 1) | 1u);
+        }
+    }
+};
+
+/// Everything a Simulation holds besides its particle store, bond store and settings. Plain
+/// data: the effects read and write it directly, and copying it copies the run (clone()).
+struct State {
+    bool setUp = false;
+    double dt = 1.0;
+    int threads = 1;
+
+    // Bonds (allocated only when the simulation has a bond store).
+    std::vector<BondIndex> activeBonds;
+    bool activeBondsDirty = true;
+    std::vector<Vec3> bondForceJ, bondTorqueI, bondTorqueJ;  // per bond slot
+    std::vector<std::uint8_t> bondFail;                      // 0 ok, 1 tension, 2 shear
+    Incidence bondIncidence;
+    std::size_t bondIncidenceSize = 0;
+
+    // Particle-particle contacts (only when enabled).
+    std::optional<ContactMaterial> contactMaterial;
+    std::vector<ParticleIndex> pairI, pairJ;  // candidate pairs, sorted by (i, j)
+    std::vector<Vec3> pairShear;              // shear force on j, N (history)
+    std::vector<Vec3> pairForceJ, pairTorqueI, pairTorqueJ;
+    std::vector<double> pairNormal;  // normal force, N (0 = not touching)
+    Incidence pairIncidence;
+    std::vector<Vec3> refPosition;  // positions at the last list build
+    double skin = 0.0;
+
+    // Walls.
+    struct WallData {
+        Wall wall;
+        ContactMaterial material;
+        Vec3 refPoint = Vec3::Zero();     // position at the last neighbour build
+        std::vector<Vec3> shear;          // per particle shear force, N (history)
+        std::vector<double> normalForce;  // per particle normal force, N
+        double force = 0.0;               // summed normal force, N
+        double stiffness = 0.0;           // summed kn of touching contacts, N/m
+        double reachStiffness = 0.0;      // summed kn of particles within reach, N/m
+    };
+    std::vector<WallData> walls;
+
+    std::optional<ServoSettings> servo;
+    Vec3 gravity = Vec3::Zero();
+    bool hasGravity = false;
+    struct AppliedLoad {
+        ParticleIndex p;
+        Vec3 force, torque;
+    };
+    std::vector<AppliedLoad> loads;
+
+    // Integration.
+    std::vector<double> invMass, invInertia;  // scaled (or physical) inverses; 0 = fixed
+    std::vector<double> unbalanced;           // |F| per particle at the last evaluation
+    bool forcesCurrent = false;
+};
+
+}  // namespace agedem::engine::detail

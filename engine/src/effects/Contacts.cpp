@@ -1,0 +1,84 @@
+/// Particle-particle linear frictional contacts (PFC5 `linear`, docs/physics.md "contact
+/// law"): normal force from the overlap, no tension; incremental shear force with Coulomb slip.
+
+#include "../Effects.hpp"
+
+namespace agedem::engine::detail {
+
+void computeContactForces(State& st, const ParticleStore& ps) {
+    const auto& pos = ps.position();
+    const auto& rad = ps.radius();
+    const int nt = st.threads;
+    const ContactMaterial& cm = *st.contactMaterial;
+    const std::size_t m = st.pairI.size();
+#pragma omp parallel for schedule(static) num_threads(nt) if (m > kParallelThreshold)
+    for (std::size_t k = 0; k < m; ++k) {
+        const ParticleIndex i = st.pairI[k], j = st.pairJ[k];
+        const ContactFrame fr = contactFrame(pos[i], pos[j], rad[i], rad[j]);
+        if (fr.overlap <= 0.0) {
+            st.pairNormal[k] = 0.0;
+            st.pairForceJ[k].setZero();
+            st.pairTorqueI[k].setZero();
+            st.pairTorqueJ[k].setZero();
+            continue;
+        }
+        const double fn = Kernels::pairKn(cm, rad[i], rad[j]) * fr.overlap;
+        const Vec3 fj = fn * fr.nrm + st.pairShear[k];
+        st.pairNormal[k] = fn;
+        st.pairForceJ[k] = fj;
+        st.pairTorqueI[k] = fr.armI.cross(-fj);
+        st.pairTorqueJ[k] = fr.armJ.cross(fj);
+    }
+}
+
+void addContactLoads(const State& st, std::vector<Vec3>& force, std::vector<Vec3>& torque) {
+    const std::size_t n = force.size();
+    const int nt = st.threads;
+#pragma omp parallel for schedule(static) num_threads(nt) if (n > kParallelThreshold)
+    for (std::size_t p = 0; p < n; ++p) {
+        for (std::uint32_t e = st.pairIncidence.start[p]; e < st.pairIncidence.start[p + 1]; ++e) {
+            const std::uint32_t code = st.pairIncidence.entries[e];
+            const std::uint32_t k = code >> 1;
+            if (st.pairNormal[k] == 0.0) continue;
+            if (code & 1u) {
+                force[p] += st.pairForceJ[k];
+                torque[p] += st.pairTorqueJ[k];
+            } else {
+                force[p] -= st.pairForceJ[k];
+                torque[p] += st.pairTorqueI[k];
+            }
+        }
+    }
+}
+
+void applyContactIncrements(State& st, const ParticleStore& ps, double dt) {
+    const auto& pos = ps.position();
+    const auto& rad = ps.radius();
+    const auto& vel = ps.velocity();
+    const auto& omg = ps.angularVelocity();
+    const int nt = st.threads;
+    const ContactMaterial& cm = *st.contactMaterial;
+    const std::size_t m = st.pairI.size();
+#pragma omp parallel for schedule(static) num_threads(nt) if (m > kParallelThreshold)
+    for (std::size_t k = 0; k < m; ++k) {
+        const ParticleIndex i = st.pairI[k], j = st.pairJ[k];
+        const ContactFrame fr = contactFrame(pos[i], pos[j], rad[i], rad[j]);
+        if (fr.overlap <= 0.0) {
+            st.pairShear[k].setZero();
+            continue;
+        }
+        const Vec3& nrm = fr.nrm;
+        const double overlap = fr.overlap;
+        const Vec3 vrel = (vel[j] + omg[j].cross(fr.armJ)) - (vel[i] + omg[i].cross(fr.armI));
+        const Vec3 du = vrel * dt;
+        const double kn = Kernels::pairKn(cm, rad[i], rad[j]);
+        const double ks = kn / cm.stiffnessRatio;
+        Vec3 fs = rotateIntoPlane(st.pairShear[k], nrm) - ks * (du - nrm * nrm.dot(du));
+        const double limit = cm.friction * kn * overlap;  // Coulomb: |Fs| <= mu Fn
+        const double fsn = fs.norm();
+        if (fsn > limit) fs *= limit / fsn;
+        st.pairShear[k] = fs;
+    }
+}
+
+}  // namespace agedem::engine::detail
