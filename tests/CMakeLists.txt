@@ -10,7 +10,9 @@ function(agedem_gtest_exe exe label dir)
   endif()
   add_executable(${exe} ${sources})
   target_link_libraries(${exe} PRIVATE ${ARGN} GTest::gtest GTest::gtest_main agedem_warnings)
-  target_include_directories(${exe} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  # tests/support: shared fixtures (#include <agedem/test/...>).
+  target_include_directories(${exe} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}
+    ${CMAKE_CURRENT_SOURCE_DIR}/support)
   target_compile_definitions(${exe} PRIVATE
     AGEDEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}" AGEDEM_BINARY_DIR="${PROJECT_BINARY_DIR}")
   gtest_discover_tests(${exe} PROPERTIES LABELS ${label} DISCOVERY_TIMEOUT 60)

@@ -1,9 +1,8 @@
 /// Quasi-static relaxation: cycles until the unbalanced-force ratio (and the servo force) is
 /// met, and the aggregate diagnostics it is judged on.
 
+#include "Log.hpp"
 #include "SimulationState.hpp"
-
-#include <spdlog/spdlog.h>
 
 #include <algorithm>
 #include <cmath>
@@ -92,8 +91,8 @@ RelaxResult Simulation::relax(const RelaxSettings& s) {
         }
         r.ratio = ratio;
         r.servoError = servoError();
-        spdlog::trace("engine: relax check at {} cycles: ratio {:.3g}, servo error {:.3g}", cycles,
-                      ratio, r.servoError);
+        detail::engineLog().trace("relax check at {} cycles: ratio {:.3g}, servo error {:.3g}",
+                                  cycles, ratio, r.servoError);
         const bool servoOk = !m_state->servo || r.servoError <= m_state->servo->tolerance;
         if (cycles >= s.minCycles && ratio <= s.ratio && servoOk) {
             r.converged = true;
@@ -115,9 +114,9 @@ RelaxResult Simulation::relax(const RelaxSettings& s) {
         cycles += s.checkInterval;
     }
     r.failures = m_failures.size() - failuresBefore;
-    spdlog::debug("engine: relax {} after {} cycles (ratio {:.3g}, servo {:.3g}, {} failures)",
-                  r.converged ? "converged" : "FAILED", r.cycles, r.ratio, r.servoError,
-                  r.failures);
+    detail::engineLog().debug("relax {} after {} cycles (ratio {:.3g}, servo {:.3g}, {} failures)",
+                              r.converged ? "converged" : "FAILED", r.cycles, r.ratio, r.servoError,
+                              r.failures);
     return r;
 }
 

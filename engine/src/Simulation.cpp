@@ -3,12 +3,12 @@
 /// units behind Effects.hpp; relax() and diagnostics() in Relaxation.cpp.
 
 #include "Effects.hpp"
+#include "Hash.hpp"
+#include "Log.hpp"
 #include "SimulationState.hpp"
 
 #include <agedem/engine/NeighbourGrid.hpp>
 #include <agedem/engine/Simulation.hpp>
-
-#include <spdlog/spdlog.h>
 
 #include <algorithm>
 #include <cmath>
@@ -20,18 +20,6 @@
 #endif
 
 namespace agedem::engine {
-
-namespace {
-
-inline void hashBytes(std::uint64_t& h, const void* data, std::size_t n) {
-    const auto* p = static_cast<const unsigned char*>(data);
-    for (std::size_t k = 0; k < n; ++k) {
-        h ^= p[k];
-        h *= 1099511628211ull;  // FNV-1a
-    }
-}
-
-}  // namespace
 
 using detail::State;
 
@@ -279,8 +267,9 @@ void Simulation::setup() {
     st.unbalanced.assign(n, 0.0);
     st.setUp = true;
     st.forcesCurrent = false;
-    spdlog::debug("engine: setup {} particles, {} bonds, {} candidate pairs, {} walls, dt {:.3g}",
-                  n, m_bonds ? m_bonds->activeCount() : 0, st.pairI.size(), st.walls.size(), st.dt);
+    detail::engineLog().debug(
+        "setup {} particles, {} bonds, {} candidate pairs, {} walls, dt {:.3g}", n,
+        m_bonds ? m_bonds->activeCount() : 0, st.pairI.size(), st.walls.size(), st.dt);
 }
 
 // ---- forces ---------------------------------------------------------------------------------
@@ -455,17 +444,17 @@ std::vector<ContactRecord> Simulation::contactRecords() const {
 }
 
 std::uint64_t Simulation::stateHash() const {
-    std::uint64_t h = 1469598103934665603ull;
+    detail::Fnv1a h;
     const auto& ps = m_particles;
-    hashBytes(h, ps.position().data(), ps.size() * sizeof(Vec3));
-    hashBytes(h, ps.velocity().data(), ps.size() * sizeof(Vec3));
-    hashBytes(h, ps.angularVelocity().data(), ps.size() * sizeof(Vec3));
+    h.bytes(ps.position().data(), ps.size() * sizeof(Vec3));
+    h.bytes(ps.velocity().data(), ps.size() * sizeof(Vec3));
+    h.bytes(ps.angularVelocity().data(), ps.size() * sizeof(Vec3));
     if (m_bonds) {
-        hashBytes(h, m_bonds->radius.data(), m_bonds->size() * sizeof(double));
-        hashBytes(h, m_bonds->state.data(), m_bonds->size() * sizeof(BondState));
+        h.bytes(m_bonds->radius.data(), m_bonds->size() * sizeof(double));
+        h.bytes(m_bonds->state.data(), m_bonds->size() * sizeof(BondState));
     }
-    for (const auto& wd : m_state->walls) hashBytes(h, wd.wall.point.data(), sizeof(Vec3));
-    return h;
+    for (const auto& wd : m_state->walls) h.bytes(wd.wall.point.data(), sizeof(Vec3));
+    return h.digest();
 }
 
 }  // namespace agedem::engine

@@ -1,5 +1,5 @@
 #pragma once
-#include "engine/Blocks.hpp"
+#include <agedem/test/Blocks.hpp>
 // A small bonded block under a servo platen for the clock tests (pattern of
 // tests/engine/SystemTest.cpp servoBlock), with strengths drawn for stress-corrosion runs.
 #include <agedem/corrosion/Clock.hpp>

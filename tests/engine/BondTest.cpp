@@ -1,5 +1,5 @@
 // Two bonded spheres under prescribed axial, shear, bending and twist increments, against the
-// closed forms of the parallel bond (Potyondy & Cundall 2004; physics.md section 1).
+// closed forms of the parallel bond (Potyondy & Cundall 2004; docs/physics.md "bond law").
 #include <agedem/engine/Simulation.hpp>
 
 #include <gtest/gtest.h>

@@ -1,5 +1,5 @@
 // Tip-loaded cantilever of a bonded particle chain after quasi-static relaxation, against beam
-// theory (McGuire & Gallagher 1979, the PFC verification problem; physics.md section 1).
+// theory (McGuire & Gallagher 1979, the PFC verification problem; docs/physics.md "bond law").
 //
 // A chain of N+1 rigid spheres of radius R, spacing s = 2R, clamped at particle 0, is N parallel
 // bonds. Bond k (mid-point x_k = (k - 1/2) s) carries the moment F (L - x_k); its rotation is

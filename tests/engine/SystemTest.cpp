@@ -1,5 +1,5 @@
 // Whole-system properties: action = reaction, servo, relaxation, determinism, threads.
-#include "Blocks.hpp"
+#include <agedem/test/Blocks.hpp>
 
 #include <gtest/gtest.h>
 

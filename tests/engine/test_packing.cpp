@@ -5,6 +5,7 @@
 
 #include <agedem/engine/Packing.hpp>
 #include <agedem/engine/Simulation.hpp>
+#include <agedem/test/PaperPackings.hpp>
 
 #include <gtest/gtest.h>
 
@@ -15,6 +16,8 @@
 #include <string>
 
 using namespace agedem::engine;
+using agedem::test::paperContactDiskSpec;
+using agedem::test::paperHalfGrainSpec;
 
 namespace {
 

@@ -1,7 +1,7 @@
 /// The paper's two packings (Section 3 half-grain; Section 4.3 contact disk), with wall times.
 /// Run: ctest -L validation -R PaperPacking --output-on-failure   (or the executable directly)
 ///
-/// Radius or diameter? (arithmetic, physics.md 7)
+/// Radius or diameter? (arithmetic on the paper's Table 2 and Section 4.3 figures)
 ///  * Half-grain: V = 2/3 pi (0.4 mm)^3 = 1.340e-10 m^3. With 13,080 particles and solid fraction
 ///    0.6, the r.m.s.-cube radius <r^3>^(1/3) = 11.4 um. A 9.95 um *diameter* would give a solid
 ///    fraction ~0.07, so 9.95 um (and 6-16 um) are radii. A graded field
@@ -15,12 +15,15 @@
 ///    ContactDiskPaperCount builds the first reading, ContactDiskPaperRadius the second.
 
 #include <agedem/engine/Packing.hpp>
+#include <agedem/test/PaperPackings.hpp>
 
 #include <gtest/gtest.h>
 
 #include <cstdio>
 
 using namespace agedem::engine;
+using agedem::test::paperContactDiskSpec;
+using agedem::test::paperHalfGrainSpec;
 
 namespace {
 

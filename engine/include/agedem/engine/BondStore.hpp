@@ -6,7 +6,8 @@
 /// displacement, twist and bending rotations are accumulated incrementally and kept in the
 /// bond plane. Forces are stiffness(current radius) x deformation, so a change of bond radius
 /// (stress corrosion) keeps force and geometry consistent automatically: Fn, Fs scale with
-/// A ~ D^2 and Mt, Mb with I ~ D^4, exactly the rescaling of Itasca's PSC (physics.md 5.2).
+/// A ~ D^2 and Mt, Mb with I ~ D^4, exactly the rescaling of Itasca's PSC (docs/physics.md "PSC
+/// step control").
 ///
 /// Sign conventions: un > 0 is opening (tension); Fn = kn_bar A un is tension-positive;
 /// the peak normal stress sigma is tension-positive and drives stress corrosion.

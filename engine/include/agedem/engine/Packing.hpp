@@ -4,7 +4,8 @@
 /// Cundall 2004, section 3.1: compact, install a low isotropic stress, then bond). Bonding is
 /// left to Simulation::bondNeighbours(material, stats.gapTolerance).
 ///
-/// Algorithm (Packing.cpp): particles are drawn by rejection sampling with a number density
+/// Algorithm (Packing.cpp, one function per phase; FIRE in packing/FireMinimiser): particles
+/// are drawn by rejection sampling with a number density
 /// proportional to 1 / r(x)^3 (so the local solid fraction is uniform under a graded field),
 /// then grown uniformly from a loose state while a soft repulsive energy (harmonic in the
 /// overlap, domain boundaries as soft walls) is minimised with FIRE (Bitzek et al. 2006,
@@ -175,22 +176,5 @@ std::vector<std::pair<std::uint32_t, std::uint32_t>> nearPairs(const std::vector
 
 /// Order-dependent 64-bit FNV-1a hash of the bit patterns of positions and radii (determinism).
 std::uint64_t packingHash(const PackingResult& packing);
-
-/// The paper's half-grain (section 3, Table 2): hemisphere of radius 0.4 mm, 13,080 particles,
-/// radius graded quadratically in the distance d from the contact pole,
-/// r = 6 um + 10 um (min(d / 0.4 mm, 1))^2, so 6 um at the pole and 16 um from the middle of the
-/// grain (the flat-face centre, d = R) outwards; +-15 % per-particle spread. With porosity 0.40
-/// this field gives 13,080 particles at radius scale ~1 and a mean radius ~10.4 um (paper:
-/// 9.95 um "average radius"), see the report in tests/engine/validation/test_packing_paper.cpp.
-/// The dome points down (-z) so the pole touches a bottom plate at z = -0.4 mm.
-PackingSpec paperHalfGrainSpec(std::uint64_t seed = 1);
-
-/// The paper's contact disk (section 4.3, test E): cylinder 50 um across and 6 um thick with
-/// 20,583 particles of uniform +-25 % radii (PFC's usual Rmax/Rmin = 1.66). The paper's
-/// "average radius 0.36 um" is incompatible with that count at a dense porosity (it implies a
-/// solid fraction of 0.34); at the jammed porosity the mean radius comes out ~0.43 um. Pass
-/// paperCount = false for the other reading: radius 0.36 um and the count the volume needs
-/// (~36,000).
-PackingSpec paperContactDiskSpec(std::uint64_t seed = 1, bool paperCount = true);
 
 }  // namespace agedem::engine

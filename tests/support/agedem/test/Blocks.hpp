@@ -1,5 +1,5 @@
 #pragma once
-// Small test assemblies shared by the engine tests.
+// Small test assemblies shared by the engine and corrosion tests.
 #include <agedem/engine/Simulation.hpp>
 
 #include <algorithm>
