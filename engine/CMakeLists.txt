@@ -8,3 +8,8 @@ target_link_libraries(agedem_engine PUBLIC Eigen3::Eigen spdlog::spdlog PRIVATE 
 if(AGEDEM_OPENMP)
   target_link_libraries(agedem_engine PUBLIC OpenMP::OpenMP_CXX)
 endif()
+# Implicit equilibrium: CHOLMOD (SuiteSparse) LDL' with rank-k updates and downdates.
+find_path(CHOLMOD_INCLUDE_DIR suitesparse/cholmod.h REQUIRED)
+find_library(CHOLMOD_LIBRARY cholmod REQUIRED)
+target_include_directories(agedem_engine PRIVATE ${CHOLMOD_INCLUDE_DIR})
+target_link_libraries(agedem_engine PRIVATE ${CHOLMOD_LIBRARY})

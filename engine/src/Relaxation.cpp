@@ -2,6 +2,7 @@
 /// met, and the aggregate diagnostics it is judged on.
 
 #include "Log.hpp"
+#include "QuasiStaticSolver.hpp"
 #include "SimulationState.hpp"
 
 #include <algorithm>
@@ -64,26 +65,42 @@ Diagnostics Simulation::diagnostics() const {
     return d;
 }
 
+bool Simulation::unbalancedRatio(RatioKind kind, double& ratio) const {
+    const Diagnostics d = diagnostics();
+    const double num = kind == RatioKind::Mean ? d.meanUnbalancedForce : d.maxUnbalancedForce;
+    if (!std::isfinite(num) || !std::isfinite(d.meanInteractionForce)) return false;
+    ratio = d.meanInteractionForce > 0.0 ? num / d.meanInteractionForce : (num == 0.0 ? 0.0 : 1.0);
+    return true;
+}
+
 RelaxResult Simulation::relax(const RelaxSettings& s) {
     requirePositive("relax.ratio", s.ratio);
     if (s.checkInterval <= 0) throw ParameterError("relax.checkInterval: must be > 0");
     if (s.maxCycles <= 0) throw ParameterError("relax.maxCycles: must be > 0");
     if (!m_state->setUp) setup();
     if (!m_state->forcesCurrent) computeForces();
+    if (s.method == EquilibriumMethod::DampedRelaxation) return relaxDamped(s);
+    auto& solver = m_state->implicit.solver;
+    if (!solver) solver = std::make_unique<detail::QuasiStaticSolver>();
+    const RelaxResult r = solver->solve(*this, s);
+    if (r.converged || r.message.starts_with("numerical instability")) return r;
+    // The implicit solve could not finish (a mechanism, a lost load path): damped relaxation
+    // from where it stopped either finds the equilibrium or reports why not.
+    detail::engineLog().debug("{}; continuing with damped relaxation", r.message);
+    RelaxResult d = relaxDamped(s);
+    d.iterations = r.iterations;
+    d.failures += r.failures;
+    d.message = r.message + "; damped relaxation: " + d.message;
+    return d;
+}
+
+RelaxResult Simulation::relaxDamped(const RelaxSettings& s) {
     RelaxResult r;
     const std::size_t failuresBefore = m_failures.size();
-    auto ratioNow = [&](double& ratio) {
-        const Diagnostics d = diagnostics();
-        const double num = s.kind == RatioKind::Mean ? d.meanUnbalancedForce : d.maxUnbalancedForce;
-        if (!std::isfinite(num) || !std::isfinite(d.meanInteractionForce)) return false;
-        ratio =
-            d.meanInteractionForce > 0.0 ? num / d.meanInteractionForce : (num == 0.0 ? 0.0 : 1.0);
-        return true;
-    };
     long cycles = 0;
     for (;;) {
         double ratio = 0.0;
-        if (!ratioNow(ratio)) {
+        if (!unbalancedRatio(s.kind, ratio)) {
             r.message = "numerical instability: non-finite forces after " + std::to_string(cycles) +
                         " cycles";
             r.cycles = cycles;

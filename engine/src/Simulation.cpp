@@ -5,6 +5,7 @@
 #include "Effects.hpp"
 #include "Hash.hpp"
 #include "Log.hpp"
+#include "QuasiStaticSolver.hpp"
 #include "SimulationState.hpp"
 
 #include <agedem/engine/NeighbourGrid.hpp>
@@ -265,6 +266,7 @@ void Simulation::setup() {
     detail::rebuildNeighbours(st, m_particles);
     detail::refreshInertia(st, m_particles, m_bonds.get(), m_integrator);
     st.unbalanced.assign(n, 0.0);
+    if (st.implicit.solver) st.implicit.solver->invalidate();
     st.setUp = true;
     st.forcesCurrent = false;
     detail::engineLog().debug(
@@ -284,7 +286,8 @@ void Simulation::computeForces() {
     if (m_bonds) {
         const std::size_t failing = detail::computeBondForces(st, m_particles, *m_bonds);
         m_bondEvaluations += st.activeBonds.size();
-        if (failing > 0) breakFailingBonds();
+        st.pendingFailures = st.deferFailures ? failing : 0;
+        if (failing > 0 && !st.deferFailures) breakFailingBonds();
     }
     if (st.contactMaterial) detail::computeContactForces(st, m_particles);
 
@@ -317,6 +320,69 @@ void Simulation::breakFailingBonds() {
         st.bondFail[b] = 0;
     }
     st.activeBondsDirty = true;
+}
+
+std::size_t Simulation::breakPendingFailures() {
+    State& st = *m_state;
+    if (!m_bonds || st.pendingFailures == 0) return 0;
+    const std::size_t broken = st.pendingFailures;
+    breakFailingBonds();
+    st.pendingFailures = 0;
+    st.forcesCurrent = false;
+    computeForces();
+    return broken;
+}
+
+void Simulation::applyDisplacement(const DisplacementField& field, double platenShift) {
+    State& st = *m_state;
+    const double dt = st.dt;
+    const std::size_t n = m_particles.size();
+    auto& pos = m_particles.position();
+    auto& vel = m_particles.velocity();
+    auto& omg = m_particles.angularVelocity();
+    // The step is a kinematic motion over one step dt: velocities carry it into the history
+    // increments, then everything is left at rest. Fixed particles and walls other than the
+    // servo platen hold still (their prescribed velocities are restored afterwards).
+    std::vector<std::pair<std::size_t, std::pair<Vec3, Vec3>>> fixedVelocity;
+    for (std::size_t p = 0; p < n; ++p) {
+        Vec3 du = Vec3::Zero(), dth = Vec3::Zero();
+        if (m_particles.fixed()[p]) {
+            fixedVelocity.push_back({p, {vel[p], omg[p]}});
+            vel[p].setZero();
+            omg[p].setZero();
+            continue;
+        }
+        if (!field(p, du, dth)) {
+            du.setZero();
+            dth.setZero();
+        }
+        vel[p] = du / dt;
+        omg[p] = dth / dt;
+        pos[p] += du;
+    }
+    std::vector<Vec3> wallVelocity;
+    for (std::size_t w = 0; w < st.walls.size(); ++w) {
+        Wall& wall = st.walls[w].wall;
+        wallVelocity.push_back(wall.velocity);
+        const bool platen = st.servo && st.servo->wall == w;
+        wall.velocity = platen ? Vec3((platenShift / dt) * wall.normal) : Vec3::Zero();
+        if (platen) wall.point += platenShift * wall.normal;
+    }
+    detail::applyDeformationIncrements(st, m_particles, m_bonds.get(), dt);
+    for (std::size_t p = 0; p < n; ++p) {
+        vel[p].setZero();
+        omg[p].setZero();
+    }
+    for (const auto& [p, v] : fixedVelocity) {
+        vel[p] = v.first;
+        omg[p] = v.second;
+    }
+    for (std::size_t w = 0; w < st.walls.size(); ++w) {
+        const bool platen = st.servo && st.servo->wall == w;
+        st.walls[w].wall.velocity = platen ? Vec3::Zero() : wallVelocity[w];
+    }
+    detail::refreshNeighboursIfStale(st, m_particles, m_bonds.get(), m_integrator);
+    computeForces();
 }
 
 // ---- one cycle ------------------------------------------------------------------------------

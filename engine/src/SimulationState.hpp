@@ -13,11 +13,14 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <memory>
 #include <numbers>
 #include <optional>
 #include <vector>
 
 namespace agedem::engine::detail {
+
+class QuasiStaticSolver;
 
 /// Below this many items a loop runs on one thread (thread start-up would dominate).
 inline constexpr std::size_t kParallelThreshold = 4096;
@@ -110,6 +113,16 @@ struct Incidence {
 
 /// Everything a Simulation holds besides its particle store, bond store and settings. Plain
 /// data: the effects read and write it directly, and copying it copies the run (clone()).
+/// Owns the implicit solver of a simulation (created on first use) and deep-copies it with the
+/// simulation, so that a clone continues bit for bit.
+struct SolverSlot {
+    std::unique_ptr<QuasiStaticSolver> solver;
+    SolverSlot();
+    ~SolverSlot();
+    SolverSlot(const SolverSlot& other);
+    SolverSlot& operator=(const SolverSlot&) = delete;
+};
+
 struct State {
     bool setUp = false;
     double dt = 1.0;
@@ -119,7 +132,11 @@ struct State {
     std::vector<BondIndex> activeBonds;
     bool activeBondsDirty = true;
     std::vector<Vec3> bondForceJ, bondTorqueI, bondTorqueJ;  // per bond slot
-    std::vector<std::uint8_t> bondFail;                      // 0 ok, 1 tension, 2 shear
+    // Implicit solves break bonds only at equilibrium: while set, bonds over strength keep
+    // carrying load and are only flagged in bondFail (pendingFailures counts them).
+    bool deferFailures = false;
+    std::size_t pendingFailures = 0;
+    std::vector<std::uint8_t> bondFail;  // 0 ok, 1 tension, 2 shear
     Incidence bondIncidence;
     std::size_t bondIncidenceSize = 0;
 
@@ -159,6 +176,8 @@ struct State {
     std::vector<double> invMass, invInertia;  // scaled (or physical) inverses; 0 = fixed
     std::vector<double> unbalanced;           // |F| per particle at the last evaluation
     bool forcesCurrent = false;
+
+    SolverSlot implicit;  // empty unless a relaxation asked for the implicit method
 };
 
 }  // namespace agedem::engine::detail

@@ -44,11 +44,15 @@ std::size_t computeBondForces(State& st, const ParticleStore& ps, const BondStor
             pbond::stressFromDeformation({un, us.norm(), std::abs(tw), bd.norm()}, rb, kn, ks);
         if (s.sigma >= bs.sigmaC[b] || s.tau >= bs.tauC[b]) {
             st.bondFail[b] = s.sigma >= bs.sigmaC[b] ? 1 : 2;
-            st.bondForceJ[b].setZero();
-            st.bondTorqueI[b].setZero();
-            st.bondTorqueJ[b].setZero();
             ++failing;
-            continue;
+            if (!st.deferFailures) {
+                st.bondForceJ[b].setZero();
+                st.bondTorqueI[b].setZero();
+                st.bondTorqueJ[b].setZero();
+                continue;
+            }
+        } else if (st.deferFailures) {
+            st.bondFail[b] = 0;  // back below strength since the last evaluation
         }
         // Force on j: axial restoring force plus shear resisting j's displacement (the P&C
         // 2004 parallel-bond law in total form: Fn = kn A un, Fs = -ks A us).

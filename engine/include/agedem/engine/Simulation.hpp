@@ -16,6 +16,7 @@
 #include <agedem/engine/Wall.hpp>
 
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
@@ -24,7 +25,8 @@
 namespace agedem::engine {
 
 namespace detail {
-struct State;  // private state of a Simulation (engine/src/SimulationState.hpp)
+struct State;             // private state of a Simulation (engine/src/SimulationState.hpp)
+class QuasiStaticSolver;  // implicit equilibrium (engine/src/QuasiStaticSolver.hpp)
 }  // namespace detail
 
 struct IntegratorSettings {
@@ -45,7 +47,21 @@ struct IntegratorSettings {
     int threads = 0;
 };
 
+/// The unbalanced-force measure of the equilibrium criterion (docs/physics.md, "Equilibrium
+/// criterion"). Mean: mean unbalanced load over the mean interaction force (PFC's ratio; a local
+/// disturbance is diluted by the particle count). Max: the largest unbalanced load over the mean
+/// interaction force, whose meaning does not depend on the model size.
 enum class RatioKind : std::uint8_t { Mean, Max };
+
+/// How relax() reaches equilibrium.
+enum class EquilibriumMethod : std::uint8_t {
+    /// Damped pseudo-dynamics of every particle (PFC's cycling), the baseline.
+    DampedRelaxation,
+    /// Newton iterations on the true residual with a sparse Cholesky factor of the tangent
+    /// stiffness kept current by low-rank updates (docs/physics.md, "Implicit equilibrium");
+    /// falls back to damped relaxation when it cannot converge.
+    Implicit,
+};
 
 struct RelaxSettings {
     double ratio = 1e-4;  ///< unbalanced-force ratio to reach (> 0)
@@ -53,6 +69,7 @@ struct RelaxSettings {
     long checkInterval = 100;  ///< cycles between convergence checks (> 0)
     long maxCycles = 50000;    ///< give up after this many cycles ("system may be failing")
     long minCycles = 0;        ///< never stop before this many cycles
+    EquilibriumMethod method = EquilibriumMethod::DampedRelaxation;
     bool operator==(const RelaxSettings&) const = default;
 };
 
@@ -61,6 +78,7 @@ struct RelaxResult {
     long cycles = 0;
     double ratio = 0.0;        ///< final unbalanced-force ratio
     double servoError = 0.0;   ///< final |F_wall - F_target| / F_target (0 without servo)
+    long iterations = 0;       ///< implicit Newton iterations (0 for damped relaxation)
     std::size_t failures = 0;  ///< bonds broken during this relaxation
     std::string message;       ///< why it stopped, for logs
 };
@@ -181,7 +199,19 @@ class Simulation {
     std::uint64_t cyclesDone() const { return m_cycles; }
 
   private:
+    friend class detail::QuasiStaticSolver;
     Simulation(const Simulation& other);
+    RelaxResult relaxDamped(const RelaxSettings& settings);
+    /// The unbalanced-force ratio of `kind` at the last force evaluation; false if non-finite.
+    bool unbalancedRatio(RatioKind kind, double& ratio) const;
+    /// Moves every free particle by field(p, du, dtheta) (false = stays) and the servo platen by
+    /// platenShift along its normal as one kinematic step, updates the shear, twist and bending
+    /// histories for that motion, leaves everything at rest and evaluates the forces.
+    using DisplacementField = std::function<bool(std::size_t, Vec3&, Vec3&)>;
+    void applyDisplacement(const DisplacementField& field, double platenShift);
+    /// Breaks the bonds the last force evaluation (with failures deferred) found over
+    /// strength, logs them as tension or shear failures and re-evaluates the forces.
+    std::size_t breakPendingFailures();
     /// Appends the failure record of bond b (stresses at the current state) to the log.
     void recordFailure(BondIndex b, FailureCause cause);
     /// Logs and breaks the bonds the last bond force pass found at or over strength.

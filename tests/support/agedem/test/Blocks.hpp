@@ -9,7 +9,7 @@ namespace agedem::test {
 /// A jittered simple-cubic block of nx x ny x nz bonded spheres of radius r (m) resting with its
 /// lowest layer at z = r; bonds between neighbours within 5 % of r; contacts on.
 inline void buildBondedBlock(engine::Simulation& sim, int nx, int ny, int nz, double r,
-                             std::uint64_t seed, double jitter = 0.02) {
+                             std::uint64_t seed, double jitter = 0.02, bool contacts = true) {
     engine::PortableRng rng(seed);
     for (int k = 0; k < nz; ++k)
         for (int j = 0; j < ny; ++j)
@@ -26,6 +26,7 @@ inline void buildBondedBlock(engine::Simulation& sim, int nx, int ny, int nz, do
     sd.tensileMean = sd.shearMean = 1e12;  // unbreakable unless a test says otherwise
     sd.seed = seed;
     sim.bondNeighbours(m, 0.1 * r, sd);
+    if (!contacts) return;
     engine::ContactMaterial cm;
     cm.youngsModulus = 70e9;
     sim.enableContacts(cm);
@@ -33,10 +34,12 @@ inline void buildBondedBlock(engine::Simulation& sim, int nx, int ny, int nz, do
 
 /// Adds a fixed base wall at z = 0 and a servo lid just above the highest particle (wall 1),
 /// holding `target` N (compressive) within 1e-4; speed cap 1e-3 r per step.
-inline void addServoPlatens(engine::Simulation& sim, double r, double target) {
+inline void addServoPlatens(engine::Simulation& sim, double r, double target,
+                            double friction = 0.5) {
     using engine::Vec3;
     engine::ContactMaterial wm;
     wm.youngsModulus = 70e9;
+    wm.friction = friction;
     engine::Wall bottom;
     bottom.point = Vec3(0, 0, 0);
     bottom.normal = Vec3::UnitZ();
