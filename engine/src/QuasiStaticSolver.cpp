@@ -362,8 +362,8 @@ bool QuasiStaticSolver::factorize(Simulation& sim) {
     const auto t0 = std::chrono::steady_clock::now();
     cholmod_factorize(&As, m_cm->L, &c);
     ++m_stats.factorizations;
-    spdlog::debug(
-        "engine: implicit factorization of {} dofs: nnz(A) {}, nnz(L) {:.3g}, {:.3g} "
+    engineLog().debug(
+        "implicit factorization of {} dofs: nnz(A) {}, nnz(L) {:.3g}, {:.3g} "
         "flops, {:.3f} s",
         m_dofs, A.nonZeros(), c.lnz, c.fl,
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
@@ -570,7 +570,7 @@ RelaxResult QuasiStaticSolver::solve(Simulation& sim, const RelaxSettings& s) {
         r.iterations = it;
         const bool servoOk = !im.servo || r.servoError <= im.servo->tolerance;
         engineLog().trace("implicit iteration {}: ratio {:.3g}, servo error {:.3g}", it, ratio,
-                      r.servoError);
+                          r.servoError);
         if (ratio <= s.ratio && servoOk) {
             if (im.pendingFailures > 0) {
                 // Equilibrium with bonds over strength: break them all, then re-equilibrate

@@ -6,7 +6,6 @@
 
 #include <gtest/gtest.h>
 
-#include <spdlog/spdlog.h>
 #include <cmath>
 
 using namespace agedem::engine;
