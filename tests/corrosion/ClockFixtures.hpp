@@ -23,28 +23,12 @@ inline engine::Simulation clockBlock(int n, double target, double sigmaCMean,
     using namespace engine;
     Simulation sim;
     const double r = 1e-5;
-    // Not buildBondedBlock: its touching, slightly overlapping spheres leave contact prestress
-    // that dominates the bond stresses (the block dilates as bonds corrode). Here neighbours
-    // start 2 % of r apart, so the bonds carry the platen load only.
-    {
-        PortableRng g(seed);
-        for (int k = 0; k < n; ++k)
-            for (int j = 0; j < n; ++j)
-                for (int i = 0; i < n; ++i) {
-                    const Vec3 x(2.02 * r * i, 2.02 * r * j, 1.02 * r + 2.02 * r * k);
-                    const Vec3 dx(g.uniform() - 0.5, g.uniform() - 0.5, g.uniform() - 0.5);
-                    sim.particles().add(x + 0.02 * r * dx, r, 2650);
-                }
-        BondMaterial m;
-        m.youngsModulus = 70e9;
-        StrengthDistribution sd;
-        sd.tensileMean = sd.shearMean = 1e12;
-        sd.seed = seed;
-        sim.bondNeighbours(m, 0.1 * r, sd);
-        ContactMaterial cm;
-        cm.youngsModulus = 70e9;
-        sim.enableContacts(cm);
-    }
+    // Neighbours start 2 % of r apart (touching, slightly overlapping spheres would leave
+    // contact prestress that dominates the bond stresses, and the block would dilate as bonds
+    // corrode), so the bonds carry the platen load only.
+    agedem::test::buildBondedBlock(
+        sim, n, n, n, r, seed,
+        {.jitter = 0.02, .spacing = 2.02, .baseHeight = 1.02, .radiusSpread = 0.0});
     PortableRng rng(seed + 1000);
     BondStore& bs = *sim.bonds();
     for (std::size_t b = 0; b < bs.size(); ++b) {

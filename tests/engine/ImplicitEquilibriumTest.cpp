@@ -19,7 +19,7 @@ constexpr double kR = 1e-5;
 /// A jittered bonded block under a servo lid, relaxed to a tight equilibrium by damped cycling.
 Simulation loadedBlock(int n, double force, bool contacts, double friction) {
     Simulation sim;
-    buildBondedBlock(sim, n, n, n, kR, 11, 0.02, contacts);
+    buildBondedBlock(sim, n, n, n, kR, 11, {.contacts = contacts});
     addServoPlatens(sim, kR, force, friction);
     ServoSettings servo = sim.servo();
     servo.tolerance = 1e-9;  // the reference must be converged in the platen force too
@@ -88,7 +88,7 @@ TEST(ImplicitEquilibrium, CascadeBreaksBondsOnlyAtEquilibriaAndLogsThem) {
     // A weak block under a load it cannot carry intact: bonds break in a cascade of equilibria,
     // each logged once as tension or shear, and the end state is an equilibrium.
     Simulation sim;
-    buildBondedBlock(sim, 5, 5, 5, kR, 3, 0.02, false);
+    buildBondedBlock(sim, 5, 5, 5, kR, 3, {.contacts = false});
     addServoPlatens(sim, kR, 0.05, 0.0);
     RelaxSettings s = tight(EquilibriumMethod::DampedRelaxation, 1e-6);
     ASSERT_TRUE(sim.relax(s).converged);

@@ -10,7 +10,8 @@ using agedem::test::buildBondedBlock;
 
 TEST(System, InternalForcesAndMomentsCancel) {
     Simulation sim;
-    buildBondedBlock(sim, 5, 5, 5, 1e-5, 7, 0.2);  // large jitter: bonds and contacts all loaded
+    buildBondedBlock(sim, 5, 5, 5, 1e-5, 7,
+                     {.jitter = 0.2});  // large jitter: bonds and contacts all loaded
     // Random velocities so that shear, twist and bending all develop.
     PortableRng rng(3);
     for (auto& v : sim.particles().velocity())
@@ -130,7 +131,8 @@ TEST(Relaxation, ReportsFailureWithAnUnstableStep) {
 TEST(Determinism, SameSeedSameHashAndThreadCountIndependent) {
     auto run = [](std::uint64_t seed, int threads) {
         Simulation sim;
-        buildBondedBlock(sim, 18, 18, 18, 1e-5, seed, 0.2);  // > 4096 bonds: parallel path
+        buildBondedBlock(sim, 18, 18, 18, 1e-5, seed,
+                         {.jitter = 0.2});  // > 4096 bonds: parallel path
         IntegratorSettings is;
         is.threads = threads;
         sim.setIntegrator(is);

@@ -6,19 +6,30 @@
 
 namespace agedem::test {
 
+/// Geometry of a test block, in multiples of the sphere radius r.
+struct BlockOptions {
+    double jitter = 0.02;        ///< random offset of each centre, +- jitter r / 2 per axis
+    double spacing = 2.0;        ///< lattice spacing (2 = touching spheres)
+    double baseHeight = 1.0;     ///< height of the lowest layer's centres
+    double radiusSpread = 0.01;  ///< relative radius spread (0 = all exactly r)
+    bool contacts = true;        ///< enable particle contacts
+};
+
 /// A jittered simple-cubic block of nx x ny x nz bonded spheres of radius r (m) resting with its
-/// lowest layer at z = r; bonds between neighbours within 5 % of r; contacts on.
+/// lowest layer at z = baseHeight r; bonds between neighbours within 5 % of r.
 inline void buildBondedBlock(engine::Simulation& sim, int nx, int ny, int nz, double r,
-                             std::uint64_t seed, double jitter = 0.02, bool contacts = true) {
+                             std::uint64_t seed, const BlockOptions& o = {}) {
     engine::PortableRng rng(seed);
     for (int k = 0; k < nz; ++k)
         for (int j = 0; j < ny; ++j)
             for (int i = 0; i < nx; ++i) {
-                const engine::Vec3 x(2 * r * i, 2 * r * j, r + 2 * r * k);
+                const engine::Vec3 x(o.spacing * r * i, o.spacing * r * j,
+                                     o.baseHeight * r + o.spacing * r * k);
                 const engine::Vec3 dx(rng.uniform() - 0.5, rng.uniform() - 0.5,
                                       rng.uniform() - 0.5);
-                sim.particles().add(x + jitter * r * dx, r * (1.0 + 0.01 * (rng.uniform() - 0.5)),
-                                    2650);
+                const double radius =
+                    o.radiusSpread > 0.0 ? r * (1.0 + o.radiusSpread * (rng.uniform() - 0.5)) : r;
+                sim.particles().add(x + o.jitter * r * dx, radius, 2650);
             }
     engine::BondMaterial m;
     m.youngsModulus = 70e9;
@@ -26,7 +37,7 @@ inline void buildBondedBlock(engine::Simulation& sim, int nx, int ny, int nz, do
     sd.tensileMean = sd.shearMean = 1e12;  // unbreakable unless a test says otherwise
     sd.seed = seed;
     sim.bondNeighbours(m, 0.1 * r, sd);
-    if (!contacts) return;
+    if (!o.contacts) return;
     engine::ContactMaterial cm;
     cm.youngsModulus = 70e9;
     sim.enableContacts(cm);
