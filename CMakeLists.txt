@@ -3,7 +3,8 @@ project(agedem VERSION 0.1.0 LANGUAGES CXX)
 
 # agedem: event-scheduled accelerated-time DEM for static fatigue of bonded grains.
 # One library target per module; dependencies point one way:
-#   scenarios -> engine, corrosion, surface ;  corrosion -> engine ;  FFTW only in surface.
+#   app -> scene -> engine, corrosion, surface ;  corrosion -> engine ;  FFTW only in surface.
+# scenarios/ holds scene files only (TOML), no code.
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -49,7 +50,8 @@ endfunction()
 add_subdirectory(engine)
 add_subdirectory(surface)
 add_subdirectory(corrosion)
-add_subdirectory(scenarios)
+add_subdirectory(scene)
+add_subdirectory(app)
 
 if(AGEDEM_BUILD_TESTS)
   enable_testing()

@@ -3,13 +3,13 @@
 /// under a ladder of clock settings to show what accuracy costs in time.
 
 #include <agedem/corrosion/Clock.hpp>
-#include <agedem/scenario/ScenarioBuilder.hpp>
+#include <agedem/scene/ScenarioBuilder.hpp>
 
 #include <cstdint>
 #include <filesystem>
 #include <string>
 
-namespace agedem::scenario {
+namespace agedem::scene {
 
 struct RunResult {
     BuildReport build;
@@ -57,4 +57,4 @@ int runCommand(const std::filesystem::path& scene, const std::string& outOverrid
 int compareCommand(const std::filesystem::path& scene, const std::filesystem::path& outDir,
                    bool quick);
 
-}  // namespace agedem::scenario
+}  // namespace agedem::scene

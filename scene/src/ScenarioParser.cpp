@@ -1,4 +1,4 @@
-#include <agedem/scenario/ScenarioParser.hpp>
+#include <agedem/scene/ScenarioParser.hpp>
 
 #include <toml++/toml.h>
 
@@ -8,7 +8,7 @@
 #include <set>
 #include <sstream>
 
-namespace agedem::scenario {
+namespace agedem::scene {
 
 namespace {
 
@@ -373,4 +373,4 @@ ScenarioSpec parseScenarioFile(const std::filesystem::path& file) {
     return parseScenarioText(ss.str(), file);
 }
 
-}  // namespace agedem::scenario
+}  // namespace agedem::scene

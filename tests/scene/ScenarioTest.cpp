@@ -1,6 +1,6 @@
-// Scenario files: parsing, validation messages, the CLI's exit codes, and a small run end to end.
-#include <agedem/scenario/ScenarioParser.hpp>
-#include <agedem/scenario/ScenarioRunner.hpp>
+// Scene files: parsing, validation messages, the CLI's exit codes, and a small run end to end.
+#include <agedem/scene/ScenarioParser.hpp>
+#include <agedem/scene/ScenarioRunner.hpp>
 
 #include <gtest/gtest.h>
 
@@ -9,7 +9,7 @@
 #include <fstream>
 #include <sstream>
 
-using namespace agedem::scenario;
+using namespace agedem::scene;
 namespace fs = std::filesystem;
 
 namespace {

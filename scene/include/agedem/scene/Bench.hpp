@@ -4,7 +4,7 @@
 #include <cstddef>
 #include <string>
 
-namespace agedem::scenario {
+namespace agedem::scene {
 
 struct BenchOptions {
     std::size_t particles = 20000;  ///< approximate assembly size (>= 1000)
@@ -16,4 +16,4 @@ struct BenchOptions {
 /// Runs the benchmark, prints a table and returns 0 (2 on bad options).
 int runBench(const BenchOptions& options);
 
-}  // namespace agedem::scenario
+}  // namespace agedem::scene

@@ -1,5 +1,5 @@
-#include <agedem/scenario/ScenarioParser.hpp>
-#include <agedem/scenario/ScenarioRunner.hpp>
+#include <agedem/scene/ScenarioParser.hpp>
+#include <agedem/scene/ScenarioRunner.hpp>
 
 #include <spdlog/spdlog.h>
 #include <nlohmann/json.hpp>
@@ -15,7 +15,7 @@
 #include <map>
 #include <sstream>
 
-namespace agedem::scenario {
+namespace agedem::scene {
 
 namespace fs = std::filesystem;
 using namespace agedem::engine;
@@ -454,4 +454,4 @@ int compareCommand(const fs::path& scene, const fs::path& outDir, bool quick) {
     return 0;
 }
 
-}  // namespace agedem::scenario
+}  // namespace agedem::scene

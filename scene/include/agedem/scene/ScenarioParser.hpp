@@ -2,16 +2,16 @@
 /// Scenario TOML -> ScenarioSpec. Rejects malformed TOML, unknown tables and keys, wrong types
 /// and impossible values with a one-line ScenarioError "FILE: KEY: message".
 
-#include <agedem/scenario/ScenarioSpec.hpp>
+#include <agedem/scene/ScenarioSpec.hpp>
 
 #include <filesystem>
 #include <string_view>
 
-namespace agedem::scenario {
+namespace agedem::scene {
 
 /// Parses and validates a scenario file.
 ScenarioSpec parseScenarioFile(const std::filesystem::path& file);
 /// Same, from text (`file` is only used in messages and to resolve relative output paths).
 ScenarioSpec parseScenarioText(std::string_view text, const std::filesystem::path& file);
 
-}  // namespace agedem::scenario
+}  // namespace agedem::scene

@@ -13,7 +13,7 @@
 #include <string>
 #include <vector>
 
-namespace agedem::scenario {
+namespace agedem::scene {
 
 /// Thrown for invalid scenario input. what() is one line: "FILE: KEY: message".
 class ScenarioError : public std::runtime_error {
@@ -98,4 +98,4 @@ struct ScenarioSpec {
 /// Log-spaced output times from first to end (inclusive), `count` of them (>= 1).
 std::vector<double> logSpacedTimes(double first, double end, int count);
 
-}  // namespace agedem::scenario
+}  // namespace agedem::scene

@@ -4,9 +4,9 @@
 /// wall and a servo platen on top.
 
 #include <agedem/engine/Simulation.hpp>
-#include <agedem/scenario/ScenarioSpec.hpp>
+#include <agedem/scene/ScenarioSpec.hpp>
 
-namespace agedem::scenario {
+namespace agedem::scene {
 
 struct BuildReport {
     std::size_t packedParticles = 0;  ///< before carving
@@ -28,4 +28,4 @@ struct BuiltScene {
 
 BuiltScene buildScene(const ScenarioSpec& spec);
 
-}  // namespace agedem::scenario
+}  // namespace agedem::scene

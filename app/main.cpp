@@ -1,6 +1,6 @@
 // agedem command-line entry point.
-#include <agedem/scenario/Bench.hpp>
-#include <agedem/scenario/ScenarioRunner.hpp>
+#include <agedem/scene/Bench.hpp>
+#include <agedem/scene/ScenarioRunner.hpp>
 #include <agedem/surface/SurfaceCommand.hpp>
 
 #include <CLI/CLI.hpp>
@@ -43,7 +43,7 @@ int main(int argc, char** argv) {
     cmpCmd->add_option("--out", cmpOut, "output directory")->required();
     cmpCmd->add_flag("--quick", cmpQuick, "a shorter ladder");
 
-    agedem::scenario::BenchOptions bench;
+    agedem::scene::BenchOptions bench;
     auto* benchCmd = app.add_subcommand("bench", "engine throughput (1 and 2 threads)");
     benchCmd->add_option("--particles", bench.particles, "assembly size");
     benchCmd->add_option("--repeats", bench.repeats, "timed repetitions (median reported)");
@@ -71,9 +71,9 @@ int main(int argc, char** argv) {
         return app.exit(e) == 0 ? 0 : 2;
     }
     spdlog::set_level(spdlog::level::from_str(logLevel));
-    if (*runCmd) return agedem::scenario::runCommand(scene, outDir);
-    if (*cmpCmd) return agedem::scenario::compareCommand(cmpScene, cmpOut, cmpQuick);
-    if (*benchCmd) return agedem::scenario::runBench(bench);
+    if (*runCmd) return agedem::scene::runCommand(scene, outDir);
+    if (*cmpCmd) return agedem::scene::compareCommand(cmpScene, cmpOut, cmpQuick);
+    if (*benchCmd) return agedem::scene::runBench(bench);
     if (*surfCmd) {
         surf.rmsTarget = rmsTarget == "crop" ? agedem::surface::RmsTarget::Crop
                                              : agedem::surface::RmsTarget::PeriodicField;

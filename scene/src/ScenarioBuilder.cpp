@@ -1,5 +1,5 @@
 #include <agedem/engine/Packing.hpp>
-#include <agedem/scenario/ScenarioBuilder.hpp>
+#include <agedem/scene/ScenarioBuilder.hpp>
 #include <agedem/surface/Carving.hpp>
 #include <agedem/surface/SurfaceGenerator.hpp>
 
@@ -8,7 +8,7 @@
 #include <algorithm>
 #include <numbers>
 
-namespace agedem::scenario {
+namespace agedem::scene {
 
 using namespace agedem::engine;
 
@@ -153,4 +153,4 @@ BuiltScene buildScene(const ScenarioSpec& s) {
     return out;
 }
 
-}  // namespace agedem::scenario
+}  // namespace agedem::scene

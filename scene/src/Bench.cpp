@@ -1,6 +1,6 @@
 #include <agedem/engine/Packing.hpp>
 #include <agedem/engine/Simulation.hpp>
-#include <agedem/scenario/Bench.hpp>
+#include <agedem/scene/Bench.hpp>
 
 #include <spdlog/spdlog.h>
 #include <nlohmann/json.hpp>
@@ -13,7 +13,7 @@
 #include <numbers>
 #include <vector>
 
-namespace agedem::scenario {
+namespace agedem::scene {
 
 using namespace agedem::engine;
 
@@ -175,4 +175,4 @@ int runBench(const BenchOptions& o) {
     return 0;
 }
 
-}  // namespace agedem::scenario
+}  // namespace agedem::scene
