@@ -1,7 +1,5 @@
-// agedem command-line entry point.
-#include <agedem/scene/Bench.hpp>
-#include <agedem/scene/ScenarioRunner.hpp>
-#include <agedem/surface/SurfaceCommand.hpp>
+// agedem command-line entry point: parses the command line and dispatches to one subcommand.
+#include <agedem/app/Commands.hpp>
 
 #include <CLI/CLI.hpp>
 
@@ -43,14 +41,14 @@ int main(int argc, char** argv) {
     cmpCmd->add_option("--out", cmpOut, "output directory")->required();
     cmpCmd->add_flag("--quick", cmpQuick, "a shorter ladder");
 
-    agedem::scene::BenchOptions bench;
+    agedem::app::BenchOptions bench;
     auto* benchCmd = app.add_subcommand("bench", "engine throughput (1 and 2 threads)");
     benchCmd->add_option("--particles", bench.particles, "assembly size");
     benchCmd->add_option("--repeats", bench.repeats, "timed repetitions (median reported)");
     benchCmd->add_option("--json", bench.jsonPath, "write the figures as JSON");
     benchCmd->add_option("--seed", bench.seed, "packing seed");
 
-    agedem::surface::SurfaceCommandOptions surf;
+    agedem::app::SurfaceCommandOptions surf;
     auto* surfCmd = app.add_subcommand("surface", "synthesise and analyse a self-affine surface");
     surfCmd->add_option("--rms", surf.rms, "RMS height target, m");
     surfCmd->add_option("--hurst", surf.hurst, "Hurst exponent H in (0, 1]");
@@ -71,13 +69,13 @@ int main(int argc, char** argv) {
         return app.exit(e) == 0 ? 0 : 2;
     }
     spdlog::set_level(spdlog::level::from_str(logLevel));
-    if (*runCmd) return agedem::scene::runCommand(scene, outDir);
-    if (*cmpCmd) return agedem::scene::compareCommand(cmpScene, cmpOut, cmpQuick);
-    if (*benchCmd) return agedem::scene::runBench(bench);
+    if (*runCmd) return agedem::app::runCommand(scene, outDir);
+    if (*cmpCmd) return agedem::app::compareCommand(cmpScene, cmpOut, cmpQuick);
+    if (*benchCmd) return agedem::app::runBench(bench);
     if (*surfCmd) {
         surf.rmsTarget = rmsTarget == "crop" ? agedem::surface::RmsTarget::Crop
                                              : agedem::surface::RmsTarget::PeriodicField;
-        return agedem::surface::runSurfaceCommand(surf);
+        return agedem::app::runSurfaceCommand(surf);
     }
     return 0;
 }

@@ -23,6 +23,7 @@ function(agedem_module_tests name)
 endfunction()
 
 agedem_module_tests(engine agedem_engine)
-agedem_module_tests(surface agedem_surface nlohmann_json::nlohmann_json)
+agedem_module_tests(surface agedem_surface)
 agedem_module_tests(corrosion agedem_corrosion)
 agedem_module_tests(scene agedem_scene)
+agedem_module_tests(app agedem_app nlohmann_json::nlohmann_json)

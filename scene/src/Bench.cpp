@@ -2,14 +2,9 @@
 #include <agedem/engine/Simulation.hpp>
 #include <agedem/scene/Bench.hpp>
 
-#include <spdlog/spdlog.h>
-#include <nlohmann/json.hpp>
-
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <fstream>
-#include <iostream>
 #include <numbers>
 #include <vector>
 
@@ -82,14 +77,10 @@ Assembly buildAssembly(std::size_t particles, std::uint64_t seed, int threads) {
 
 }  // namespace
 
-int runBench(const BenchOptions& o) {
-    if (o.particles < 1000 || o.repeats < 1) {
-        std::cerr << "agedem bench: --particles must be >= 1000 and --repeats >= 1\n";
-        return 2;
-    }
-    nlohmann::json out;
-    std::cout << "agedem bench: bonded disk of ~" << o.particles << " particles\n";
-    double evals1 = 0.0, evals2 = 0.0, steps1 = 0.0, steps2 = 0.0;
+BenchReport runBench(const BenchSettings& o) {
+    if (o.particles < 1000 || o.repeats < 1)
+        throw ParameterError("bench: particles must be >= 1000 and repeats >= 1");
+    BenchReport out;
     for (int threads : {1, 2}) {
         Assembly a = buildAssembly(o.particles, o.seed, threads);
         Simulation& sim = a.sim;
@@ -97,12 +88,9 @@ int runBench(const BenchOptions& o) {
         const double nb = static_cast<double>(sim.bonds()->activeCount());
         const double np = static_cast<double>(sim.particles().size());
         if (threads == 1) {
-            out["particles"] = sim.particles().size();
-            out["bonds"] = sim.bonds()->activeCount();
-            out["packing_s"] = a.packSeconds;
-            std::cout << "  " << sim.particles().size() << " particles, "
-                      << sim.bonds()->activeCount() << " bonds, packing " << a.packSeconds << " s"
-                      << std::endl;
+            out.particles = sim.particles().size();
+            out.bonds = sim.bonds()->activeCount();
+            out.packingSeconds = a.packSeconds;
         }
         // Force evaluation: all forces (bonds, contacts, walls, gather), no motion.
         std::vector<double> tForce, tCycle;
@@ -115,24 +103,21 @@ int runBench(const BenchOptions& o) {
             for (int k = 0; k < reps; ++k) sim.cycle();
             tCycle.push_back(secondsSince(t0) / reps);
         }
-        const double bondEvals = nb / median(tForce);
-        const double particleSteps = np / median(tCycle);
-        (threads == 1 ? evals1 : evals2) = bondEvals;
-        (threads == 1 ? steps1 : steps2) = particleSteps;
-        std::cout << "  threads " << threads << ": force evaluation " << median(tForce) * 1e3
-                  << " ms (" << bondEvals / 1e6 << " M bond evals/s incl. contacts and gather), "
-                  << "cycle " << median(tCycle) * 1e3 << " ms (" << particleSteps / 1e6
-                  << " M particle-steps/s)" << std::endl;
+        BenchThroughput t;
+        t.threads = threads;
+        t.forceSeconds = median(tForce);
+        t.cycleSeconds = median(tCycle);
+        t.bondEvalsPerSecond = nb / t.forceSeconds;
+        t.particleStepsPerSecond = np / t.cycleSeconds;
+        out.throughput.push_back(t);
         if (threads == 1) {
             // Full relaxation from load application, then one failure and re-equilibration.
             RelaxSettings rs;
             rs.ratio = 1e-4;
             rs.maxCycles = 200000;
             auto t0 = Clock::now();
-            const RelaxResult first = sim.relax(rs);
-            const double firstS = secondsSince(t0);
-            std::cout << "  load application: " << first.cycles << " cycles, " << firstS * 1e3
-                      << " ms, " << (first.converged ? "converged" : first.message) << std::endl;
+            out.loadApplication = sim.relax(rs);
+            out.loadApplicationSeconds = secondsSince(t0);
             // Break the most loaded bond and re-equilibrate (the event clock's unit of work).
             const BondStore& bs = *sim.bonds();
             BondIndex worst = 0;
@@ -147,32 +132,11 @@ int runBench(const BenchOptions& o) {
             }
             sim.breakBond(worst, FailureCause::StressCorrosion);
             t0 = Clock::now();
-            const RelaxResult after = sim.relax(rs);
-            const double afterMs = secondsSince(t0) * 1e3;
-            std::cout << "  re-equilibration after one bond failure: " << after.cycles
-                      << " cycles, " << afterMs << " ms ("
-                      << (after.converged ? "converged" : after.message) << ")" << std::endl;
-            out["relax_load_cycles"] = first.cycles;
-            out["relax_load_ms"] = firstS * 1e3;
-            out["relax_after_failure_cycles"] = after.cycles;
-            out["relax_after_failure_ms"] = afterMs;
+            out.afterFailure = sim.relax(rs);
+            out.afterFailureSeconds = secondsSince(t0);
         }
     }
-    out["bond_evals_per_s"] = evals1;
-    out["bond_evals_per_s_2threads"] = evals2;
-    out["particle_steps_per_s"] = steps1;
-    out["particle_steps_per_s_2threads"] = steps2;
-    out["speedup_2threads"] = evals2 / evals1;
-    // LAMMPS bpm/rotational anchor (peers.md section 9): 4.4 M bond evals/s, 0.75 M steps/s.
-    out["ratio_vs_lammps_bpm_bond_evals"] = evals1 / 4.4e6;
-    out["ratio_vs_lammps_bpm_particle_steps"] = steps1 / 0.75e6;
-    std::cout << "  two-thread speed-up " << evals2 / evals1 << "x; vs LAMMPS bpm/rotational "
-              << evals1 / 4.4e6 << "x bond evals, " << steps1 / 0.75e6 << "x particle-steps\n";
-    if (!o.jsonPath.empty()) {
-        std::ofstream f(o.jsonPath);
-        f << out.dump(2) << "\n";
-    }
-    return 0;
+    return out;
 }
 
 }  // namespace agedem::scene

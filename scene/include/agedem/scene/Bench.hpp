@@ -1,19 +1,44 @@
 #pragma once
-/// `agedem bench`: engine throughput on a bonded assembly, one and two threads in one process.
+/// Engine throughput on a bonded, servo-loaded disk like the paper's contact disk (scaled to
+/// the requested size), one and two threads in one process: the figures behind `agedem bench`.
+
+#include <agedem/engine/Simulation.hpp>
 
 #include <cstddef>
+#include <cstdint>
 #include <string>
+#include <vector>
 
 namespace agedem::scene {
 
-struct BenchOptions {
+struct BenchSettings {
     std::size_t particles = 20000;  ///< approximate assembly size (>= 1000)
     int repeats = 5;                ///< timed repetitions; medians are reported (>= 1)
-    std::string jsonPath;           ///< also write the figures as JSON here ("" = no)
-    std::uint64_t seed = 1;
+    std::uint64_t seed = 1;         ///< packing and bond-strength seed
 };
 
-/// Runs the benchmark, prints a table and returns 0 (2 on bad options).
-int runBench(const BenchOptions& options);
+/// Medians at one thread count.
+struct BenchThroughput {
+    int threads = 1;
+    double forceSeconds = 0.0;            ///< one full force evaluation, s
+    double cycleSeconds = 0.0;            ///< one full cycle, s
+    double bondEvalsPerSecond = 0.0;      ///< active bonds / forceSeconds
+    double particleStepsPerSecond = 0.0;  ///< particles / cycleSeconds
+};
+
+struct BenchReport {
+    std::size_t particles = 0;
+    std::size_t bonds = 0;
+    double packingSeconds = 0.0;
+    std::vector<BenchThroughput> throughput;  ///< one and two threads
+    engine::RelaxResult loadApplication;      ///< relaxation from rest (one thread)
+    double loadApplicationSeconds = 0.0;
+    engine::RelaxResult afterFailure;  ///< re-equilibration after breaking the most loaded bond
+    double afterFailureSeconds = 0.0;
+};
+
+/// Builds the assembly once per thread count and times it. Throws engine::ParameterError
+/// when particles < 1000 or repeats < 1.
+BenchReport runBench(const BenchSettings& settings);
 
 }  // namespace agedem::scene

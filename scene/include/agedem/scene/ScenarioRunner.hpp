@@ -1,6 +1,6 @@
 #pragma once
-/// Runs a scene end to end and writes its outputs; and `agedem compare`, which runs one scene
-/// under a ladder of clock settings to show what accuracy costs in time.
+/// Runs a scene end to end and writes its outputs; and the shared load application that
+/// `agedem compare` (Compare.hpp) runs every ladder entry from.
 
 #include <agedem/corrosion/Clock.hpp>
 #include <agedem/scene/ScenarioBuilder.hpp>
@@ -47,14 +47,5 @@ RunResult runFromLoaded(const LoadedScene& loaded, const corrosion::CorrosionLaw
 /// earlier results are replaced only by complete new ones.
 void writeRunOutputs(const ScenarioSpec& spec, const RunResult& run,
                      const std::filesystem::path& dir);
-
-/// `agedem SCENE.toml` / `agedem run SCENE.toml`: exit code 0, 1 (run failed), 2 (bad input).
-int runCommand(const std::filesystem::path& scene, const std::string& outOverride);
-
-/// `agedem compare SCENE.toml --out DIR`: a converged reference plus a ladder of settings for
-/// each clock; writes DIR/comparison.csv (clock, setting, wall_s, relaxations, failures,
-/// max_convergence_error, failure_time_error), DIR/comparison.png and the per-run curves.
-int compareCommand(const std::filesystem::path& scene, const std::filesystem::path& outDir,
-                   bool quick);
 
 }  // namespace agedem::scene

@@ -7,9 +7,9 @@
 
 #include <nlohmann/json.hpp>
 
-#include "agedem/surface/SurfaceCommand.hpp"
+#include <agedem/app/Commands.hpp>
 
-namespace agedem::surface {
+namespace agedem::app {
 namespace {
 
 namespace fs = std::filesystem;
@@ -51,7 +51,7 @@ TEST(SurfaceCommand, CropTargetAndBadParameters) {
     o.grid = 64;
     o.outDir = scratchDir("crop").string();
     o.plots = false;
-    o.rmsTarget = RmsTarget::Crop;
+    o.rmsTarget = surface::RmsTarget::Crop;
     o.cropRadius = 20e-6;
     ASSERT_EQ(runSurfaceCommand(o), 0);
     std::ifstream in(fs::path(o.outDir) / "surface_stats.json");
@@ -66,4 +66,4 @@ TEST(SurfaceCommand, CropTargetAndBadParameters) {
 }
 
 }  // namespace
-}  // namespace agedem::surface
+}  // namespace agedem::app

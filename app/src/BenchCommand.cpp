@@ -1,0 +1,88 @@
+#include "ExitCodes.hpp"
+
+#include <agedem/app/Commands.hpp>
+#include <agedem/scene/Bench.hpp>
+
+#include <nlohmann/json.hpp>
+
+#include <fstream>
+#include <iostream>
+
+namespace agedem::app {
+
+namespace {
+
+// The LAMMPS bpm/rotational anchor (peers.md section 9), per core.
+constexpr double kLammpsBondEvalsPerSecond = 4.4e6;
+constexpr double kLammpsParticleStepsPerSecond = 0.75e6;
+
+std::string outcome(const engine::RelaxResult& r) {
+    return r.converged ? "converged" : r.message;
+}
+
+void print(const BenchOptions& o, const scene::BenchReport& b) {
+    std::cout << "agedem bench: bonded disk of ~" << o.particles << " particles\n";
+    for (const scene::BenchThroughput& t : b.throughput) {
+        if (t.threads == 1)
+            std::cout << "  " << b.particles << " particles, " << b.bonds << " bonds, packing "
+                      << b.packingSeconds << " s" << std::endl;
+        std::cout << "  threads " << t.threads << ": force evaluation " << t.forceSeconds * 1e3
+                  << " ms (" << t.bondEvalsPerSecond / 1e6
+                  << " M bond evals/s incl. contacts and gather), "
+                  << "cycle " << t.cycleSeconds * 1e3 << " ms (" << t.particleStepsPerSecond / 1e6
+                  << " M particle-steps/s)" << std::endl;
+        if (t.threads == 1) {
+            std::cout << "  load application: " << b.loadApplication.cycles << " cycles, "
+                      << b.loadApplicationSeconds * 1e3 << " ms, " << outcome(b.loadApplication)
+                      << std::endl;
+            std::cout << "  re-equilibration after one bond failure: " << b.afterFailure.cycles
+                      << " cycles, " << b.afterFailureSeconds * 1e3 << " ms ("
+                      << outcome(b.afterFailure) << ")" << std::endl;
+        }
+    }
+}
+
+}  // namespace
+
+int runBench(const BenchOptions& o) {
+    if (o.particles < 1000 || o.repeats < 1) {
+        std::cerr << "agedem bench: --particles must be >= 1000 and --repeats >= 1\n";
+        return 2;
+    }
+    return exitCodeOf("bench", [&] {
+        scene::BenchSettings s;
+        s.particles = o.particles;
+        s.repeats = o.repeats;
+        s.seed = o.seed;
+        const scene::BenchReport b = scene::runBench(s);
+        print(o, b);
+        const double evals1 = b.throughput.at(0).bondEvalsPerSecond;
+        const double evals2 = b.throughput.at(1).bondEvalsPerSecond;
+        const double steps1 = b.throughput.at(0).particleStepsPerSecond;
+        nlohmann::json out;
+        out["particles"] = b.particles;
+        out["bonds"] = b.bonds;
+        out["packing_s"] = b.packingSeconds;
+        out["relax_load_cycles"] = b.loadApplication.cycles;
+        out["relax_load_ms"] = b.loadApplicationSeconds * 1e3;
+        out["relax_after_failure_cycles"] = b.afterFailure.cycles;
+        out["relax_after_failure_ms"] = b.afterFailureSeconds * 1e3;
+        out["bond_evals_per_s"] = evals1;
+        out["bond_evals_per_s_2threads"] = evals2;
+        out["particle_steps_per_s"] = steps1;
+        out["particle_steps_per_s_2threads"] = b.throughput.at(1).particleStepsPerSecond;
+        out["speedup_2threads"] = evals2 / evals1;
+        out["ratio_vs_lammps_bpm_bond_evals"] = evals1 / kLammpsBondEvalsPerSecond;
+        out["ratio_vs_lammps_bpm_particle_steps"] = steps1 / kLammpsParticleStepsPerSecond;
+        std::cout << "  two-thread speed-up " << evals2 / evals1 << "x; vs LAMMPS bpm/rotational "
+                  << evals1 / kLammpsBondEvalsPerSecond << "x bond evals, "
+                  << steps1 / kLammpsParticleStepsPerSecond << "x particle-steps\n";
+        if (!o.jsonPath.empty()) {
+            std::ofstream f(o.jsonPath);
+            f << out.dump(2) << "\n";
+        }
+        return 0;
+    });
+}
+
+}  // namespace agedem::app

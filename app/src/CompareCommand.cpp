@@ -1,0 +1,56 @@
+#include "ExitCodes.hpp"
+
+#include <agedem/app/Commands.hpp>
+#include <agedem/app/Plot.hpp>
+#include <agedem/scene/Compare.hpp>
+#include <agedem/scene/ScenarioParser.hpp>
+
+#include <iomanip>
+#include <iostream>
+
+namespace agedem::app {
+
+namespace {
+
+void printTable(const scene::Comparison& c) {
+    std::cout << std::left << std::setw(10) << "clock" << std::setw(42) << "setting"
+              << std::setw(10) << "wall_s" << std::setw(13) << "relaxations" << std::setw(10)
+              << "failures" << std::setw(14) << "max_conv_err"
+              << "fail_time_err\n";
+    for (const auto& r : c.ladder) {
+        std::cout << std::left << std::setw(10) << r.clock << std::setw(42) << r.setting
+                  << std::setw(10) << std::setprecision(4) << r.clockSeconds() << std::setw(13)
+                  << r.result.clock.relaxations << std::setw(10) << r.result.failures.size()
+                  << std::setw(14) << r.maxConvergenceError << r.failureTimeError << "\n";
+    }
+}
+
+void printRatios(const scene::Comparison& c) {
+    for (const scene::EqualAccuracy& e : c.ratios) {
+        if (!e.found()) {
+            std::cout << e.key << ": no run of one clock reached 1 % of the reference\n";
+            continue;
+        }
+        std::cout << "at max_convergence_error <= 1 %: event (" << c.ladder[*e.event].setting
+                  << ") vs "
+                  << "stepped (" << c.ladder[*e.stepped].setting << "): " << e.relaxationRatio
+                  << "x fewer relaxations, " << e.wallRatio << "x less wall time\n";
+    }
+}
+
+}  // namespace
+
+int compareCommand(const std::filesystem::path& sceneFile, const std::filesystem::path& outDir,
+                   bool quick) {
+    return exitCodeOf(sceneFile.string(), [&] {
+        const scene::ScenarioSpec spec = scene::parseScenarioFile(sceneFile);
+        const scene::Comparison c = scene::runComparison(spec, quick, outDir);
+        printTable(c);
+        printRatios(c);
+        // Error against wall time, both clocks (gnuplot, when available).
+        plotComparison(outDir);
+        return 0;
+    });
+}
+
+}  // namespace agedem::app

@@ -1,0 +1,16 @@
+#pragma once
+/// How the scene library writes its output files.
+
+#include <filesystem>
+#include <string>
+
+namespace agedem::scene {
+
+/// Writes `text` to path atomically: a temporary sibling, then rename (POSIX rename replaces),
+/// so a crash never leaves a half-written file. Throws std::runtime_error when it cannot write.
+void writeAtomically(const std::filesystem::path& path, const std::string& text);
+
+/// A number as the output files write it (10 significant digits).
+std::string formatNumber(double v);
+
+}  // namespace agedem::scene
