@@ -1,11 +1,11 @@
 // agedem command-line entry point: parses the command line and dispatches to one subcommand.
+#include <agedem/app/Arguments.hpp>
 #include <agedem/app/Commands.hpp>
 
 #include <CLI/CLI.hpp>
 
 #include <spdlog/spdlog.h>
 #include <cstdlib>
-#include <iostream>
 #include <string>
 #include <vector>
 
@@ -13,10 +13,8 @@ int main(int argc, char** argv) {
     // Idle OpenMP workers sleep instead of spinning: on a shared 2-core machine spinning workers
     // made runs 2-14x slower (measured). An explicit OMP_WAIT_POLICY wins.
     setenv("OMP_WAIT_POLICY", "passive", 0);
-    // `agedem SCENE.toml` is shorthand for `agedem run SCENE.toml`.
-    std::vector<std::string> args(argv, argv + argc);
-    if (args.size() >= 2 && args[1].size() > 5 && args[1].ends_with(".toml"))
-        args.insert(args.begin() + 1, "run");
+    // `agedem [--log LEVEL] SCENE.toml` is shorthand for `agedem [--log LEVEL] run SCENE.toml`.
+    std::vector<std::string> args = agedem::app::expandSceneShortcut({argv, argv + argc});
     std::vector<char*> cargs;
     for (auto& a : args) cargs.push_back(a.data());
     argc = static_cast<int>(cargs.size());
@@ -25,7 +23,8 @@ int main(int argc, char** argv) {
     CLI::App app{"agedem: accelerated-time bonded-particle DEM for static fatigue"};
     app.require_subcommand(1);
     std::string logLevel = "info";
-    app.add_option("--log", logLevel, "log level: trace, debug, info, warn, error")
+    app.add_option(std::string(agedem::app::kLogOption), logLevel,
+                   "log level: trace, debug, info, warn, error")
         ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error"}));
 
     std::string scene, outDir;
