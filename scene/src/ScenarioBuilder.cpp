@@ -116,11 +116,13 @@ BuiltScene buildScene(const ScenarioSpec& s) {
     sd.seed = s.seed;
     rep.bonds = sim.bondNeighbours(bm, pack.stats.gapTolerance, sd);
 
+    // Particle contacts only when the scene has [contacts]; the walls always need a material.
+    const ContactSpec contacts = s.contacts.value_or(ContactSpec{});
     ContactMaterial cm;
-    cm.youngsModulus = s.contacts.youngsModulus;
-    cm.stiffnessRatio = s.contacts.stiffnessRatio;
-    cm.friction = s.contacts.friction;
-    sim.enableContacts(cm);
+    cm.youngsModulus = contacts.youngsModulus;
+    cm.stiffnessRatio = contacts.stiffnessRatio;
+    cm.friction = contacts.friction;
+    if (s.contacts) sim.enableContacts(cm);
     // Fixed base (the grain below the contact region) and the servo platen on top.
     Wall base;
     base.point = Vec3(0, 0, bottom);

@@ -320,8 +320,10 @@ ScenarioSpec parseScenarioText(std::string_view text, const std::filesystem::pat
         "geometry", [&](TableReader& r) { parseGeometry(r, spec.geometry); }, true);
     section(
         "bonds", [&](TableReader& r) { parseBonds(r, spec.bonds); }, true);
-    section(
-        "contacts", [&](TableReader& r) { parseContacts(r, spec.contacts); }, false);
+    ContactSpec contacts;
+    if (section(
+            "contacts", [&](TableReader& r) { parseContacts(r, contacts); }, false))
+        spec.contacts = contacts;
     SurfaceSpec surf;
     if (section(
             "surface", [&](TableReader& r) { parseSurface(r, surf); }, false))

@@ -1,9 +1,11 @@
 // Scene files: parsing, validation messages, the CLI's exit codes, and a small run end to end.
+#include <agedem/scene/ScenarioBuilder.hpp>
 #include <agedem/scene/ScenarioParser.hpp>
 #include <agedem/scene/ScenarioRunner.hpp>
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -27,6 +29,7 @@ radius_spread = 0.2
 tensile_strength = 60e6
 tensile_strength_sd = 10e6
 shear_strength = 600e6
+[contacts]
 [platen]
 force = 1e-4
 [corrosion]
@@ -232,4 +235,20 @@ TEST(ScenarioRun, ClockWithoutCorrosionIsRejected) {
     const auto a = text.find("[corrosion]"), b = text.find("[clock]");
     text.erase(a, b - a);
     EXPECT_NE(errorOf(text).find("clock: a [clock] needs a [corrosion] table"), std::string::npos);
+}
+
+TEST(ScenarioBuild, ContactsOnlyWithAContactsTable) {
+    const auto has = [](const agedem::engine::Simulation& sim, const std::string& effect) {
+        const auto e = sim.effects();
+        return std::find(e.begin(), e.end(), effect) != e.end();
+    };
+    const BuiltScene with = buildScene(parseScenarioText(kSmallScene, "with.toml"));
+    EXPECT_TRUE(has(with.sim, "contacts"));
+    const ScenarioSpec bare =
+        parseScenarioText(replaced(kSmallScene, "[contacts]\n", ""), "bare.toml");
+    EXPECT_FALSE(bare.contacts.has_value());
+    const BuiltScene without = buildScene(bare);
+    EXPECT_FALSE(has(without.sim, "contacts"));
+    EXPECT_TRUE(has(without.sim, "walls"));  // the base and the platen still hold the sample
+    EXPECT_TRUE(has(without.sim, "bonds"));
 }

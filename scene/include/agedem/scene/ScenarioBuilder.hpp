@@ -1,7 +1,7 @@
 #pragma once
 /// ScenarioSpec -> engine::Simulation with only the effects the scene asks for:
-/// packing, optional rough-surface carving (surface module), bonding, contacts, a fixed bottom
-/// wall and a servo platen on top.
+/// packing, optional rough-surface carving (surface module), bonding, particle contacts (only
+/// with [contacts]), a fixed bottom wall and a servo platen on top.
 
 #include <agedem/engine/Simulation.hpp>
 #include <agedem/scene/ScenarioSpec.hpp>

@@ -85,7 +85,9 @@ struct ScenarioSpec {
     std::uint64_t seed = 1;
     GeometrySpec geometry;
     BondSpec bonds;
-    ContactSpec contacts;
+    /// Absent: no particle-particle contacts. The base and the platen always touch the
+    /// particles, with these values or, without [contacts], the defaults.
+    std::optional<ContactSpec> contacts;
     std::optional<SurfaceSpec> surface;  ///< absent: flat top, no carving, no FFT
     PlatenSpec platen;
     engine::RelaxSettings relax;
