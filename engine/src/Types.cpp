@@ -6,21 +6,33 @@
 namespace agedem::engine {
 
 namespace {
-[[noreturn]] void fail(const std::string& name, const char* what, double value) {
+template <typename T>
+std::string message(std::string_view name, std::string_view what, T value) {
     std::ostringstream os;
     os << name << ": " << what << ", got " << value;
-    throw ParameterError(os.str());
+    return os.str();
 }
 }  // namespace
 
+std::string rejection(std::string_view name, std::string_view what, double value) {
+    return message(name, what, value);
+}
+std::string rejection(std::string_view name, std::string_view what, std::int64_t value) {
+    return message(name, what, value);
+}
+
+void require(bool ok, std::string_view name, std::string_view what, double value) {
+    if (!ok) throw ParameterError(rejection(name, what, value));
+}
+
 void requirePositive(const std::string& name, double value) {
-    if (!(value > 0.0) || !std::isfinite(value)) fail(name, "must be > 0 and finite", value);
+    require(value > 0.0 && std::isfinite(value), name, "must be > 0 and finite", value);
 }
 void requireNonNegative(const std::string& name, double value) {
-    if (!(value >= 0.0) || !std::isfinite(value)) fail(name, "must be >= 0 and finite", value);
+    require(value >= 0.0 && std::isfinite(value), name, "must be >= 0 and finite", value);
 }
 void requireFinite(const std::string& name, double value) {
-    if (!std::isfinite(value)) fail(name, "must be finite", value);
+    require(std::isfinite(value), name, "must be finite", value);
 }
 
 }  // namespace agedem::engine

@@ -1,3 +1,4 @@
+#include <agedem/engine/Types.hpp>
 #include <agedem/scene/ScenarioParser.hpp>
 
 #include <toml++/toml.h>
@@ -24,6 +25,11 @@ class TableReader {
     [[noreturn]] void fail(const std::string& key, const std::string& what) const {
         throw ScenarioError(m_file.string() + ": " + path(key) + ": " + what);
     }
+    /// "FILE: KEY: what, got v", worded by engine::rejection like every other rejected value.
+    template <typename T>
+    [[noreturn]] void reject(const std::string& key, const std::string& what, T v) const {
+        throw ScenarioError(m_file.string() + ": " + engine::rejection(path(key), what, v));
+    }
     std::string path(const std::string& key) const {
         return m_prefix.empty() ? key : m_prefix + "." + key;
     }
@@ -39,7 +45,7 @@ class TableReader {
     }
     double positive(const std::string& key, double fallback) {
         const double v = number(key, fallback);
-        if (!(v > 0.0)) fail(key, "must be > 0, got " + str(v));
+        if (!(v > 0.0)) reject(key, "must be > 0", v);
         return v;
     }
     /// A positive number, or nothing when the key is absent.
@@ -52,7 +58,7 @@ class TableReader {
     }
     double nonNegative(const std::string& key, double fallback) {
         const double v = number(key, fallback);
-        if (!(v >= 0.0)) fail(key, "must be >= 0, got " + str(v));
+        if (!(v >= 0.0)) reject(key, "must be >= 0", v);
         return v;
     }
     double inRange(const std::string& key, double fallback, double lo, double hi, bool loOpen,
@@ -60,8 +66,10 @@ class TableReader {
         const double v = number(key, fallback);
         const bool ok = (loOpen ? v > lo : v >= lo) && (hiOpen ? v < hi : v <= hi);
         if (!ok)
-            fail(key, "must be in " + std::string(loOpen ? "(" : "[") + str(lo) + ", " + str(hi) +
-                          (hiOpen ? ")" : "]") + ", got " + str(v));
+            reject(key,
+                   "must be in " + std::string(loOpen ? "(" : "[") + str(lo) + ", " + str(hi) +
+                       (hiOpen ? ")" : "]"),
+                   v);
         return v;
     }
     std::int64_t integer(const std::string& key, std::int64_t fallback, std::int64_t lo,
@@ -72,8 +80,7 @@ class TableReader {
         auto v = n->value_exact<std::int64_t>();
         if (!v) fail(key, "must be an integer");
         if (*v < lo || *v > hi)
-            fail(key, "must be in [" + std::to_string(lo) + ", " + std::to_string(hi) + "], got " +
-                          std::to_string(*v));
+            reject(key, "must be in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]", *v);
         return *v;
     }
     std::string text(const std::string& key, const std::string& fallback,

@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <stdexcept>
 #include <string>
+#include <string_view>
 
 namespace agedem::engine {
 
@@ -29,7 +30,15 @@ class ParameterError : public std::invalid_argument {
     using std::invalid_argument::invalid_argument;
 };
 
-/// Throws ParameterError("name: must be > 0, got v") unless value > 0 and finite.
+/// The one message agedem gives for a rejected value: "NAME: WHAT, got VALUE" (VALUE as an
+/// std::ostream prints it). Every validation in agedem words its errors through this, so that
+/// each names the key and shows what it got.
+std::string rejection(std::string_view name, std::string_view what, double value);
+std::string rejection(std::string_view name, std::string_view what, std::int64_t value);
+/// Throws ParameterError(rejection(name, what, value)) unless ok.
+void require(bool ok, std::string_view name, std::string_view what, double value);
+
+/// Throws ParameterError("name: must be > 0 and finite, got v") unless value > 0 and finite.
 void requirePositive(const std::string& name, double value);
 /// Throws ParameterError unless value >= 0 and finite.
 void requireNonNegative(const std::string& name, double value);
