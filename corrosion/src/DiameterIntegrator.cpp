@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <sstream>
+#include <string>
 
 namespace agedem::corrosion {
 
@@ -19,10 +19,7 @@ constexpr double kMaxStressRatio = 2.0;
 constexpr double kHeld = 1.0;
 
 void requireSetting(bool ok, const char* name, const char* what, double value) {
-    if (ok) return;
-    std::ostringstream os;
-    os << "corrosion.integrator." << name << ": " << what << ", got " << value;
-    throw engine::ParameterError(os.str());
+    engine::require(ok, std::string("corrosion.integrator.") + name, what, value);
 }
 
 }  // namespace
