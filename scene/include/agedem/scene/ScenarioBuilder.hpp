@@ -1,12 +1,12 @@
 #pragma once
 /// ScenarioSpec -> engine::Simulation with only the effects the scene asks for:
-/// packing, optional rough-surface carving (surface module), bonding, contacts, a fixed bottom
-/// wall and a servo platen on top.
+/// packing, optional rough-surface carving (surface module), bonding, particle contacts (only
+/// with [contacts]), a fixed bottom wall and a servo platen on top.
 
 #include <agedem/engine/Simulation.hpp>
-#include <agedem/scenario/ScenarioSpec.hpp>
+#include <agedem/scene/ScenarioSpec.hpp>
 
-namespace agedem::scenario {
+namespace agedem::scene {
 
 struct BuildReport {
     std::size_t packedParticles = 0;  ///< before carving
@@ -28,4 +28,4 @@ struct BuiltScene {
 
 BuiltScene buildScene(const ScenarioSpec& spec);
 
-}  // namespace agedem::scenario
+}  // namespace agedem::scene

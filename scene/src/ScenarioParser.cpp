@@ -1,4 +1,5 @@
-#include <agedem/scenario/ScenarioParser.hpp>
+#include <agedem/engine/Types.hpp>
+#include <agedem/scene/ScenarioParser.hpp>
 
 #include <toml++/toml.h>
 
@@ -8,7 +9,7 @@
 #include <set>
 #include <sstream>
 
-namespace agedem::scenario {
+namespace agedem::scene {
 
 namespace {
 
@@ -23,6 +24,11 @@ class TableReader {
 
     [[noreturn]] void fail(const std::string& key, const std::string& what) const {
         throw ScenarioError(m_file.string() + ": " + path(key) + ": " + what);
+    }
+    /// "FILE: KEY: what, got v", worded by engine::rejection like every other rejected value.
+    template <typename T>
+    [[noreturn]] void reject(const std::string& key, const std::string& what, T v) const {
+        throw ScenarioError(m_file.string() + ": " + engine::rejection(path(key), what, v));
     }
     std::string path(const std::string& key) const {
         return m_prefix.empty() ? key : m_prefix + "." + key;
@@ -39,7 +45,7 @@ class TableReader {
     }
     double positive(const std::string& key, double fallback) {
         const double v = number(key, fallback);
-        if (!(v > 0.0)) fail(key, "must be > 0, got " + str(v));
+        if (!(v > 0.0)) reject(key, "must be > 0", v);
         return v;
     }
     /// A positive number, or nothing when the key is absent.
@@ -52,7 +58,7 @@ class TableReader {
     }
     double nonNegative(const std::string& key, double fallback) {
         const double v = number(key, fallback);
-        if (!(v >= 0.0)) fail(key, "must be >= 0, got " + str(v));
+        if (!(v >= 0.0)) reject(key, "must be >= 0", v);
         return v;
     }
     double inRange(const std::string& key, double fallback, double lo, double hi, bool loOpen,
@@ -60,8 +66,10 @@ class TableReader {
         const double v = number(key, fallback);
         const bool ok = (loOpen ? v > lo : v >= lo) && (hiOpen ? v < hi : v <= hi);
         if (!ok)
-            fail(key, "must be in " + std::string(loOpen ? "(" : "[") + str(lo) + ", " + str(hi) +
-                          (hiOpen ? ")" : "]") + ", got " + str(v));
+            reject(key,
+                   "must be in " + std::string(loOpen ? "(" : "[") + str(lo) + ", " + str(hi) +
+                       (hiOpen ? ")" : "]"),
+                   v);
         return v;
     }
     std::int64_t integer(const std::string& key, std::int64_t fallback, std::int64_t lo,
@@ -72,8 +80,7 @@ class TableReader {
         auto v = n->value_exact<std::int64_t>();
         if (!v) fail(key, "must be an integer");
         if (*v < lo || *v > hi)
-            fail(key, "must be in [" + std::to_string(lo) + ", " + std::to_string(hi) + "], got " +
-                          std::to_string(*v));
+            reject(key, "must be in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]", *v);
         return *v;
     }
     std::string text(const std::string& key, const std::string& fallback,
@@ -320,8 +327,10 @@ ScenarioSpec parseScenarioText(std::string_view text, const std::filesystem::pat
         "geometry", [&](TableReader& r) { parseGeometry(r, spec.geometry); }, true);
     section(
         "bonds", [&](TableReader& r) { parseBonds(r, spec.bonds); }, true);
-    section(
-        "contacts", [&](TableReader& r) { parseContacts(r, spec.contacts); }, false);
+    ContactSpec contacts;
+    if (section(
+            "contacts", [&](TableReader& r) { parseContacts(r, contacts); }, false))
+        spec.contacts = contacts;
     SurfaceSpec surf;
     if (section(
             "surface", [&](TableReader& r) { parseSurface(r, surf); }, false))
@@ -373,4 +382,4 @@ ScenarioSpec parseScenarioFile(const std::filesystem::path& file) {
     return parseScenarioText(ss.str(), file);
 }
 
-}  // namespace agedem::scenario
+}  // namespace agedem::scene

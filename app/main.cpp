@@ -1,13 +1,11 @@
-// agedem command-line entry point.
-#include <agedem/scenario/Bench.hpp>
-#include <agedem/scenario/ScenarioRunner.hpp>
-#include <agedem/surface/SurfaceCommand.hpp>
+// agedem command-line entry point: parses the command line and dispatches to one subcommand.
+#include <agedem/app/Arguments.hpp>
+#include <agedem/app/Commands.hpp>
 
 #include <CLI/CLI.hpp>
 
 #include <spdlog/spdlog.h>
 #include <cstdlib>
-#include <iostream>
 #include <string>
 #include <vector>
 
@@ -15,10 +13,8 @@ int main(int argc, char** argv) {
     // Idle OpenMP workers sleep instead of spinning: on a shared 2-core machine spinning workers
     // made runs 2-14x slower (measured). An explicit OMP_WAIT_POLICY wins.
     setenv("OMP_WAIT_POLICY", "passive", 0);
-    // `agedem SCENE.toml` is shorthand for `agedem run SCENE.toml`.
-    std::vector<std::string> args(argv, argv + argc);
-    if (args.size() >= 2 && args[1].size() > 5 && args[1].ends_with(".toml"))
-        args.insert(args.begin() + 1, "run");
+    // `agedem [--log LEVEL] SCENE.toml` is shorthand for `agedem [--log LEVEL] run SCENE.toml`.
+    std::vector<std::string> args = agedem::app::expandSceneShortcut({argv, argv + argc});
     std::vector<char*> cargs;
     for (auto& a : args) cargs.push_back(a.data());
     argc = static_cast<int>(cargs.size());
@@ -27,7 +23,8 @@ int main(int argc, char** argv) {
     CLI::App app{"agedem: accelerated-time bonded-particle DEM for static fatigue"};
     app.require_subcommand(1);
     std::string logLevel = "info";
-    app.add_option("--log", logLevel, "log level: trace, debug, info, warn, error")
+    app.add_option(std::string(agedem::app::kLogOption), logLevel,
+                   "log level: trace, debug, info, warn, error")
         ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error"}));
 
     std::string scene, outDir;
@@ -43,14 +40,14 @@ int main(int argc, char** argv) {
     cmpCmd->add_option("--out", cmpOut, "output directory")->required();
     cmpCmd->add_flag("--quick", cmpQuick, "a shorter ladder");
 
-    agedem::scenario::BenchOptions bench;
+    agedem::app::BenchOptions bench;
     auto* benchCmd = app.add_subcommand("bench", "engine throughput (1 and 2 threads)");
     benchCmd->add_option("--particles", bench.particles, "assembly size");
     benchCmd->add_option("--repeats", bench.repeats, "timed repetitions (median reported)");
     benchCmd->add_option("--json", bench.jsonPath, "write the figures as JSON");
     benchCmd->add_option("--seed", bench.seed, "packing seed");
 
-    agedem::surface::SurfaceCommandOptions surf;
+    agedem::app::SurfaceCommandOptions surf;
     auto* surfCmd = app.add_subcommand("surface", "synthesise and analyse a self-affine surface");
     surfCmd->add_option("--rms", surf.rms, "RMS height target, m");
     surfCmd->add_option("--hurst", surf.hurst, "Hurst exponent H in (0, 1]");
@@ -71,13 +68,13 @@ int main(int argc, char** argv) {
         return app.exit(e) == 0 ? 0 : 2;
     }
     spdlog::set_level(spdlog::level::from_str(logLevel));
-    if (*runCmd) return agedem::scenario::runCommand(scene, outDir);
-    if (*cmpCmd) return agedem::scenario::compareCommand(cmpScene, cmpOut, cmpQuick);
-    if (*benchCmd) return agedem::scenario::runBench(bench);
+    if (*runCmd) return agedem::app::runCommand(scene, outDir);
+    if (*cmpCmd) return agedem::app::compareCommand(cmpScene, cmpOut, cmpQuick);
+    if (*benchCmd) return agedem::app::runBench(bench);
     if (*surfCmd) {
         surf.rmsTarget = rmsTarget == "crop" ? agedem::surface::RmsTarget::Crop
                                              : agedem::surface::RmsTarget::PeriodicField;
-        return agedem::surface::runSurfaceCommand(surf);
+        return agedem::app::runSurfaceCommand(surf);
     }
     return 0;
 }

@@ -13,7 +13,7 @@
 #include <string>
 #include <vector>
 
-namespace agedem::scenario {
+namespace agedem::scene {
 
 /// Thrown for invalid scenario input. what() is one line: "FILE: KEY: message".
 class ScenarioError : public std::runtime_error {
@@ -85,7 +85,9 @@ struct ScenarioSpec {
     std::uint64_t seed = 1;
     GeometrySpec geometry;
     BondSpec bonds;
-    ContactSpec contacts;
+    /// Absent: no particle-particle contacts. The base and the platen always touch the
+    /// particles, with these values or, without [contacts], the defaults.
+    std::optional<ContactSpec> contacts;
     std::optional<SurfaceSpec> surface;  ///< absent: flat top, no carving, no FFT
     PlatenSpec platen;
     engine::RelaxSettings relax;
@@ -98,4 +100,4 @@ struct ScenarioSpec {
 /// Log-spaced output times from first to end (inclusive), `count` of them (>= 1).
 std::vector<double> logSpacedTimes(double first, double end, int count);
 
-}  // namespace agedem::scenario
+}  // namespace agedem::scene

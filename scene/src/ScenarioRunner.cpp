@@ -1,0 +1,148 @@
+#include <agedem/scene/Output.hpp>
+#include <agedem/scene/ScenarioRunner.hpp>
+
+#include <spdlog/spdlog.h>
+#include <nlohmann/json.hpp>
+
+#include <chrono>
+#include <map>
+#include <sstream>
+
+namespace agedem::scene {
+
+namespace fs = std::filesystem;
+using namespace agedem::engine;
+
+namespace {
+
+std::string fmt(double v) {
+    return formatNumber(v);
+}
+
+}  // namespace
+
+RunResult runScene(const ScenarioSpec& spec) {
+    BuiltScene scene = buildScene(spec);
+    RunResult out;
+    out.build = scene.report;
+    Simulation& sim = scene.sim;
+    if (spec.corrosion) {
+        out.clock = corrosion::runClock(sim, *spec.corrosion, spec.clock);
+    } else {
+        // No corrosion: the scene is load application only; nothing allocates an ODE solver.
+        const auto t0 = std::chrono::steady_clock::now();
+        const RelaxResult r = sim.relax(spec.relax);
+        corrosion::ConvergenceSample s;
+        s.platenForce = sim.wallForce(sim.servo().wall);
+        s.activeBonds = sim.bonds()->activeCount();
+        out.clock.samples.push_back(s);
+        out.clock.loadApplicationFailures = sim.failures().size();
+        out.clock.failures = sim.failures().size();
+        out.clock.worstServoError = sim.servoError();
+        out.clock.completed = r.converged;
+        out.clock.message = r.message;
+        out.clock.relaxCycles = r.cycles;
+        out.clock.wallSeconds =
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        out.clock.loadApplicationSeconds = out.clock.wallSeconds;
+    }
+    out.failures = sim.failures();
+    out.stateHash = sim.stateHash();
+    return out;
+}
+
+LoadedScene applyLoad(const ScenarioSpec& spec) {
+    LoadedScene out;
+    out.scene = buildScene(spec);
+    out.relax = spec.clock.relax;
+    const auto t0 = std::chrono::steady_clock::now();
+    out.scene.sim.setTime(0.0);  // as runClock does before its load application
+    const RelaxResult r = out.scene.sim.relax(out.relax);
+    out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    out.failures = out.scene.sim.failures().size();
+    out.converged = r.converged;
+    out.message = r.message;
+    return out;
+}
+
+RunResult runFromLoaded(const LoadedScene& loaded, const corrosion::CorrosionLaw& law,
+                        const corrosion::ClockSettings& settings) {
+    if (!(settings.relax == loaded.relax))
+        throw ParameterError("clock.relax: must be the criterion the shared load application used");
+    RunResult out;
+    out.build = loaded.scene.report;
+    Simulation sim = loaded.scene.sim.clone();
+    out.clock = corrosion::runClock(sim, law, settings);
+    // The clock saw the load application as already done (0 cycles, no failures): add it back.
+    out.clock.wallSeconds += loaded.seconds;
+    out.clock.loadApplicationSeconds += loaded.seconds;
+    out.clock.loadApplicationFailures += loaded.failures;
+    out.clock.failures += loaded.failures;
+    out.failures = sim.failures();
+    out.stateHash = sim.stateHash();
+    return out;
+}
+
+void writeRunOutputs(const ScenarioSpec& spec, const RunResult& run, const fs::path& dir) {
+    fs::create_directories(dir);
+    std::ostringstream conv;
+    conv << "# agedem convergence: platen approach since the t = 0 equilibrium (one contact "
+            "region, this scene only)\n";
+    conv << "time_s,convergence_m,platen_force_N,failures,active_bonds\n";
+    for (const auto& s : run.clock.samples)
+        conv << fmt(s.time) << "," << fmt(s.convergence) << "," << fmt(s.platenForce) << ","
+             << s.failures << "," << s.activeBonds << "\n";
+    writeAtomically(dir / "convergence.csv", conv.str());
+
+    std::ostringstream fail;
+    fail << "bond,particle1,particle2,time_s,cause,sigma_Pa,tau_Pa,radius_m,x_m,y_m,z_m\n";
+    for (const auto& f : run.failures)
+        fail << f.bond << "," << f.particle1 << "," << f.particle2 << "," << fmt(f.time) << ","
+             << toString(f.cause) << "," << fmt(f.sigma) << "," << fmt(f.tau) << ","
+             << fmt(f.radius) << "," << fmt(f.position.x()) << "," << fmt(f.position.y()) << ","
+             << fmt(f.position.z()) << "\n";
+    writeAtomically(dir / "failures.csv", fail.str());
+
+    std::map<std::string, std::size_t> causes;
+    for (const auto& f : run.failures) ++causes[std::string(toString(f.cause))];
+    nlohmann::json j;
+    j["scene"] = spec.name;
+    j["scenario_file"] = spec.file.string();
+    j["seed"] = spec.seed;
+    j["particles_packed"] = run.build.packedParticles;
+    j["particles"] = run.build.particles;
+    j["bonds"] = run.build.bonds;
+    j["mean_radius_m"] = run.build.meanRadius;
+    j["porosity"] = run.build.porosity;
+    j["packing_s"] = run.build.packingSeconds;
+    if (spec.surface) {
+        j["surface_target_rms_m"] = spec.surface->rms;
+        j["carved_envelope_rms_m"] = run.build.carvedRms;
+        j["surface_rms_at_samples_m"] = run.build.surfaceRms;
+    }
+    j["clock"] = !spec.corrosion                                  ? "none"
+                 : spec.clock.kind == corrosion::ClockKind::Event ? "event"
+                                                                  : "stepped";
+    j["end_time_s"] = spec.corrosion ? spec.clock.endTime : 0.0;
+    j["completed"] = run.clock.completed;
+    j["message"] = run.clock.message;
+    j["failures_total"] = run.failures.size();
+    j["failures_load_application"] = run.clock.loadApplicationFailures;
+    j["failures_by_cause"] = causes;
+    j["relaxations"] = run.clock.relaxations;
+    j["relax_cycles"] = run.clock.relaxCycles;
+    j["relax_wall_s"] = run.clock.relaxSeconds;
+    j["corrosion_wall_s"] = run.clock.corrosionSeconds;
+    j["worst_servo_error"] = run.clock.worstServoError;
+    j["clock_wall_s"] = run.clock.wallSeconds;
+    j["load_application_wall_s"] = run.clock.loadApplicationSeconds;
+    j["cvode_steps"] = run.clock.integrator.steps;
+    j["cvode_rhs_evals"] = run.clock.integrator.rhsEvals;
+    j["cvode_root_evals"] = run.clock.integrator.rootEvals;
+    j["final_convergence_m"] =
+        run.clock.samples.empty() ? 0.0 : run.clock.samples.back().convergence;
+    j["state_hash"] = fmt::format("{:016x}", run.stateHash);
+    writeAtomically(dir / "summary.json", j.dump(2) + "\n");
+}
+
+}  // namespace agedem::scene
