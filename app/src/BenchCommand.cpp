@@ -38,6 +38,18 @@ void print(const BenchOptions& o, const scene::BenchReport& b) {
             std::cout << "  re-equilibration after one bond failure: " << b.afterFailure.cycles
                       << " cycles, " << b.afterFailureSeconds * 1e3 << " ms ("
                       << outcome(b.afterFailure) << ")" << std::endl;
+            std::cout << "  to max ratio " << b.equilibriumRatio
+                      << ": implicit set-up (factorization) " << b.implicitSetupSeconds * 1e3
+                      << " ms; after one failure implicit " << b.afterFailureImplicitSeconds * 1e3
+                      << " ms (" << b.afterFailureImplicit.iterations << " iterations, "
+                      << outcome(b.afterFailureImplicit) << "), damped global "
+                      << b.afterFailureGlobalSeconds * 1e3 << " ms ("
+                      << b.afterFailureGlobal.cycles << " cycles, "
+                      << outcome(b.afterFailureGlobal) << "): ratio "
+                      << b.afterFailureGlobalSeconds / b.afterFailureImplicitSeconds
+                      << "x; platen position difference " << b.equilibriumErrorOfMove
+                      << " of the failure's platen move, " << b.equilibriumErrorOfPosition
+                      << " of the position" << std::endl;
         }
     }
 }
@@ -67,6 +79,16 @@ int runBench(const BenchOptions& o) {
         out["relax_load_ms"] = b.loadApplicationSeconds * 1e3;
         out["relax_after_failure_cycles"] = b.afterFailure.cycles;
         out["relax_after_failure_ms"] = b.afterFailureSeconds * 1e3;
+        out["relax_equilibrium_max_ratio"] = b.equilibriumRatio;
+        out["relax_implicit_setup_ms"] = b.implicitSetupSeconds * 1e3;
+        out["relax_after_failure_implicit_ms"] = b.afterFailureImplicitSeconds * 1e3;
+        out["relax_after_failure_implicit_iterations"] = b.afterFailureImplicit.iterations;
+        out["relax_after_failure_global_ms"] = b.afterFailureGlobalSeconds * 1e3;
+        out["relax_after_failure_global_cycles"] = b.afterFailureGlobal.cycles;
+        out["relax_after_failure_implicit_speedup"] =
+            b.afterFailureGlobalSeconds / b.afterFailureImplicitSeconds;
+        out["relax_after_failure_equilibrium_error"] = b.equilibriumErrorOfMove;
+        out["relax_after_failure_equilibrium_error_of_position"] = b.equilibriumErrorOfPosition;
         out["bond_evals_per_s"] = evals1;
         out["bond_evals_per_s_2threads"] = evals2;
         out["particle_steps_per_s"] = steps1;

@@ -208,8 +208,7 @@ QuasiStaticSolver::QuasiStaticSolver(const QuasiStaticSolver& o)
       m_dofs(o.m_dofs),
       m_bonds(o.m_bonds),
       m_pairs(o.m_pairs),
-      m_wallContacts(o.m_wallContacts),
-      m_stats(o.m_stats) {}
+      m_wallContacts(o.m_wallContacts) {}
 
 void QuasiStaticSolver::invalidate() {
     m_cm->drop();
@@ -361,7 +360,6 @@ bool QuasiStaticSolver::factorize(Simulation& sim) {
     if (!m_cm->L) return false;
     const auto t0 = std::chrono::steady_clock::now();
     cholmod_factorize(&As, m_cm->L, &c);
-    ++m_stats.factorizations;
     engineLog().debug(
         "implicit factorization of {} dofs: nnz(A) {}, nnz(L) {:.3g}, {:.3g} "
         "flops, {:.3f} s",
@@ -509,7 +507,6 @@ bool QuasiStaticSolver::synchronise(Simulation& sim) {
         cp[ncol] = static_cast<int>(at);
         const int ok = cholmod_updown(update ? 1 : 0, C, m_cm->L, &c);
         cholmod_free_sparse(&C, &c);
-        m_stats.updates += ncol;
         return ok && c.status == CHOLMOD_OK && m_cm->L->minor >= m_cm->L->n;
     };
     // Updates first: the intermediate matrix stays positive definite.
@@ -621,14 +618,14 @@ RelaxResult QuasiStaticSolver::solve(Simulation& sim, const RelaxSettings& s) {
             bx[m_platenDof] = im.servo->targetForce - im.walls[im.servo->wall].force;
         cholmod_dense* x = cholmod_solve(CHOLMOD_A, m_cm->L, b, &c);
         cholmod_free_dense(&b, &c);
-        ++m_stats.solves;
         if (!x) {
             r.message = "implicit solve: triangular solve failed";
             break;
         }
         const auto* xx = static_cast<const double*>(x->x);
-        // Trust region: no particle moves more than half a mean radius in one iteration (a
-        // mechanism in the stiffness shows up as a huge step, not as a crash).
+        // Small-displacement range: a step that would move something by more than a tenth of
+        // a mean radius (a gap to close, a mechanism in the stiffness) is not taken; damped
+        // relaxation, which follows a physical path, takes over from the current state.
         double maxStep = 0.0;
         bool finite = true;
         for (std::size_t p = 0; p < ps.size(); ++p) {
@@ -639,21 +636,22 @@ RelaxResult QuasiStaticSolver::solve(Simulation& sim, const RelaxSettings& s) {
             maxStep = std::max(maxStep, step);
         }
         if (m_platenDof >= 0) maxStep = std::max(maxStep, std::abs(xx[m_platenDof]));
-        if (!finite) {
+        if (!finite || maxStep > 0.1 * meanRadius) {
             cholmod_free_dense(&x, &c);
-            r.message = "implicit solve: non-finite displacement";
+            r.message = finite ? "implicit solve: a step of " + std::to_string(maxStep) +
+                                     " m leaves the small-displacement range"
+                               : "implicit solve: non-finite displacement";
             break;
         }
-        const double scale = maxStep > 0.5 * meanRadius ? 0.5 * meanRadius / maxStep : 1.0;
         sim.applyDisplacement(
             [&](std::size_t p, Vec3& du, Vec3& dtheta) {
                 const int d = m_firstDof[p];
                 if (d < 0) return false;
-                du = scale * Vec3(xx[d], xx[d + 1], xx[d + 2]);
-                dtheta = scale * Vec3(xx[d + 3], xx[d + 4], xx[d + 5]);
+                du = Vec3(xx[d], xx[d + 1], xx[d + 2]);
+                dtheta = Vec3(xx[d + 3], xx[d + 4], xx[d + 5]);
                 return true;
             },
-            m_platenDof >= 0 ? scale * xx[m_platenDof] : 0.0);
+            m_platenDof >= 0 ? xx[m_platenDof] : 0.0);
         cholmod_free_dense(&x, &c);
     }
     r.failures = sim.failures().size() - failuresBefore;

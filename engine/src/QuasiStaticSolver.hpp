@@ -11,13 +11,6 @@
 
 namespace agedem::engine::detail {
 
-/// Counters of one solver's life, for benchmarks and tests.
-struct QuasiStaticStats {
-    std::uint64_t factorizations = 0;  ///< full symbolic + numeric factorizations
-    std::uint64_t updates = 0;         ///< rank-k updates/downdates applied to the factor
-    std::uint64_t solves = 0;          ///< triangular solves (Newton iterations)
-};
-
 class QuasiStaticSolver {
   public:
     QuasiStaticSolver();
@@ -31,7 +24,6 @@ class QuasiStaticSolver {
     RelaxResult solve(Simulation& sim, const RelaxSettings& settings);
     /// Drops the factor (the set-up changed: particles, walls or the servo).
     void invalidate();
-    const QuasiStaticStats& stats() const { return m_stats; }
 
   private:
     struct Cholmod;
@@ -66,7 +58,6 @@ class QuasiStaticSolver {
     std::vector<BondRecord> m_bonds;                        ///< per bond slot
     std::map<std::uint64_t, ContactRecord> m_pairs;         ///< (i << 32 | j) -> factored contact
     std::map<std::uint64_t, ContactRecord> m_wallContacts;  ///< (wall << 32 | p) -> factored
-    QuasiStaticStats m_stats;
 };
 
 }  // namespace agedem::engine::detail

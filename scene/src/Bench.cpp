@@ -130,6 +130,32 @@ BenchReport runBench(const BenchSettings& o) {
                     worst = static_cast<BondIndex>(b);
                 }
             }
+            // The same failure to the size-independent criterion, from a tight equilibrium:
+            // implicit solve against damped global relaxation.
+            RelaxSettings tight = rs;
+            tight.kind = RatioKind::Max;
+            tight.ratio = out.equilibriumRatio = 1e-4;
+            tight.checkInterval = 25;
+            tight.method = EquilibriumMethod::Implicit;
+            Simulation implicit = sim.clone();
+            t0 = Clock::now();
+            out.implicitSetup = implicit.relax(tight);
+            out.implicitSetupSeconds = secondsSince(t0);
+            Simulation global = implicit.clone();
+            const double before = implicit.wall(1).point.z();
+            implicit.breakBond(worst, FailureCause::StressCorrosion);
+            t0 = Clock::now();
+            out.afterFailureImplicit = implicit.relax(tight);
+            out.afterFailureImplicitSeconds = secondsSince(t0);
+            global.breakBond(worst, FailureCause::StressCorrosion);
+            tight.method = EquilibriumMethod::DampedRelaxation;
+            t0 = Clock::now();
+            out.afterFailureGlobal = global.relax(tight);
+            out.afterFailureGlobalSeconds = secondsSince(t0);
+            const double zi = implicit.wall(1).point.z(), zg = global.wall(1).point.z();
+            out.equilibriumErrorOfMove = std::abs(zi - zg) / std::abs(zg - before);
+            out.equilibriumErrorOfPosition = std::abs(zi - zg) / std::abs(zg);
+
             sim.breakBond(worst, FailureCause::StressCorrosion);
             t0 = Clock::now();
             out.afterFailure = sim.relax(rs);

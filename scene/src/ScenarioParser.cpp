@@ -225,6 +225,9 @@ void parseRelax(TableReader& r, engine::RelaxSettings& s) {
     s.checkInterval = r.integer("check_interval", 50, 1, 100'000);
     s.kind = r.text("kind", "mean", {"mean", "max"}) == "max" ? engine::RatioKind::Max
                                                               : engine::RatioKind::Mean;
+    s.method = r.text("method", "damped", {"damped", "implicit"}) == "implicit"
+                   ? engine::EquilibriumMethod::Implicit
+                   : engine::EquilibriumMethod::DampedRelaxation;
     r.rejectUnknown();
 }
 

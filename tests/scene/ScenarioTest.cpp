@@ -252,3 +252,36 @@ TEST(ScenarioBuild, ContactsOnlyWithAContactsTable) {
     EXPECT_TRUE(has(without.sim, "walls"));  // the base and the platen still hold the sample
     EXPECT_TRUE(has(without.sim, "bonds"));
 }
+
+TEST(ScenarioParser, RelaxMethodIsDampedUnlessAskedForImplicit) {
+    const ScenarioSpec damped = parseScenarioText(kSmallScene, "scene.toml");
+    EXPECT_EQ(damped.relax.method, agedem::engine::EquilibriumMethod::DampedRelaxation);
+    const ScenarioSpec implicit =
+        parseScenarioText(replaced(kSmallScene, "[platen]",
+                                   "[relax]\nmethod = \"implicit\"\nkind = \"max\"\n[platen]"),
+                          "scene.toml");
+    EXPECT_EQ(implicit.relax.method, agedem::engine::EquilibriumMethod::Implicit);
+    EXPECT_EQ(implicit.clock.relax.method, agedem::engine::EquilibriumMethod::Implicit);
+    EXPECT_NE(errorOf(replaced(kSmallScene, "[platen]", "[relax]\nmethod = \"newton\"\n[platen]"))
+                  .find("scene.toml: relax.method: must be one of"),
+              std::string::npos);
+}
+
+TEST(ScenarioRun, ImplicitEquilibriumRunsTheEventClockLikeDampedRelaxation) {
+    // The same scene with both equilibrium methods at the size-independent criterion: the
+    // implicit runs need no damped cycles and end on nearly the same curve (frictional contacts
+    // make equilibria path-dependent, so the failure sequence may differ slightly).
+    const std::string base =
+        replaced(kSmallScene, "[platen]", "[relax]\nkind = \"max\"\nratio = 1e-5\n[platen]");
+    const ScenarioSpec d = parseScenarioText(base, "scene.toml");
+    const ScenarioSpec i = parseScenarioText(
+        replaced(base, "ratio = 1e-5", "ratio = 1e-5\nmethod = \"implicit\""), "scene.toml");
+    const RunResult rd = runScene(d), ri = runScene(i);
+    ASSERT_TRUE(rd.clock.completed && ri.clock.completed) << ri.clock.message;
+    const double cd = rd.clock.samples.back().convergence, ci = ri.clock.samples.back().convergence;
+    std::printf(
+        "final convergence damped %.6e implicit %.6e; failures %zu vs %zu; cycles %ld vs %ld\n", cd,
+        ci, rd.failures.size(), ri.failures.size(), rd.clock.relaxCycles, ri.clock.relaxCycles);
+    EXPECT_NEAR(ci, cd, 0.05 * std::abs(cd));
+    EXPECT_EQ(ri.clock.relaxCycles, 0);
+}

@@ -35,6 +35,19 @@ struct BenchReport {
     double loadApplicationSeconds = 0.0;
     engine::RelaxResult afterFailure;  ///< re-equilibration after breaking the most loaded bond
     double afterFailureSeconds = 0.0;
+    /// The same failure re-equilibrated to the size-independent criterion (max ratio) by the
+    /// implicit solver and by damped global relaxation, from the same equilibrium.
+    double equilibriumRatio = 0.0;               ///< the max-ratio tolerance of both
+    engine::RelaxResult implicitSetup;           ///< first implicit solve (factorization)
+    double implicitSetupSeconds = 0.0;
+    engine::RelaxResult afterFailureImplicit;
+    double afterFailureImplicitSeconds = 0.0;
+    engine::RelaxResult afterFailureGlobal;
+    double afterFailureGlobalSeconds = 0.0;
+    /// |z_implicit - z_global| of the platen, over the platen travel the failure caused (global)
+    double equilibriumErrorOfMove = 0.0;
+    /// |z_implicit - z_global| over the platen's distance from the base wall
+    double equilibriumErrorOfPosition = 0.0;
 };
 
 /// Builds the assembly once per thread count and times it. Throws engine::ParameterError
