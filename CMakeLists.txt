@@ -37,8 +37,8 @@ if(AGEDEM_OPENMP)
   find_package(OpenMP REQUIRED)
 endif()
 
-# A module whose sources are still being written builds from an empty translation unit, so
-# that the rest of the tree configures.
+# Scaffolding from when modules had no sources yet: only engine/CMakeLists.txt still calls it
+# (that file belongs to the engine split); delete it with that call.
 function(agedem_nonempty_sources var)
   if(NOT ${var})
     set(stub ${CMAKE_CURRENT_BINARY_DIR}/empty_module.cpp)

@@ -11,8 +11,7 @@ function(agedem_gtest_exe exe label dir)
   add_executable(${exe} ${sources})
   target_link_libraries(${exe} PRIVATE ${ARGN} GTest::gtest GTest::gtest_main agedem_warnings)
   target_include_directories(${exe} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-  target_compile_definitions(${exe} PRIVATE
-    AGEDEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}" AGEDEM_BINARY_DIR="${PROJECT_BINARY_DIR}")
+  target_compile_definitions(${exe} PRIVATE AGEDEM_BINARY_DIR="${PROJECT_BINARY_DIR}")
   gtest_discover_tests(${exe} PROPERTIES LABELS ${label} DISCOVERY_TIMEOUT 60)
 endfunction()
 
@@ -26,4 +25,7 @@ agedem_module_tests(engine agedem_engine)
 agedem_module_tests(surface agedem_surface)
 agedem_module_tests(corrosion agedem_corrosion)
 agedem_module_tests(scene agedem_scene)
+# ShippedScenesTest parses every scenarios/**/*.toml.
+target_compile_definitions(agedem_scene_tests PRIVATE
+  AGEDEM_SHIPPED_SCENES_DIR="${PROJECT_SOURCE_DIR}/scenarios")
 agedem_module_tests(app agedem_app nlohmann_json::nlohmann_json)

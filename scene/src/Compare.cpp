@@ -1,7 +1,8 @@
 #include <agedem/scene/Compare.hpp>
 #include <agedem/scene/Output.hpp>
 
-#include <spdlog/spdlog.h>
+#include "Log.hpp"
+
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
@@ -219,10 +220,10 @@ Comparison runComparison(const ScenarioSpec& spec, bool quick, const fs::path& o
     if (!loaded.converged) throw RunFailed("load application: " + loaded.message);
     out.loadSeconds = loaded.seconds;
     out.loadFailures = loaded.failures;
-    spdlog::info("compare: load application shared by all runs: {:.1f} s, {} failures",
-                 loaded.seconds, loaded.failures);
+    logger()->info("compare: load application shared by all runs: {:.1f} s, {} failures",
+                   loaded.seconds, loaded.failures);
     for (auto& r : out.ladder) {
-        spdlog::info("compare: {} {}", r.clock, r.setting);
+        logger()->info("compare: {} {}", r.clock, r.setting);
         r.result = runFromLoaded(loaded, *spec.corrosion, r.settings);
         std::string tag = r.clock + "_" + r.setting;
         for (char& ch : tag)

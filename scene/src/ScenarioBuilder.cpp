@@ -3,7 +3,7 @@
 #include <agedem/surface/Carving.hpp>
 #include <agedem/surface/SurfaceGenerator.hpp>
 
-#include <spdlog/spdlog.h>
+#include "Log.hpp"
 
 #include <algorithm>
 #include <numbers>
@@ -148,7 +148,7 @@ BuiltScene buildScene(const ScenarioSpec& s) {
     is.threads = s.threads;
     sim.setIntegrator(is);
     sim.setup();
-    spdlog::info(
+    logger()->info(
         "scenario: {} particles ({} before carving), {} bonds, mean radius {:.3g} m, "
         "packing {:.1f} s",
         rep.particles, rep.packedParticles, rep.bonds, rep.meanRadius, rep.packingSeconds);

@@ -6,9 +6,9 @@
 #include <cstdlib>
 #include <vector>
 
-#include "agedem/surface/PowerSpectrum.hpp"
-#include "agedem/surface/Statistics.hpp"
-#include "agedem/surface/SurfaceGenerator.hpp"
+#include <agedem/surface/PowerSpectrum.hpp>
+#include <agedem/surface/Statistics.hpp>
+#include <agedem/surface/SurfaceGenerator.hpp>
 
 namespace {
 

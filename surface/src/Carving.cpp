@@ -1,4 +1,4 @@
-#include "agedem/surface/Carving.hpp"
+#include <agedem/surface/Carving.hpp>
 
 #include <algorithm>
 #include <array>

@@ -1,4 +1,4 @@
-#include "agedem/surface/HeightMap.hpp"
+#include <agedem/surface/HeightMap.hpp>
 
 #include <cmath>
 #include <stdexcept>

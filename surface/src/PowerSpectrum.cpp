@@ -1,4 +1,4 @@
-#include "agedem/surface/PowerSpectrum.hpp"
+#include <agedem/surface/PowerSpectrum.hpp>
 
 #include <algorithm>
 #include <cmath>

@@ -1,4 +1,4 @@
-#include "agedem/surface/PsdParameters.hpp"
+#include <agedem/surface/PsdParameters.hpp>
 
 #include <cmath>
 #include <numbers>

@@ -1,4 +1,4 @@
-#include "agedem/surface/SelfAffinePsd.hpp"
+#include <agedem/surface/SelfAffinePsd.hpp>
 
 #include <cmath>
 #include <numbers>

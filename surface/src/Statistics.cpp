@@ -1,4 +1,4 @@
-#include "agedem/surface/Statistics.hpp"
+#include <agedem/surface/Statistics.hpp>
 
 #include <algorithm>
 #include <cmath>

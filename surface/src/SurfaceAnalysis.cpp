@@ -1,6 +1,8 @@
 #include <agedem/surface/SurfaceAnalysis.hpp>
 #include <agedem/surface/SurfaceGenerator.hpp>
 
+#include "Log.hpp"
+
 #include <nlohmann/json.hpp>
 
 #include <cmath>
@@ -67,6 +69,10 @@ SurfaceAnalysis analyseSurface(const SurfaceAnalysisOptions& o) {
         a.fit = spec.fit(a.fitWindow);
     } catch (const std::invalid_argument&) {
         a.fit.reset();  // window too narrow on a tiny grid
+        logger()->debug(
+            "surface: PSD fit window [{:.3g}, {:.3g}] 1/m too narrow on a {}^2 grid; "
+            "no hurst_fit",
+            a.fitWindow.qMin, a.fitWindow.qMax, o.grid);
     }
     // The generated field has no power above q_s (only FFT round-off, ~1e-30 of the plateau),
     // so its PSD is reported up to the realised cutoff; the clipped upper-20 % profile does

@@ -1,4 +1,4 @@
-#include "agedem/surface/SurfaceGenerator.hpp"
+#include <agedem/surface/SurfaceGenerator.hpp>
 
 #include <cmath>
 #include <complex>

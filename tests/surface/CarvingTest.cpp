@@ -9,9 +9,9 @@
 #include <string>
 #include <vector>
 
-#include "agedem/surface/Carving.hpp"
-#include "agedem/surface/Statistics.hpp"
-#include "agedem/surface/SurfaceGenerator.hpp"
+#include <agedem/surface/Carving.hpp>
+#include <agedem/surface/Statistics.hpp>
+#include <agedem/surface/SurfaceGenerator.hpp>
 
 namespace agedem::surface {
 namespace {

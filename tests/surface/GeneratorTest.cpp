@@ -9,9 +9,9 @@
 #include <random>
 #include <vector>
 
-#include "agedem/surface/PowerSpectrum.hpp"
-#include "agedem/surface/Statistics.hpp"
-#include "agedem/surface/SurfaceGenerator.hpp"
+#include <agedem/surface/PowerSpectrum.hpp>
+#include <agedem/surface/Statistics.hpp>
+#include <agedem/surface/SurfaceGenerator.hpp>
 
 namespace agedem::surface {
 namespace {

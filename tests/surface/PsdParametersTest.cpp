@@ -3,7 +3,7 @@
 #include <stdexcept>
 #include <string>
 
-#include "agedem/surface/PsdParameters.hpp"
+#include <agedem/surface/PsdParameters.hpp>
 
 namespace agedem::surface {
 namespace {

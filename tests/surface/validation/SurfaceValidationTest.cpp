@@ -9,10 +9,10 @@
 #include <numbers>
 #include <vector>
 
-#include "agedem/surface/Carving.hpp"
-#include "agedem/surface/PowerSpectrum.hpp"
-#include "agedem/surface/Statistics.hpp"
-#include "agedem/surface/SurfaceGenerator.hpp"
+#include <agedem/surface/Carving.hpp>
+#include <agedem/surface/PowerSpectrum.hpp>
+#include <agedem/surface/Statistics.hpp>
+#include <agedem/surface/SurfaceGenerator.hpp>
 
 namespace agedem::surface {
 namespace {

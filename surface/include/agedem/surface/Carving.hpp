@@ -5,7 +5,7 @@
 #include <span>
 #include <vector>
 
-#include "agedem/surface/HeightMap.hpp"
+#include <agedem/surface/HeightMap.hpp>
 
 namespace agedem::surface {
 

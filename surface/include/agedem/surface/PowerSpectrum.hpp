@@ -3,7 +3,7 @@
 #include <cstddef>
 #include <vector>
 
-#include "agedem/surface/HeightMap.hpp"
+#include <agedem/surface/HeightMap.hpp>
 
 namespace agedem::surface {
 

@@ -1,6 +1,6 @@
 #pragma once
 
-#include "agedem/surface/PsdParameters.hpp"
+#include <agedem/surface/PsdParameters.hpp>
 
 namespace agedem::surface {
 

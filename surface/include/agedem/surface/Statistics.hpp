@@ -2,7 +2,7 @@
 
 #include <vector>
 
-#include "agedem/surface/HeightMap.hpp"
+#include <agedem/surface/HeightMap.hpp>
 
 namespace agedem::surface {
 

@@ -3,9 +3,9 @@
 #include <cstdint>
 #include <vector>
 
-#include "agedem/surface/HeightMap.hpp"
-#include "agedem/surface/PsdParameters.hpp"
-#include "agedem/surface/SelfAffinePsd.hpp"
+#include <agedem/surface/HeightMap.hpp>
+#include <agedem/surface/PsdParameters.hpp>
+#include <agedem/surface/SelfAffinePsd.hpp>
 
 namespace agedem::surface {
 

@@ -1,0 +1,13 @@
+#pragma once
+/// The surface library's logger, "surface": the default logger's sinks under the library's name,
+/// at the global level (spdlog::set_level reaches it).
+
+#include <spdlog/spdlog.h>
+
+#include <memory>
+
+namespace agedem::surface {
+
+std::shared_ptr<spdlog::logger> logger();
+
+}  // namespace agedem::surface
