@@ -13,8 +13,7 @@ function(agedem_gtest_exe exe label dir)
   # tests/support: shared fixtures (#include <agedem/test/...>).
   target_include_directories(${exe} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}
     ${CMAKE_CURRENT_SOURCE_DIR}/support)
-  target_compile_definitions(${exe} PRIVATE
-    AGEDEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}" AGEDEM_BINARY_DIR="${PROJECT_BINARY_DIR}")
+  target_compile_definitions(${exe} PRIVATE AGEDEM_BINARY_DIR="${PROJECT_BINARY_DIR}")
   gtest_discover_tests(${exe} PROPERTIES LABELS ${label} DISCOVERY_TIMEOUT 60)
 endfunction()
 
@@ -28,4 +27,7 @@ agedem_module_tests(engine agedem_engine)
 agedem_module_tests(surface agedem_surface)
 agedem_module_tests(corrosion agedem_corrosion)
 agedem_module_tests(scene agedem_scene)
+# ShippedScenesTest parses every scenarios/**/*.toml.
+target_compile_definitions(agedem_scene_tests PRIVATE
+  AGEDEM_SHIPPED_SCENES_DIR="${PROJECT_SOURCE_DIR}/scenarios")
 agedem_module_tests(app agedem_app nlohmann_json::nlohmann_json)
