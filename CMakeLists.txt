@@ -37,16 +37,6 @@ if(AGEDEM_OPENMP)
   find_package(OpenMP REQUIRED)
 endif()
 
-# Scaffolding from when modules had no sources yet: only engine/CMakeLists.txt still calls it
-# (that file belongs to the engine split); delete it with that call.
-function(agedem_nonempty_sources var)
-  if(NOT ${var})
-    set(stub ${CMAKE_CURRENT_BINARY_DIR}/empty_module.cpp)
-    file(WRITE ${stub} "// module has no sources yet\n")
-    set(${var} ${stub} PARENT_SCOPE)
-  endif()
-endfunction()
-
 add_subdirectory(engine)
 add_subdirectory(surface)
 add_subdirectory(corrosion)

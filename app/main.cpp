@@ -11,7 +11,7 @@
 
 int main(int argc, char** argv) {
     // Idle OpenMP workers sleep instead of spinning: on a shared 2-core machine spinning workers
-    // made runs 2-14x slower (measured). An explicit OMP_WAIT_POLICY wins.
+    // made runs several times slower. An explicit OMP_WAIT_POLICY wins.
     setenv("OMP_WAIT_POLICY", "passive", 0);
     // `agedem [--log LEVEL] SCENE.toml` is shorthand for `agedem [--log LEVEL] run SCENE.toml`.
     std::vector<std::string> args = agedem::app::expandSceneShortcut({argv, argv + argc});

@@ -1,7 +1,6 @@
 # agedem_engine: particles, bonds, contacts, walls, integrator, relaxation, servo, packing.
-# Depends on Eigen, spdlog and (optionally) OpenMP. Nothing here knows about corrosion or FFTW.
+# Depends on Eigen, spdlog, CHOLMOD and (optionally) OpenMP. Nothing here knows about corrosion or FFTW.
 file(GLOB_RECURSE AGEDEM_ENGINE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
-agedem_nonempty_sources(AGEDEM_ENGINE_SOURCES)
 add_library(agedem_engine ${AGEDEM_ENGINE_SOURCES})
 target_include_directories(agedem_engine PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(agedem_engine PUBLIC Eigen3::Eigen spdlog::spdlog PRIVATE agedem_warnings)

@@ -187,9 +187,10 @@ std::vector<LadderRun> compareLadder(const corrosion::ClockSettings& base, bool 
         cs.stepped.relaxBlock = 0;
         add("stepped", "auto fraction=" + fmt(f) + " agedem-relax", cs);
     }
-    // PSC as psc.fis runs it (physics.md 5.2; the stepped clock's defaults): the automatic step,
-    // relaxed in blocks of 500 cycles. The ladder above gives the same step control agedem's
-    // relaxation (the ratio tested every relax.checkInterval cycles), the stronger baseline.
+    // PSC as psc.fis runs it (docs/physics.md, "PSC step control"; the stepped clock's defaults):
+    // the automatic step, relaxed in blocks of 500 cycles. The ladder above gives the same step
+    // control agedem's relaxation (the ratio tested every relax.checkInterval cycles), the stronger
+    // baseline.
     {
         auto cs = base;
         cs.kind = corrosion::ClockKind::Stepped;
