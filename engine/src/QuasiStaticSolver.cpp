@@ -544,8 +544,12 @@ RelaxResult QuasiStaticSolver::solve(Simulation& sim, const RelaxSettings& s) {
         State& im;
         explicit DeferGuard(State& i) : im(i) { im.deferFailures = true; }
         ~DeferGuard() {
+            // Flags of bonds left over strength (a solve that did not finish) must not outlive
+            // the deferral: the next force evaluation decides afresh.
             im.deferFailures = false;
             im.pendingFailures = 0;
+            std::fill(im.bondFail.begin(), im.bondFail.end(), std::uint8_t{0});
+            im.forcesCurrent = false;
         }
     } guard(im);
     sim.computeForces();
