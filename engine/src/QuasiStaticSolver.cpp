@@ -92,12 +92,12 @@ Mode wallTranslation(int dp, int dw, const Vec3& e, const Vec3& arm, const Vec3&
 /// Parallel bond stiffness in its frame (Potyondy & Cundall 2004; docs/physics.md, "Bond law"):
 /// axial kn A, shear ks A (two directions), twist ks J, bending kn I (two directions).
 void bondModes(int di, int dj, const Vec3& n, const Vec3& armI, const Vec3& armJ, double rb,
-               double knBar, double ksBar, double scale, std::vector<Mode>& out) {
+               double knBar, double ksBar, std::vector<Mode>& out) {
     const auto sec = pbond::section(rb);
     Vec3 t1, t2;
     tangents(n, t1, t2);
-    const double kA = scale * knBar * sec.area, sA = scale * ksBar * sec.area;
-    const double kI = scale * knBar * sec.inertia, sJ = scale * ksBar * sec.polar;
+    const double kA = knBar * sec.area, sA = ksBar * sec.area;
+    const double kI = knBar * sec.inertia, sJ = ksBar * sec.polar;
     out.push_back(twoBodyTranslation(di, dj, n, armI, armJ, kA));
     out.push_back(twoBodyTranslation(di, dj, t1, armI, armJ, sA));
     out.push_back(twoBodyTranslation(di, dj, t2, armI, armJ, sA));
@@ -277,7 +277,7 @@ bool QuasiStaticSolver::factorize(Simulation& sim) {
             BondRecord& rec = m_bonds[b];
             rec = {bs->radius[b], fr.nrm, fr.armI, fr.armJ};
             bondModes(m_firstDof[i], m_firstDof[j], fr.nrm, fr.armI, fr.armJ, rec.radius,
-                      bs->knBar[b], bs->ksBar[b], 1.0, modes);
+                      bs->knBar[b], bs->ksBar[b], modes);
             emit();
         }
     }
@@ -388,7 +388,7 @@ bool QuasiStaticSolver::synchronise(Simulation& sim) {
             const ParticleIndex i = bs->i[b], j = bs->j[b];
             if (!bs->isActive(static_cast<BondIndex>(b))) {
                 bondModes(m_firstDof[i], m_firstDof[j], rec.n, rec.armI, rec.armJ, rec.radius,
-                          bs->knBar[b], bs->ksBar[b], 1.0, removed);
+                          bs->knBar[b], bs->ksBar[b], removed);
                 rec.radius = 0.0;
                 continue;
             }
@@ -398,7 +398,7 @@ bool QuasiStaticSolver::synchronise(Simulation& sim) {
             // Downdate by the difference: the area terms scale with f, the inertia terms with f^2.
             const std::size_t first = removed.size();
             bondModes(m_firstDof[i], m_firstDof[j], rec.n, rec.armI, rec.armJ, rec.radius,
-                      bs->knBar[b], bs->ksBar[b], 1.0, removed);
+                      bs->knBar[b], bs->ksBar[b], removed);
             for (std::size_t m = first; m < removed.size(); ++m)
                 removed[m].k *= (m - first < 3) ? (1.0 - f) : (1.0 - f * f);
             rec.radius = r;
@@ -547,9 +547,11 @@ RelaxResult QuasiStaticSolver::solve(Simulation& sim, const RelaxSettings& s) {
             // Flags of bonds left over strength (a solve that did not finish) must not outlive
             // the deferral: the next force evaluation decides afresh.
             im.deferFailures = false;
+            if (im.pendingFailures > 0) {
+                std::fill(im.bondFail.begin(), im.bondFail.end(), std::uint8_t{0});
+                im.forcesCurrent = false;
+            }
             im.pendingFailures = 0;
-            std::fill(im.bondFail.begin(), im.bondFail.end(), std::uint8_t{0});
-            im.forcesCurrent = false;
         }
     } guard(im);
     sim.computeForces();
