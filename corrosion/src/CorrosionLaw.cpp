@@ -21,6 +21,11 @@ void CorrosionLaw::validate() const {
     if (!(std::isfinite(beta2) && beta2 >= 0.0)) fail("beta2", "must be >= 0", beta2);
     if (!std::isfinite(activationStress))
         fail("activationStress", "must be finite (Pa)", activationStress);
+    if (activationStress < 0.0 && !allowNegativeActivation)
+        fail("activationStress",
+             "must be >= 0 (Pa; a negative value corrodes bonds in compression: set "
+             "allow_negative_activation = true to ask for it)",
+             activationStress);
     if (!(implosionFraction > 0.0 && implosionFraction < 1.0))
         fail("implosionFraction", "must be in (0, 1)", implosionFraction);
 }

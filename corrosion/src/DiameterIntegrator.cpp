@@ -209,7 +209,8 @@ void DiameterIntegrator::reinit(double t, std::span<const double> d, double trig
                            di,
                            s.sigma,
                            s.tau,
-                           m_law.isActive(s.sigma)};
+                           m_law.isActive(s.sigma),
+                           m_bonds->diameter0[i]};
         // Limits already met at t (e.g. sigma within rounding of sigma_c): fail now, not via
         // a root (CVODE only sees sign changes).
         if (di <= m_law.implosionFraction * m_bonds->diameter0[i]) {
@@ -338,7 +339,8 @@ AdvanceResult DiameterIntegrator::advance(double tStop) {
                                m_d[i],
                                s.sigma,
                                s.tau,
-                               true};
+                               true,
+                               m_bonds->diameter0[i]};
             if (r[kTension] != 0 || r[kShear] != 0 || r[kImplosion] != 0) {
                 f.limit = r[kTension] != 0 ? FailureLimit::Tension
                           : r[kShear] != 0 ? FailureLimit::Shear

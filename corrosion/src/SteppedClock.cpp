@@ -144,8 +144,11 @@ class SteppedClock {
             if (!m_sim.bonds()->isActive(b)) continue;
             const engine::pbond::Stress s = m_sim.bondStress(b);
             if (s.sigma >= bs.sigmaC[i] || s.tau >= bs.tauC[i]) {
-                m_sim.breakBond(b, engine::FailureCause::StressCorrosion);
-                logger()->debug("clock: t = {} s: bond {} failed by stress corrosion", m_t, b);
+                const engine::FailureCause cause = engine::strengthFailureCause(
+                    s.sigma < bs.sigmaC[i], bs.radius[i], bs.radius0[i]);
+                m_sim.breakBond(b, cause);
+                logger()->debug("clock: t = {} s: bond {} failed at strength ({})", m_t, b,
+                                engine::toString(cause));
             }
         }
     }

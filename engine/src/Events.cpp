@@ -16,4 +16,9 @@ std::string_view toString(FailureCause c) {
     return "unknown";
 }
 
+FailureCause strengthFailureCause(bool shearLimit, double radius, double initialRadius) {
+    if (shearLimit) return FailureCause::Shear;
+    return radius < initialRadius ? FailureCause::StressCorrosion : FailureCause::Tension;
+}
+
 }  // namespace agedem::engine

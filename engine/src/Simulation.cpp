@@ -315,7 +315,7 @@ void Simulation::breakFailingBonds() {
     BondStore& bs = *m_bonds;
     for (const BondIndex b : st.activeBonds) {
         if (!st.bondFail[b]) continue;
-        recordFailure(b, st.bondFail[b] == 1 ? FailureCause::Tension : FailureCause::Shear);
+        recordFailure(b, strengthFailureCause(st.bondFail[b] == 2, bs.radius[b], bs.radius0[b]));
         bs.markBroken(b);
         st.bondFail[b] = 0;
     }
@@ -449,6 +449,7 @@ void Simulation::recordFailure(BondIndex b, FailureCause cause) {
     f.sigma = st.sigma;
     f.tau = st.tau;
     f.radius = bs.radius[b];
+    f.initialRadius = bs.radius0[b];
     f.position = 0.5 * (m_particles.position()[bs.i[b]] + m_particles.position()[bs.j[b]]);
     m_failures.push_back(f);
 }

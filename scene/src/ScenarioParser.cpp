@@ -235,6 +235,12 @@ void parseCorrosion(TableReader& r, corrosion::CorrosionLaw& law) {
     law.beta1 = r.positive("beta1", law.beta1);
     law.beta2 = r.nonNegative("beta2", law.beta2);
     law.activationStress = r.number("activation_stress", law.activationStress);
+    law.allowNegativeActivation = r.boolean("allow_negative_activation", false);
+    if (law.activationStress < 0.0 && !law.allowNegativeActivation)
+        r.reject("activation_stress",
+                 "must be >= 0 Pa (a negative value corrodes bonds in compression; set "
+                 "allow_negative_activation = true to ask for it)",
+                 law.activationStress);
     law.implosionFraction =
         r.inRange("implosion_fraction", law.implosionFraction, 0.0, 1.0, true, true);
     r.rejectUnknown();

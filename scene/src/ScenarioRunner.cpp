@@ -95,12 +95,14 @@ void writeRunOutputs(const ScenarioSpec& spec, const RunResult& run, const fs::p
     writeAtomically(dir / "convergence.csv", conv.str());
 
     std::ostringstream fail;
-    fail << "bond,particle1,particle2,time_s,cause,sigma_Pa,tau_Pa,radius_m,x_m,y_m,z_m\n";
+    fail << "bond,particle1,particle2,time_s,cause,sigma_Pa,tau_Pa,radius_m,x_m,y_m,z_m,"
+            "initial_diameter_m,final_diameter_m\n";
     for (const auto& f : run.failures)
         fail << f.bond << "," << f.particle1 << "," << f.particle2 << "," << fmt(f.time) << ","
              << toString(f.cause) << "," << fmt(f.sigma) << "," << fmt(f.tau) << ","
              << fmt(f.radius) << "," << fmt(f.position.x()) << "," << fmt(f.position.y()) << ","
-             << fmt(f.position.z()) << "\n";
+             << fmt(f.position.z()) << "," << fmt(2.0 * f.initialRadius) << ","
+             << fmt(2.0 * f.radius) << "\n";
     writeAtomically(dir / "failures.csv", fail.str());
 
     std::map<std::string, std::size_t> causes;

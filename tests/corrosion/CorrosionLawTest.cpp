@@ -29,6 +29,12 @@ TEST(CorrosionLaw, ValidateNamesTheParameter) {
     law.activationStress = std::numeric_limits<double>::quiet_NaN();
     EXPECT_THROW(law.validate(), engine::ParameterError);
     EXPECT_NO_THROW(CorrosionLaw{}.validate());
+    // A negative activation stress corrodes bonds in compression: only when asked for.
+    law = CorrosionLaw{};
+    law.activationStress = -1e6;
+    EXPECT_THROW(law.validate(), engine::ParameterError);
+    law.allowNegativeActivation = true;
+    EXPECT_NO_THROW(law.validate());
 }
 
 TEST(CorrosionLaw, RateFollowsEquationOne) {

@@ -113,7 +113,9 @@ std::vector<double> elsClosedForm(const CorrosionLaw& law, std::vector<double> s
 
 TEST(FibreBundle, RandomStrengthsMatchSummedIntervals) {
     const std::size_t n = 100;
-    const CorrosionLaw law = makeLaw(0.0, -1.0);
+    // sigma_a just below 0: every fibre corrodes from t = 0 (a deliberate negative value).
+    CorrosionLaw law = makeLaw(0.0, -1.0);
+    law.allowNegativeActivation = true;
     std::mt19937_64 rng(42);
     std::normal_distribution<double> strength(kSigmaC, 0.2 * kSigmaC);
     CorrodingBonds bonds = makeBonds(n);

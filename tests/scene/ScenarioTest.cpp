@@ -117,6 +117,13 @@ TEST(ScenarioParser, ErrorsNameTheFileAndTheKey) {
     EXPECT_NE(errorOf(replaced(kSmallScene, "eps = 0.1", "eps = 0.1\nrelax_block = -5"))
                   .find("scene.toml: clock.relax_block"),
               std::string::npos);
+    // A negative activation stress (corrosion in compression) only when asked for explicitly.
+    EXPECT_NE(errorOf(replaced(kSmallScene, "activation_stress = 2e6", "activation_stress = -2e6"))
+                  .find("scene.toml: corrosion.activation_stress: must be >= 0"),
+              std::string::npos);
+    EXPECT_EQ(errorOf(replaced(kSmallScene, "activation_stress = 2e6",
+                               "activation_stress = -2e6\nallow_negative_activation = true")),
+              "");
     // Malformed TOML: one line with the file and line number.
     const std::string m = errorOf(replaced(kSmallScene, "[clock]", "[clock"));
     EXPECT_NE(m.find("scene.toml:"), std::string::npos) << m;

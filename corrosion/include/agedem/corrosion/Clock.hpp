@@ -15,18 +15,14 @@
 /// Both clocks first relax at t = 0 (load application) and measure the convergence (servo platen
 /// displacement along its normal) from that equilibrium. Units: SI (s, m, N, Pa).
 ///
-/// Failure causes. Bonds the engine breaks during a relaxation keep the engine's mechanical cause
-/// (Tension / Shear). Bonds the clock breaks get StressCorrosion (strength met by the bond's own
-/// shrinking section) or Implosion (Rb < lambda_imp Rb0, docs/physics.md, "Corrosion law"):
-///   - event clock: every bond the integrator reports (its root functions, docs/physics.md,
-///     "Event clock");
-///   - stepped clock: imploded bonds after stepCorrosion, and any intact bond whose stress at the
-///     new radius and the *unchanged* geometry (before any motion) meets its strength, checked
-///     before the relaxation. With the engine's total formulation (and in PSC) a corrosion step
-///     never raises a bond's own stress at frozen geometry (axial stress unchanged, bending stress
-///     x beta), so that check rarely fires: in the stepped clock the failures that corrosion
-///     causes show up mostly as Tension / Shear during the post-step relaxation, exactly as in
-///     PSC, whose scheme is kept unchanged (it is the reference peer).
+/// Failure causes (docs/physics.md, "Failure causes"). Whoever breaks a bond at a strength limit
+/// (the engine in a relaxation, the event clock at an integrator root, the stepped clock's
+/// post-step check) labels it with engine::strengthFailureCause: Shear at the shear strength,
+/// StressCorrosion at the tensile strength of a corroded bond, Tension at that of an intact-size
+/// bond. Implosion (Rb < lambda_imp Rb0) is the clocks' own. So the same failure gets the same
+/// label in both clocks, although the stepped clock finds most of them in the relaxation after
+/// a step (with the total formulation a corrosion step never raises a bond's stress at frozen
+/// geometry) and the event clock at the root.
 
 #include <agedem/corrosion/CorrosionLaw.hpp>
 #include <agedem/corrosion/DiameterIntegrator.hpp>

@@ -20,8 +20,12 @@ namespace agedem::corrosion {
 struct CorrosionLaw {
     double beta1 = 1e-12;             ///< rate prefactor, m/s (> 0)
     double beta2 = 20.0;              ///< stress sensitivity, dimensionless (>= 0)
-    double activationStress = 0.0;    ///< sigma_a, Pa (finite; tension-positive)
+    double activationStress = 0.0;    ///< sigma_a, Pa (finite; tension-positive; >= 0 unless
+                                      ///< allowNegativeActivation)
     double implosionFraction = 0.01;  ///< lambda_imp, dimensionless, in (0, 1) (psc.fis: 0.01)
+    /// sigma_a < 0 corrodes bonds in compression; accepted only when asked for explicitly
+    /// (docs/physics.md, "Corrosion law").
+    bool allowNegativeActivation = false;
 
     /// Throws engine::ParameterError naming the offending parameter, e.g.
     /// "corrosion.beta1: must be > 0, got -1".

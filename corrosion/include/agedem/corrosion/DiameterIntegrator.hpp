@@ -85,13 +85,13 @@ struct CorrosionFailure {
     /// The bond was corroding: its own shrinking section took it to the limit. False for a
     /// watched bond overloaded by the load shed elsewhere (a coupled load model).
     bool corroding = true;
-    /// Cause to log in engine::BondFailure: Implosion; StressCorrosion for a corroding bond;
-    /// Tension / Shear for a watched bond (a mechanical overload, predicted in time).
+    double diameter0 = 0.0;  ///< D at bonding, m
+    /// Cause to log in engine::BondFailure: Implosion, else engine::strengthFailureCause (the
+    /// rule the engine applies to the same failure in a relaxation, docs/physics.md, "Failure
+    /// causes").
     engine::FailureCause cause() const {
         if (limit == FailureLimit::Implosion) return engine::FailureCause::Implosion;
-        if (corroding) return engine::FailureCause::StressCorrosion;
-        return limit == FailureLimit::Shear ? engine::FailureCause::Shear
-                                            : engine::FailureCause::Tension;
+        return engine::strengthFailureCause(limit == FailureLimit::Shear, diameter, diameter0);
     }
 };
 
