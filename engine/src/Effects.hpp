@@ -59,6 +59,14 @@ void applyWallIncrements(State& st, const ParticleStore& ps, double dt);
 void addGravity(const State& st, const ParticleStore& ps, std::vector<Vec3>& force);
 void addAppliedLoads(const State& st, std::vector<Vec3>& force, std::vector<Vec3>& torque);
 
+// ---- lateral pressure on a cylinder side (effects/LateralPressure.cpp) -------------------------
+
+/// Chooses the carrier particles of the side cells and their areas (docs/physics.md, "Lateral
+/// pressure").
+void assignLateralCarriers(State& st, const ParticleStore& ps);
+/// Adds the inward pressure force of every carrier.
+void addLateralPressure(const State& st, const ParticleStore& ps, std::vector<Vec3>& force);
+
 // ---- servo platen (effects/Servo.cpp) ----------------------------------------------------------
 
 /// Sets the servo wall's velocity for the next step from its force error.

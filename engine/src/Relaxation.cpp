@@ -11,6 +11,24 @@
 
 namespace agedem::engine {
 
+Eigen::Matrix3d Simulation::interactionStress(double volume) const {
+    requirePositive("stress.volume", volume);
+    const detail::State& st = *m_state;
+    const auto& pos = m_particles.position();
+    Eigen::Matrix3d sum = Eigen::Matrix3d::Zero();
+    // Love-Weber: the mean stress of a granular volume is the sum over its internal
+    // interactions of force (x) branch vector over the volume (docs/physics.md, "Lateral
+    // pressure"). Force on j and branch i -> j: a compressive pair gives a negative stress.
+    if (m_bonds)
+        for (const BondIndex b : st.activeBonds)
+            sum += st.bondForceJ[b] * (pos[m_bonds->j[b]] - pos[m_bonds->i[b]]).transpose();
+    for (std::size_t k = 0; k < st.pairNormal.size(); ++k) {
+        if (st.pairNormal[k] <= 0.0) continue;
+        sum += st.pairForceJ[k] * (pos[st.pairJ[k]] - pos[st.pairI[k]]).transpose();
+    }
+    return -0.5 * (sum + sum.transpose()) / volume;
+}
+
 Diagnostics Simulation::diagnostics() const {
     Diagnostics d;
     const detail::State& st = *m_state;

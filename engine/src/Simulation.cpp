@@ -175,6 +175,40 @@ double Simulation::servoError() const {
     return std::abs(m_state->walls[s.wall].force - s.targetForce) / s.targetForce;
 }
 
+void Simulation::enableLateralPressure(const LateralPressure& lateral) {
+    requirePositive("lateral.radius", lateral.radius);
+    requireFinite("lateral.pressure", lateral.pressure);
+    if (!(lateral.shellDepth >= 0.0))
+        throw ParameterError(rejection("lateral.shellDepth", "must be >= 0 (m)",
+                                       lateral.shellDepth));
+    m_state->lateral = lateral;
+    m_state->setUp = false;
+}
+
+double Simulation::lateralForce() const {
+    const State& st = *m_state;
+    return st.lateral ? std::abs(st.lateral->pressure) * st.lateralArea : 0.0;
+}
+
+double Simulation::lateralArea() const {
+    return m_state->lateralArea;
+}
+
+std::vector<std::pair<ParticleIndex, Vec3>> Simulation::lateralLoads() const {
+    const State& st = *m_state;
+    std::vector<std::pair<ParticleIndex, Vec3>> out;
+    const auto& pos = m_particles.position();
+    for (std::size_t k = 0; k < st.lateralCarrier.size(); ++k) {
+        const ParticleIndex p = st.lateralCarrier[k];
+        const Vec3 q(pos[p].x() - st.lateral->axisPoint.x(), pos[p].y() - st.lateral->axisPoint.y(),
+                     0.0);
+        const double rho = q.norm();
+        out.emplace_back(p, rho > 0.0 ? Vec3(-(st.lateralCarrierMagnitude[k] / rho) * q)
+                                      : Vec3(Vec3::Zero()));
+    }
+    return out;
+}
+
 void Simulation::setGravity(const Vec3& g) {
     for (int d = 0; d < 3; ++d) requireFinite("gravity", g[d]);
     m_state->gravity = g;
@@ -265,6 +299,7 @@ void Simulation::setup() {
     st.pairShear.clear();
     detail::rebuildNeighbours(st, m_particles);
     detail::refreshInertia(st, m_particles, m_bonds.get(), m_integrator);
+    if (st.lateral) detail::assignLateralCarriers(st, m_particles);
     st.unbalanced.assign(n, 0.0);
     if (st.implicit.solver) st.implicit.solver->invalidate();
     st.setUp = true;
@@ -301,6 +336,7 @@ void Simulation::computeForces() {
     if (!st.walls.empty()) detail::addWallLoads(st, m_particles, force, torque);
     if (st.hasGravity) detail::addGravity(st, m_particles, force);
     detail::addAppliedLoads(st, force, torque);
+    if (st.lateral) detail::addLateralPressure(st, m_particles, force);
 
     // Unbalanced load per particle: force plus torque over the radius (a force-equivalent), so
     // that a pure moment load is not mistaken for equilibrium.
@@ -482,6 +518,7 @@ std::vector<std::string> Simulation::effects() const {
     if (m_state->servo) out.push_back("servo");
     if (m_state->hasGravity) out.push_back("gravity");
     if (!m_state->loads.empty()) out.push_back("loads");
+    if (m_state->lateral) out.push_back("lateral");
     return out;
 }
 

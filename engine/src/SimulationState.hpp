@@ -172,6 +172,12 @@ struct State {
     };
     std::vector<AppliedLoad> loads;
 
+    // Lateral pressure on a cylinder side (only when enabled; carriers chosen at setup()).
+    std::optional<LateralPressure> lateral;
+    std::vector<ParticleIndex> lateralCarrier;
+    std::vector<double> lateralCarrierMagnitude;  // N per carrier (towards the axis)
+    double lateralArea = 0.0;                // m^2, summed
+
     // Integration.
     std::vector<double> invMass, invInertia;  // scaled (or physical) inverses; 0 = fixed
     std::vector<double> unbalanced;           // |F| per particle at the last evaluation

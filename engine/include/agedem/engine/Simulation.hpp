@@ -149,6 +149,17 @@ class Simulation {
     /// Relative servo force error |F_wall - F_target| / F_target.
     double servoError() const;
 
+    /// Adds the lateral-pressure effect (a traction on the side of a z-cylinder); carriers are
+    /// chosen at setup(). Throws ParameterError for a non-positive radius or non-finite pressure.
+    void enableLateralPressure(const LateralPressure& lateral);
+    /// Summed magnitude of the lateral-pressure forces, N (pressure x loaded side area); 0
+    /// without the effect.
+    double lateralForce() const;
+    /// Side area that carries the lateral pressure, m^2 (set at setup()).
+    double lateralArea() const;
+    /// The lateral-pressure force of every carrier particle (storage index, N).
+    std::vector<std::pair<ParticleIndex, Vec3>> lateralLoads() const;
+
     void setGravity(const Vec3& g);  ///< m/s^2; (0,0,0) disables the effect
     /// Constant external force (N) and torque (N m) on particle p (adds an applied-load effect).
     void applyLoad(ParticleIndex p, const Vec3& force, const Vec3& torque = Vec3::Zero());
@@ -168,6 +179,11 @@ class Simulation {
     /// Relaxes to equilibrium (and servo target, when a servo exists).
     RelaxResult relax(const RelaxSettings& settings);
     Diagnostics diagnostics() const;
+    /// Volume-averaged stress of the particle interactions (bonds and particle contacts) over
+    /// `volume` (m^3, > 0), Pa, tension-positive: sigma = -(1/V) sum_c f_c (x) l_c, f_c the force
+    /// on the second particle, l_c the branch vector to it (Love-Weber; docs/physics.md,
+    /// "Lateral pressure"). Uses the last force evaluation.
+    Eigen::Matrix3d interactionStress(double volume) const;
 
     /// Physical time, s. Only the corrosion clocks move it.
     double time() const { return m_time; }

@@ -45,4 +45,19 @@ struct ServoSettings {
     double tolerance = 1e-3;   ///< relative force error accepted at equilibrium (> 0)
 };
 
+/// A uniform normal traction on the side of a z-cylinder (docs/physics.md, "Lateral pressure"):
+/// the paper's lateral boundary condition sigma_tt on the nominal-contact disk. The side is
+/// divided into cells about one mean particle diameter square; in each cell the outermost
+/// particle carries the cell's share `pressure x cell area`, pushed towards the axis through its
+/// current position (a follower load). Carriers are chosen at set-up.
+struct LateralPressure {
+    Vec3 axisPoint = Vec3::Zero();  ///< a point of the cylinder axis (the axis is along z), m
+    double radius = 0.0;            ///< side radius R, m (> 0)
+    /// Pa, compression-positive: > 0 pushes the side towards the axis (paper Table 5 sign).
+    double pressure = 0.0;
+    /// Only particles whose outer edge reaches within this distance of the side carry load, m
+    /// (0 = two mean particle diameters).
+    double shellDepth = 0.0;
+};
+
 }  // namespace agedem::engine

@@ -44,9 +44,10 @@ inline void buildBondedBlock(engine::Simulation& sim, int nx, int ny, int nz, do
 }
 
 /// Adds a fixed base wall at z = 0 and a servo lid just above the highest particle (wall 1),
-/// holding `target` N (compressive) within 1e-4; speed cap 1e-3 r per step.
+/// holding `target` N (compressive) within 1e-4; speed cap 1e-3 r per step. Wall friction
+/// `friction` (the base gets `baseFriction` when that is >= 0).
 inline void addServoPlatens(engine::Simulation& sim, double r, double target,
-                            double friction = 0.5) {
+                            double friction = 0.5, double baseFriction = -1.0) {
     using engine::Vec3;
     engine::ContactMaterial wm;
     wm.youngsModulus = 70e9;
@@ -54,7 +55,9 @@ inline void addServoPlatens(engine::Simulation& sim, double r, double target,
     engine::Wall bottom;
     bottom.point = Vec3(0, 0, 0);
     bottom.normal = Vec3::UnitZ();
-    sim.addWall(bottom, wm);
+    engine::ContactMaterial bm = wm;
+    if (baseFriction >= 0.0) bm.friction = baseFriction;
+    sim.addWall(bottom, bm);
     double top = 0.0;
     for (const auto& x : sim.particles().position()) top = std::max(top, x.z());
     engine::Wall lid;
