@@ -473,6 +473,12 @@ pbond::Stress Simulation::bondStress(BondIndex b) const {
     return pbond::stressFromDeformation(bondDeformation(b), bs.radius[b], bs.knBar[b], bs.ksBar[b]);
 }
 
+pbond::Loads Simulation::bondLoads(BondIndex b) const {
+    const BondStore& bs = *m_bonds;
+    if (!bs.isActive(b)) return {0.0, 0.0, 0.0, 0.0};
+    return pbond::loadsFromDeformation(bondDeformation(b), bs.radius[b], bs.knBar[b], bs.ksBar[b]);
+}
+
 std::vector<std::string> Simulation::effects() const {
     std::vector<std::string> out;
     if (m_bonds) out.push_back("bonds");

@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <numbers>
 
 using namespace agedem::engine;
@@ -160,4 +161,32 @@ TEST(ParallelBond, ShrinkingRadiusKeepsAxialStressAndScalesForce) {
     p->sim.computeForces();
     EXPECT_NEAR(p->sim.particles().force()[1].norm(), 0.25 * f0, 1e-9 * f0);
     EXPECT_NEAR(p->sim.bondStress(p->bond).sigma, s0, 1e-9 * s0);
+}
+
+// bondLoads reports the loads the force loop applied (outputs draw force chains from it): an
+// opening plus a shear gives Fn and |Fs| equal to the forces the particle feels; a broken bond
+// carries nothing.
+TEST(ParallelBond, LoadsAreTheAppliedForcesAndVanishWhenBroken) {
+    auto p = makePair();
+    const double dn = 1e-9, ds = 1e-10;  // opening and shear displacement, m
+    impose(*p, Vec3(dn, ds, 0), Vec3::Zero());
+    const Vec3 f1 = p->sim.particles().force()[1];
+    // Split the force on particle 1 along the (slightly rotated) bond axis and across it.
+    const auto& x = p->sim.particles().position();
+    const Vec3 n = (x[1] - x[0]).normalized();
+    const pbond::Loads l = p->sim.bondLoads(p->bond);
+    EXPECT_NEAR(l.fn, -f1.dot(n), 1e-9 * l.fn);
+    EXPECT_NEAR(l.fn, p->knBar * p->sec.area * dn, 1e-6 * l.fn);
+    EXPECT_NEAR(l.fs, (f1 - f1.dot(n) * n).norm(), 1e-6 * l.fs);
+    EXPECT_NEAR(l.fs, p->ksBar * p->sec.area * ds, 1e-6 * l.fs);
+    const pbond::Stress s = pbond::stressFromLoads(l.fn, l.fs, l.mt, l.mb, kR);
+    const pbond::Stress st = p->sim.bondStress(p->bond);
+    EXPECT_NEAR(s.sigma, st.sigma, 1e-9 * st.sigma);
+    EXPECT_NEAR(s.tau, st.tau, 1e-9 * st.tau);
+    p->sim.breakBond(p->bond, FailureCause::Tension);
+    const pbond::Loads z = p->sim.bondLoads(p->bond);
+    EXPECT_EQ(z.fn, 0.0);
+    EXPECT_EQ(z.fs, 0.0);
+    EXPECT_EQ(z.mt, 0.0);
+    EXPECT_EQ(z.mb, 0.0);
 }

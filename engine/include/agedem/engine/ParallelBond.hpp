@@ -43,6 +43,22 @@ inline Stress stressFromDeformation(const Deformation& d, double rb, double knBa
     return {knBar * (d.un + d.bend * rb), ksBar * (d.us + d.twist * rb)};
 }
 
+/// Loads a bond carries (P&C 2004 parallel-bond law in total form, moment-contribution 1).
+struct Loads {
+    double fn;  ///< normal force kn A un, N (tension-positive)
+    double fs;  ///< |shear force| ks A |us|, N
+    double mt;  ///< |twisting moment| ks J |theta_t|, N m
+    double mb;  ///< |bending moment| kn I |theta_b|, N m
+};
+
+/// Loads of a bond of radius rb (m) with stiffnesses knBar, ksBar (Pa/m) under a deformation:
+/// the same magnitudes the bond force loop applies to its two particles.
+inline Loads loadsFromDeformation(const Deformation& d, double rb, double knBar, double ksBar) {
+    const Section s = section(rb);
+    return {knBar * s.area * d.un, ksBar * s.area * d.us, ksBar * s.polar * d.twist,
+            knBar * s.inertia * d.bend};
+}
+
 /// Stresses of a bond of radius rb carrying fixed loads (tension-positive Fn, |Mb|, |Fs|, |Mt|).
 inline Stress stressFromLoads(double fn, double fs, double mt, double mb, double rb) {
     const Section s = section(rb);

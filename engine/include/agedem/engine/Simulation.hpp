@@ -183,6 +183,9 @@ class Simulation {
     /// Current deformation and stresses of bond b (from the last force evaluation's geometry).
     pbond::Deformation bondDeformation(BondIndex b) const;
     pbond::Stress bondStress(BondIndex b) const;
+    /// Loads bond b carries at its current deformation (all zero for a broken bond), for
+    /// outputs such as force chains.
+    pbond::Loads bondLoads(BondIndex b) const;
 
     /// Names of the effects this simulation runs, in evaluation order ("bonds", "contacts",
     /// "walls", "servo", "gravity", "loads"). Effects not listed allocate nothing and run no loop.
