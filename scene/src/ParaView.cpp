@@ -91,8 +91,10 @@ class VtuWriter {
     std::string text() const {
         std::string s;
         s += "<?xml version=\"1.0\"?>\n";
-        s += "<VTKFile type=\"UnstructuredGrid\" version=\"1.0\" byte_order=\"LittleEndian\" "
-             "header_type=\"UInt64\">\n";
+        // Version 0.1 of the XML format: the one every VTK and ParaView release reads (the ASCII
+        // arrays need none of the later versions' binary headers).
+        s += "<VTKFile type=\"UnstructuredGrid\" version=\"0.1\" "
+             "byte_order=\"LittleEndian\">\n";
         s += "  <UnstructuredGrid>\n";
         s += "    <Piece NumberOfPoints=\"" + std::to_string(pointCount()) + "\" NumberOfCells=\"" +
              std::to_string(cellCount()) + "\">\n";

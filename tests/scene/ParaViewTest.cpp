@@ -284,14 +284,19 @@ TEST(ParaView, BondsFileMarksABreakWithoutALoggedFailureAsUnknown) {
     EXPECT_EQ(v.cellData.at("cause").values[0], scene::kCauseUnknown);
 }
 
-TEST(ParaView, BondsFileOfASimulationWithoutBondsHasNoCells) {
+TEST(ParaView, ASimulationWithoutBondsOrContactsWritesEmptyGrids) {
     engine::Simulation sim;
     sim.particles().add(Vec3::Zero(), kR, 2650);
-    const fs::path f = tempDir("bonds_none") / "bonds.vtu";
-    scene::writeBondsVtu(sim, f);
-    const Vtu v = Vtu::read(f);
-    EXPECT_EQ(v.points, 1u);
-    EXPECT_EQ(v.cells, 0u);
+    sim.computeForces();
+    const fs::path dir = tempDir("empty");
+    scene::writeBondsVtu(sim, dir / "bonds.vtu");
+    const Vtu b = Vtu::read(dir / "bonds.vtu");
+    EXPECT_EQ(b.points, 1u);
+    EXPECT_EQ(b.cells, 0u);
+    scene::writeContactsVtu(sim, dir / "contacts.vtu");
+    const Vtu c = Vtu::read(dir / "contacts.vtu");
+    EXPECT_EQ(c.points, 0u);
+    EXPECT_EQ(c.cells, 0u);
 }
 
 TEST(ParaView, ContactsFileHoldsEveryTouchingContact) {
