@@ -178,7 +178,9 @@ TEST(ParallelBond, LoadsAreTheAppliedForcesAndVanishWhenBroken) {
     EXPECT_NEAR(l.fn, -f1.dot(n), 1e-9 * l.fn);
     EXPECT_NEAR(l.fn, p->knBar * p->sec.area * dn, 1e-6 * l.fn);
     EXPECT_NEAR(l.fs, (f1 - f1.dot(n) * n).norm(), 1e-6 * l.fs);
-    EXPECT_NEAR(l.fs, p->ksBar * p->sec.area * ds, 1e-6 * l.fs);
+    // The closed form to the first order: the opening, seen in the rotated bond plane, takes
+    // dn ds / (2 R) off the shear displacement (a relative 5e-5 here).
+    EXPECT_NEAR(l.fs, p->ksBar * p->sec.area * ds, 1e-4 * l.fs);
     const pbond::Stress s = pbond::stressFromLoads(l.fn, l.fs, l.mt, l.mb, kR);
     const pbond::Stress st = p->sim.bondStress(p->bond);
     EXPECT_NEAR(s.sigma, st.sigma, 1e-9 * st.sigma);
