@@ -18,6 +18,10 @@
 
 namespace agedem::engine {
 
+namespace detail {
+struct StateIo;  // checkpoint serialization (engine/src/Serialization.cpp)
+}
+
 enum class BondState : std::uint8_t { Active = 0, Broken = 1 };
 
 /// Stiffness and size of a new bond (strengths are per bond, see StrengthDistribution). Stiffness
@@ -64,6 +68,7 @@ class BondStore {
     std::vector<BondState> state;
 
   private:
+    friend struct detail::StateIo;
     std::size_t m_activeCount = 0;
     BondId m_nextId = 0;
 };

@@ -7,6 +7,10 @@
 
 namespace agedem::engine {
 
+namespace detail {
+struct StateIo;  // checkpoint serialization (engine/src/Serialization.cpp)
+}
+
 /// Structure-of-arrays particle storage. Every array has size() entries; index i of every
 /// array describes the same particle. Vectors are Eigen 3-vectors stored contiguously.
 class ParticleStore {
@@ -54,6 +58,7 @@ class ParticleStore {
     ParticleIndex indexOf(ParticleId pid) const;
 
   private:
+    friend struct detail::StateIo;
     std::vector<ParticleId> m_id;
     std::vector<Vec3> m_position, m_velocity, m_angularVelocity, m_force, m_torque;
     std::vector<double> m_radius, m_mass, m_inertia;

@@ -17,6 +17,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <iosfwd>
 #include <memory>
 #include <optional>
 #include <string>
@@ -27,6 +28,7 @@ namespace agedem::engine {
 namespace detail {
 struct State;             // private state of a Simulation (engine/src/SimulationState.hpp)
 class QuasiStaticSolver;  // implicit equilibrium (engine/src/QuasiStaticSolver.hpp)
+struct StateIo;           // checkpoint serialization (engine/src/Serialization.cpp)
 }  // namespace detail
 
 struct IntegratorSettings {
@@ -114,6 +116,17 @@ class Simulation {
     /// application between its runs this way).
     Simulation clone() const;
 
+    /// Writes the whole state that clone() copies as a versioned binary record
+    /// (docs/checkpoints.md, "Simulation state"): set-up, particles, bonds with their histories,
+    /// contact and wall histories, servo, loads, integrator settings, time, failure log and
+    /// counters. The implicit solver's factor is not written: a loaded simulation refactors at
+    /// its first implicit solve (docs/checkpoints.md, "What resumes bit for bit").
+    void saveState(std::ostream& os) const;
+    /// Reads a record written by saveState(). Continuing the result is bit-for-bit continuing
+    /// the simulation that was saved (damped relaxation). Throws ParameterError
+    /// ("checkpoint: ...") on a truncated, corrupt or foreign stream or an unknown version.
+    static Simulation loadState(std::istream& is);
+
     // ---- set-up (before setup() or between runs) ----
     ParticleStore& particles() { return m_particles; }
     const ParticleStore& particles() const { return m_particles; }
@@ -200,6 +213,7 @@ class Simulation {
 
   private:
     friend class detail::QuasiStaticSolver;
+    friend struct detail::StateIo;
     Simulation(const Simulation& other);
     RelaxResult relaxDamped(const RelaxSettings& settings);
     /// The unbalanced-force ratio of `kind` at the last force evaluation; false if non-finite.

@@ -1,0 +1,368 @@
+/// Simulation::saveState / loadState: the whole state clone() copies, as a versioned binary
+/// record (docs/checkpoints.md, "Simulation state"). Every field of detail::State is written,
+/// derived ones (neighbour lists, incidence lists, scaled inertias, the last force evaluation)
+/// included: rebuilding them would reorder nothing but could change the cycle at which the next
+/// neighbour rebuild happens, and a resumed run must continue bit for bit.
+///
+/// A new field of State, ParticleStore or BondStore needs one line in each of write() and
+/// read() below and a version bump.
+
+#include "SimulationState.hpp"
+
+#include <agedem/engine/BinaryIo.hpp>
+#include <agedem/engine/Simulation.hpp>
+
+#include <istream>
+#include <ostream>
+
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
+namespace agedem::engine {
+
+namespace detail {
+
+namespace {
+
+constexpr std::uint64_t kMagic = 0x5453444d45474141ull;  // "AAGEMDST" read little-endian
+constexpr std::uint64_t kVersion = 1;
+constexpr std::uint64_t kEndTag = 0x444e45ull;  // "END"
+
+void writeMaterial(BinaryWriter& w, const ContactMaterial& m) {
+    w.f64(m.youngsModulus);
+    w.f64(m.stiffnessRatio);
+    w.f64(m.friction);
+}
+ContactMaterial readMaterial(BinaryReader& r) {
+    ContactMaterial m;
+    m.youngsModulus = r.f64();
+    m.stiffnessRatio = r.f64();
+    m.friction = r.f64();
+    return m;
+}
+
+void writeIncidence(BinaryWriter& w, const Incidence& inc) {
+    w.vector(inc.start);
+    w.vector(inc.entries);
+}
+Incidence readIncidence(BinaryReader& r) {
+    Incidence inc;
+    inc.start = r.vector<std::uint32_t>();
+    inc.entries = r.vector<std::uint32_t>();
+    return inc;
+}
+
+}  // namespace
+
+struct StateIo {
+    static void write(const Simulation& sim, BinaryWriter& w) {
+        w.u64(kMagic);
+        w.u64(kVersion);
+
+        const IntegratorSettings& is = sim.m_integrator;
+        w.f64(is.dt);
+        w.boolean(is.densityScaling);
+        w.f64(is.localDamping);
+        w.f64(is.massSafety);
+        w.f64(is.skinFraction);
+        w.i64(is.threads);
+        w.f64(sim.m_time);
+        w.u64(sim.m_bondEvaluations);
+        w.u64(sim.m_cycles);
+
+        const ParticleStore& ps = sim.m_particles;
+        w.vector(ps.m_id);
+        w.vector(ps.m_position);
+        w.vector(ps.m_velocity);
+        w.vector(ps.m_angularVelocity);
+        w.vector(ps.m_force);
+        w.vector(ps.m_torque);
+        w.vector(ps.m_radius);
+        w.vector(ps.m_mass);
+        w.vector(ps.m_inertia);
+        w.vector(ps.m_fixed);
+        w.i64(ps.m_nextId);
+
+        w.boolean(sim.m_bonds != nullptr);
+        if (sim.m_bonds) {
+            const BondStore& bs = *sim.m_bonds;
+            w.vector(bs.id);
+            w.vector(bs.i);
+            w.vector(bs.j);
+            w.vector(bs.radius);
+            w.vector(bs.radius0);
+            w.vector(bs.knBar);
+            w.vector(bs.ksBar);
+            w.vector(bs.sigmaC);
+            w.vector(bs.tauC);
+            w.vector(bs.restLength);
+            w.vector(bs.shear);
+            w.vector(bs.twist);
+            w.vector(bs.bend);
+            w.vector(bs.normal);
+            w.vector(bs.state);
+            w.u64(bs.m_activeCount);
+            w.i64(bs.m_nextId);
+        }
+
+        w.u64(sim.m_failures.size());
+        for (const BondFailure& f : sim.m_failures) {
+            w.i64(f.bond);
+            w.i64(f.particle1);
+            w.i64(f.particle2);
+            w.f64(f.time);
+            w.item(f.cause);
+            w.f64(f.sigma);
+            w.f64(f.tau);
+            w.f64(f.radius);
+            w.vec3(f.position);
+        }
+
+        const State& st = *sim.m_state;
+        w.boolean(st.setUp);
+        w.f64(st.dt);
+        w.vector(st.activeBonds);
+        w.boolean(st.activeBondsDirty);
+        w.vector(st.bondForceJ);
+        w.vector(st.bondTorqueI);
+        w.vector(st.bondTorqueJ);
+        w.boolean(st.deferFailures);
+        w.u64(st.pendingFailures);
+        w.vector(st.bondFail);
+        writeIncidence(w, st.bondIncidence);
+        w.u64(st.bondIncidenceSize);
+
+        w.boolean(st.contactMaterial.has_value());
+        if (st.contactMaterial) writeMaterial(w, *st.contactMaterial);
+        w.vector(st.pairI);
+        w.vector(st.pairJ);
+        w.vector(st.pairShear);
+        w.vector(st.pairForceJ);
+        w.vector(st.pairTorqueI);
+        w.vector(st.pairTorqueJ);
+        w.vector(st.pairNormal);
+        writeIncidence(w, st.pairIncidence);
+        w.vector(st.refPosition);
+        w.f64(st.skin);
+
+        w.u64(st.walls.size());
+        for (const State::WallData& wd : st.walls) {
+            w.vec3(wd.wall.point);
+            w.vec3(wd.wall.normal);
+            w.vec3(wd.wall.velocity);
+            writeMaterial(w, wd.material);
+            w.vec3(wd.refPoint);
+            w.vector(wd.shear);
+            w.vector(wd.normalForce);
+            w.f64(wd.force);
+            w.f64(wd.stiffness);
+            w.f64(wd.reachStiffness);
+        }
+
+        w.boolean(st.servo.has_value());
+        if (st.servo) {
+            const ServoSettings& s = *st.servo;
+            w.item(s.mode);
+            w.u64(s.wall);
+            w.f64(s.targetForce);
+            w.f64(s.gainFactor);
+            w.f64(s.maxSpeed);
+            w.f64(s.tolerance);
+        }
+        w.vec3(st.gravity);
+        w.boolean(st.hasGravity);
+        w.u64(st.loads.size());
+        for (const State::AppliedLoad& l : st.loads) {
+            w.u64(l.p);
+            w.vec3(l.force);
+            w.vec3(l.torque);
+        }
+
+        w.vector(st.invMass);
+        w.vector(st.invInertia);
+        w.vector(st.unbalanced);
+        w.boolean(st.forcesCurrent);
+        w.u64(kEndTag);
+        if (!w.good())
+            throw ParameterError("checkpoint: the simulation state could not be written");
+    }
+
+    static Simulation read(BinaryReader& r) {
+        if (r.u64() != kMagic) throw ParameterError("checkpoint: not an agedem simulation state");
+        const std::uint64_t version = r.u64();
+        if (version != kVersion)
+            throw ParameterError("checkpoint: simulation state version " + std::to_string(version) +
+                                 " (this agedem reads version " + std::to_string(kVersion) + ")");
+        Simulation sim;
+        IntegratorSettings& is = sim.m_integrator;
+        is.dt = r.f64();
+        is.densityScaling = r.boolean();
+        is.localDamping = r.f64();
+        is.massSafety = r.f64();
+        is.skinFraction = r.f64();
+        is.threads = static_cast<int>(r.i64());
+        sim.m_time = r.f64();
+        sim.m_bondEvaluations = r.u64();
+        sim.m_cycles = r.u64();
+
+        ParticleStore& ps = sim.m_particles;
+        ps.m_id = r.vector<ParticleId>();
+        ps.m_position = r.vector<Vec3>();
+        ps.m_velocity = r.vector<Vec3>();
+        ps.m_angularVelocity = r.vector<Vec3>();
+        ps.m_force = r.vector<Vec3>();
+        ps.m_torque = r.vector<Vec3>();
+        ps.m_radius = r.vector<double>();
+        ps.m_mass = r.vector<double>();
+        ps.m_inertia = r.vector<double>();
+        ps.m_fixed = r.vector<std::uint8_t>();
+        ps.m_nextId = r.i64();
+        const std::size_t n = ps.m_id.size();
+        for (const std::size_t size :
+             {ps.m_position.size(), ps.m_velocity.size(), ps.m_angularVelocity.size(),
+              ps.m_force.size(), ps.m_torque.size(), ps.m_radius.size(), ps.m_mass.size(),
+              ps.m_inertia.size(), ps.m_fixed.size()})
+            if (size != n) throw ParameterError("checkpoint: malformed particle arrays");
+
+        if (r.boolean()) {
+            sim.m_bonds = std::make_unique<BondStore>();
+            BondStore& bs = *sim.m_bonds;
+            bs.id = r.vector<BondId>();
+            bs.i = r.vector<ParticleIndex>();
+            bs.j = r.vector<ParticleIndex>();
+            bs.radius = r.vector<double>();
+            bs.radius0 = r.vector<double>();
+            bs.knBar = r.vector<double>();
+            bs.ksBar = r.vector<double>();
+            bs.sigmaC = r.vector<double>();
+            bs.tauC = r.vector<double>();
+            bs.restLength = r.vector<double>();
+            bs.shear = r.vector<Vec3>();
+            bs.twist = r.vector<double>();
+            bs.bend = r.vector<Vec3>();
+            bs.normal = r.vector<Vec3>();
+            bs.state = r.vector<BondState>();
+            bs.m_activeCount = r.u64();
+            bs.m_nextId = r.i64();
+            const std::size_t nb = bs.id.size();
+            for (const std::size_t size :
+                 {bs.i.size(), bs.j.size(), bs.radius.size(), bs.radius0.size(), bs.knBar.size(),
+                  bs.ksBar.size(), bs.sigmaC.size(), bs.tauC.size(), bs.restLength.size(),
+                  bs.shear.size(), bs.twist.size(), bs.bend.size(), bs.normal.size(),
+                  bs.state.size()})
+                if (size != nb) throw ParameterError("checkpoint: malformed bond arrays");
+            for (std::size_t b = 0; b < nb; ++b)
+                if (bs.i[b] >= n || bs.j[b] >= n)
+                    throw ParameterError("checkpoint: malformed bond arrays");
+        }
+
+        const std::uint64_t nf = r.u64();
+        for (std::uint64_t k = 0; k < nf; ++k) {
+            BondFailure f;
+            f.bond = r.i64();
+            f.particle1 = r.i64();
+            f.particle2 = r.i64();
+            f.time = r.f64();
+            f.cause = r.item<FailureCause>();
+            f.sigma = r.f64();
+            f.tau = r.f64();
+            f.radius = r.f64();
+            f.position = r.vec3();
+            sim.m_failures.push_back(f);
+        }
+
+        State& st = *sim.m_state;
+        st.setUp = r.boolean();
+        st.dt = r.f64();
+        st.activeBonds = r.vector<BondIndex>();
+        st.activeBondsDirty = r.boolean();
+        st.bondForceJ = r.vector<Vec3>();
+        st.bondTorqueI = r.vector<Vec3>();
+        st.bondTorqueJ = r.vector<Vec3>();
+        st.deferFailures = r.boolean();
+        st.pendingFailures = r.u64();
+        st.bondFail = r.vector<std::uint8_t>();
+        st.bondIncidence = readIncidence(r);
+        st.bondIncidenceSize = r.u64();
+
+        if (r.boolean()) st.contactMaterial = readMaterial(r);
+        st.pairI = r.vector<ParticleIndex>();
+        st.pairJ = r.vector<ParticleIndex>();
+        st.pairShear = r.vector<Vec3>();
+        st.pairForceJ = r.vector<Vec3>();
+        st.pairTorqueI = r.vector<Vec3>();
+        st.pairTorqueJ = r.vector<Vec3>();
+        st.pairNormal = r.vector<double>();
+        st.pairIncidence = readIncidence(r);
+        st.refPosition = r.vector<Vec3>();
+        st.skin = r.f64();
+
+        const std::uint64_t nw = r.u64();
+        for (std::uint64_t k = 0; k < nw; ++k) {
+            State::WallData wd;
+            wd.wall.point = r.vec3();
+            wd.wall.normal = r.vec3();
+            wd.wall.velocity = r.vec3();
+            wd.material = readMaterial(r);
+            wd.refPoint = r.vec3();
+            wd.shear = r.vector<Vec3>();
+            wd.normalForce = r.vector<double>();
+            wd.force = r.f64();
+            wd.stiffness = r.f64();
+            wd.reachStiffness = r.f64();
+            st.walls.push_back(std::move(wd));
+        }
+
+        if (r.boolean()) {
+            ServoSettings s;
+            s.mode = r.item<ServoMode>();
+            s.wall = r.u64();
+            s.targetForce = r.f64();
+            s.gainFactor = r.f64();
+            s.maxSpeed = r.f64();
+            s.tolerance = r.f64();
+            if (s.wall >= st.walls.size()) throw ParameterError("checkpoint: malformed servo");
+            st.servo = s;
+        }
+        st.gravity = r.vec3();
+        st.hasGravity = r.boolean();
+        const std::uint64_t nl = r.u64();
+        for (std::uint64_t k = 0; k < nl; ++k) {
+            State::AppliedLoad l;
+            l.p = static_cast<ParticleIndex>(r.u64());
+            l.force = r.vec3();
+            l.torque = r.vec3();
+            st.loads.push_back(l);
+        }
+
+        st.invMass = r.vector<double>();
+        st.invInertia = r.vector<double>();
+        st.unbalanced = r.vector<double>();
+        st.forcesCurrent = r.boolean();
+        r.expect(kEndTag, "simulation state (end marker)");
+
+        // The worker count is the machine's, not the saved one: results do not depend on it
+        // (ARCHITECTURE.md, "Execution model"), and setup() would choose it the same way.
+#ifdef _OPENMP
+        st.threads = is.threads > 0 ? is.threads : omp_get_max_threads();
+#else
+        st.threads = 1;
+#endif
+        return sim;
+    }
+};
+
+}  // namespace detail
+
+void Simulation::saveState(std::ostream& os) const {
+    BinaryWriter w(os);
+    detail::StateIo::write(*this, w);
+}
+
+Simulation Simulation::loadState(std::istream& is) {
+    BinaryReader r(is);
+    return detail::StateIo::read(r);
+}
+
+}  // namespace agedem::engine
