@@ -72,8 +72,8 @@ std::string str(double v) {
 }
 
 ClockRun::ClockRun(engine::Simulation& sim_, const CorrosionLaw& law_,
-                   const ClockSettings& settings_)
-    : sim(sim_), law(law_), settings(settings_), m_servoWall(sim_.servo().wall) {}
+                   const ClockSettings& settings_, const ClockResumeState* resume_)
+    : sim(sim_), law(law_), settings(settings_), resume(resume_), m_servoWall(sim_.servo().wall) {}
 
 double ClockRun::convergenceNow() const {
     return (sim.wall(m_servoWall).point - m_platen0).dot(m_normal);

@@ -15,6 +15,7 @@
 
 #include <chrono>
 #include <cstddef>
+#include <functional>
 #include <limits>
 #include <span>
 #include <string>
@@ -35,7 +36,8 @@ std::string str(double v);
 /// report's bookkeeping is the same for both.
 class ClockRun {
   public:
-    ClockRun(engine::Simulation& sim, const CorrosionLaw& law, const ClockSettings& settings);
+    ClockRun(engine::Simulation& sim, const CorrosionLaw& law, const ClockSettings& settings,
+             const ClockResumeState* resume = nullptr);
 
     /// Load application, then the clock selected by settings.kind; returns the report.
     ClockReport run();
@@ -44,7 +46,13 @@ class ClockRun {
     const CorrosionLaw& law;
     const ClockSettings& settings;
     ClockReport report;
+    /// Set when the run continues from a checkpoint (resumeClock): the loops take their state
+    /// from it instead of starting afresh.
+    const ClockResumeState* resume = nullptr;
 
+    /// A clean point of the loop (ClockCheckpoint.cpp): reports progress and, when one is due,
+    /// writes a checkpoint with the common state plus what `fill` adds (the loop's own).
+    void cleanPoint(const std::function<void(ClockResumeState&)>& fill);
     /// m: servo platen displacement along its normal since the t = 0 equilibrium.
     double convergenceNow() const;
     /// The sample at time t (s) of the current state.
@@ -67,6 +75,19 @@ class ClockRun {
     void finishQuiescent(const char* why);
 
   private:
+    /// Load application at t = 0, then the loop.
+    void runFromStart();
+    /// The common part of a checkpoint (ClockCheckpoint.cpp) and its inverse.
+    ClockResumeState snapshot() const;
+    void restore(const ClockResumeState& s);
+    double wallSeconds() const;
+
+    std::chrono::steady_clock::time_point m_start = std::chrono::steady_clock::now();
+    std::chrono::steady_clock::time_point m_lastCheckpoint = m_start;
+    double m_wallBefore = 0.0;  // s of wall time before a resume
+    std::size_t m_cleanPoints = 0;
+    std::size_t m_checkpointsWritten = 0;
+    bool m_atResumePoint = false;  // the next clean point is the one resumed from
     std::size_t m_servoWall;
     engine::Vec3 m_platen0 = engine::Vec3::Zero();
     engine::Vec3 m_normal = engine::Vec3::UnitZ();
@@ -93,6 +114,10 @@ struct EventModels {
     /// Fills the static data and the active load model from the current equilibrium of run.sim
     /// (for the learned model: learns from the window that ends here, then starts the next).
     void refill(const ClockRun& run);
+
+    /// The models as a checkpoint holds them (ClockCheckpoint.cpp).
+    std::string save() const;
+    void load(const std::string& record);
 
     /// Trigger fraction for the next interval: eps x learningFraction while the learned model
     /// has nothing learned, otherwise -1 (the integrator's own eps).

@@ -152,6 +152,22 @@ IntegratorStats DiameterIntegrator::stats() const {
     return out;
 }
 
+void DiameterIntegrator::restoreStats(const IntegratorStats& s) {
+    // The current session's own counters (zero right after a reinit) stay on top of m_done.
+    IntegratorStats live;
+    if (m_session) {
+        const CvodeStats c = m_session->stats();
+        live.steps = c.steps;
+        live.rhsEvals = c.rhsEvals;
+        live.rootEvals = c.rootEvals;
+    }
+    m_done.steps = s.steps - live.steps;
+    m_done.rhsEvals = s.rhsEvals - live.rhsEvals;
+    m_done.rootEvals = s.rootEvals - live.rootEvals;
+    m_done.sessions = s.sessions;
+    m_reinits = s.reinits;
+}
+
 void DiameterIntegrator::restartSession(double t) {
     // The system is the bonds corroding now; failed and idle slots are left out, so the cost of
     // a step (right-hand side, roots, norms) scales with the corroding bonds, not all bonds.

@@ -63,11 +63,24 @@ void runEventClock(ClockRun& run) {
     const bool predictOutputs =
         ev.predictOutputs && ev.loadModel == LoadModelKind::LearnedRedistribution;
     const BondLoadModel& model = models.active(ev.loadModel);
-    models.refill(run);
+    if (run.resume)
+        models.load(run.resume->eventModels);  // as refilled at the clean point resumed from
+    else
+        models.refill(run);
     // One integrator for the whole run: bond slots never move during a run.
     DiameterIntegrator integrator(run.law, models.bonds, model, ev.integrator);
     integrator.reinit(sim.time(), CorrodingBonds::diametersOf(*sim.bonds()),
                       models.triggerFraction(ev));
+    if (run.resume) integrator.restoreStats(run.resume->report.integrator);
+    // Clean point (docs/checkpoints.md, "Clock state"): the models are refilled and CVODE is
+    // re-initialised from the simulation's diameters, so a resumed run re-creates this state.
+    const auto cleanPoint = [&] {
+        run.cleanPoint([&](ClockResumeState& s) {
+            s.report.integrator = integrator.stats();
+            s.eventModels = models.save();
+        });
+    };
+    cleanPoint();
     double advanceSeconds = 0.0, refillSeconds = 0.0;
     const auto finish = [&] {
         run.report.integrator = integrator.stats();
@@ -136,6 +149,7 @@ void runEventClock(ClockRun& run) {
         integrator.reinit(sim.time(), CorrodingBonds::diametersOf(*sim.bonds()),
                           models.triggerFraction(ev));
         refillSeconds += secondsSince(refillStart);
+        cleanPoint();
     }
     finish();
 }

@@ -30,10 +30,22 @@ class SteppedClock {
             m_stepRelax.checkInterval = m_st.relaxBlock;
             m_stepRelax.minCycles = m_st.relaxBlock;
         }
+        if (const ClockResumeState* r = run.resume) {
+            m_needEstimate = r->needEstimate;
+            m_dtBase = r->dtBase;
+            m_substeps = r->substeps;
+        }
     }
 
     void run() {
         for (;;) {
+            // Clean point between two steps (docs/checkpoints.md, "Clock state"): everything
+            // below is recomputed from the simulation except PSC's automatic-step state.
+            m_run.cleanPoint([&](ClockResumeState& s) {
+                s.needEstimate = m_needEstimate;
+                s.dtBase = m_dtBase;
+                s.substeps = m_substeps;
+            });
             if (!readEquilibrium()) {
                 m_run.finishQuiescent("quiescent: no bond has sigma >= sigma_a");
                 return;

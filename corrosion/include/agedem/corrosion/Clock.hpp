@@ -31,10 +31,15 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <functional>
+#include <iosfwd>
 #include <string>
 #include <vector>
 
 namespace agedem::corrosion {
+
+struct ClockProgress;     // below: what the progress callback receives
+struct ClockResumeState;  // below: the loop state a checkpoint holds
 
 enum class ClockKind : std::uint8_t { Stepped, Event };
 /// How bond stresses evolve between equilibria (BondLoadModel.hpp, LoadRedistribution.hpp).
@@ -90,6 +95,20 @@ struct ClockSettings {
     engine::RelaxSettings relax;      ///< equilibrium criterion used after every event/step
     SteppedClockSettings stepped;     ///< validated when kind == Stepped
     EventClockSettings event;         ///< validated when kind == Event
+    /// Called at every clean point of the loop (after each accepted equilibrium); the library
+    /// never prints, app/ turns this into a progress line (empty = none).
+    std::function<void(const ClockProgress&)> progress;
+    /// Checkpoints at clean points (docs/checkpoints.md, "Clock state"); off unless write is set.
+    struct Checkpoints {
+        /// Receives the simulation and the loop state at a clean point; together they are
+        /// everything resumeClock() needs. Exceptions propagate out of runClock.
+        std::function<void(const engine::Simulation&, const ClockResumeState&)> write;
+        /// s of wall time at least between two checkpoints (0 = every clean point).
+        double wallInterval = 0.0;
+        /// > 0: instead of the wall-time interval, every this-many-th clean point (so that
+        /// tests are deterministic).
+        long everyCleanPoints = 0;
+    } checkpoint;
     /// Throws engine::ParameterError naming the key, e.g. "clock.endTime: must be > 0, got 0".
     void validate() const;
 };
@@ -127,6 +146,48 @@ struct ClockReport {
     std::string message;         ///< why it stopped
 };
 
+/// What the progress callback receives (ClockSettings::progress).
+struct ClockProgress {
+    double time = 0.0;            ///< simulated time reached, s
+    double endTime = 0.0;         ///< s
+    std::size_t failures = 0;     ///< bonds broken since the t = 0 equilibrium
+    std::size_t samples = 0;      ///< convergence samples so far (the t = 0 one included)
+    double wallSeconds = 0.0;     ///< s of wall time of the run, before a resume included
+    std::size_t checkpoints = 0;  ///< checkpoints written by this process
+};
+
+/// The state of a clock's loop at a clean point (docs/checkpoints.md, "Clock state"): with the
+/// simulation saved at the same point, resumeClock() continues the run so that it ends with the
+/// samples, failures and state hash of the uninterrupted run (wall-time fields excepted).
+/// Clean points: the stepped clock between two steps; the event clock right after it has
+/// refilled the load model and re-initialised CVODE from the equilibrium diameters.
+struct ClockResumeState {
+    ClockKind kind = ClockKind::Event;
+    double time = 0.0;            ///< s, the simulation's time at the clean point
+    ClockReport report;           ///< the report so far (wall times so far)
+    std::size_t cleanPoints = 0;  ///< clean points passed (ClockSettings::Checkpoints)
+    // Settings the loop state only makes sense with (checked by resumeClock).
+    double endTime = 0.0;
+    std::vector<double> outputTimes;
+    // The run's reference platen position and counters.
+    engine::Vec3 platen0 = engine::Vec3::Zero();
+    engine::Vec3 normal = engine::Vec3::UnitZ();
+    std::size_t failuresBefore = 0;     ///< failure log size before load application
+    std::size_t failuresAfterLoad = 0;  ///< after it
+    std::size_t nextOutput = 0;         ///< index of the next output time without a sample
+    // Stepped clock: PSC's automatic step.
+    bool needEstimate = true;
+    double dtBase = 0.0;  ///< s
+    long substeps = 0;
+    /// Event clock: the load models and what the learned redistribution has learned (an
+    /// opaque record, ClockCheckpoint.cpp).
+    std::string eventModels;
+
+    /// A versioned binary record; load() throws engine::ParameterError ("checkpoint: ...").
+    void save(std::ostream& os) const;
+    static ClockResumeState load(std::istream& is);
+};
+
 /// Runs the clock on a set-up simulation that has bonds and a servo platen (ParameterError
 /// otherwise; also for invalid law or settings). Starts at t = 0 (sim.setTime(0)): relaxes
 /// (load application; failures there are loadApplicationFailures), records the reference platen
@@ -134,5 +195,12 @@ struct ClockReport {
 /// does not converge stops the run with completed = false and the engine's message.
 ClockReport runClock(engine::Simulation& sim, const CorrosionLaw& law,
                      const ClockSettings& settings);
+
+/// Continues a run from a checkpoint: sim is the simulation saved with `state`
+/// (Simulation::loadState), settings and law those of the interrupted run (same endTime, output
+/// times and clock kind, else ParameterError). No load application: the loop resumes at the
+/// clean point; the report covers the whole run.
+ClockReport resumeClock(engine::Simulation& sim, const CorrosionLaw& law,
+                        const ClockSettings& settings, const ClockResumeState& state);
 
 }  // namespace agedem::corrosion

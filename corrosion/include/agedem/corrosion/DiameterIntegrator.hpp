@@ -148,6 +148,9 @@ class DiameterIntegrator final : private CvodeProblem {
     bool isCorroding(std::size_t i) const { return m_state[i] == SlotState::Corroding; }
     std::size_t corrodingCount() const;
     IntegratorStats stats() const;
+    /// Makes stats() continue from `s` (a resumed run, docs/checkpoints.md): call right after
+    /// the reinit() that re-creates the state the interrupted run had when it recorded `s`.
+    void restoreStats(const IntegratorStats& s);
 
     static constexpr std::size_t kRootsPerBond = 5;
 

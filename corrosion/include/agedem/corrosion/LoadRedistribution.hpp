@@ -33,6 +33,11 @@
 
 #include <cstddef>
 #include <span>
+
+namespace agedem::engine {
+class BinaryWriter;
+class BinaryReader;
+}  // namespace agedem::engine
 #include <vector>
 
 namespace agedem::corrosion {
@@ -91,6 +96,9 @@ class RedistributionLearner {
                std::span<const std::uint8_t> intact, double platen, bool brokenInWindow,
                LearnedRedistribution& model);
     bool hasWindow() const { return !m_d.empty(); }
+    /// The window and the last learned secants, for checkpoints (ClockCheckpoint.cpp).
+    void save(engine::BinaryWriter& w) const;
+    void load(engine::BinaryReader& r);
     double lastWindowShed() const { return m_lastShed; }
 
   private:
