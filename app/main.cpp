@@ -32,6 +32,10 @@ int main(int argc, char** argv) {
     runCmd->add_option("scene", scene, "scenario TOML file")->required();
     runCmd->add_option("--out", outDir, "output directory (overrides [output] dir)");
 
+    std::string resumeDir;
+    auto* resumeCmd = app.add_subcommand("resume", "continue a killed run from DIR/checkpoint.bin");
+    resumeCmd->add_option("dir", resumeDir, "output directory of the run")->required();
+
     std::string cmpScene, cmpOut;
     bool cmpQuick = false;
     auto* cmpCmd =
@@ -69,6 +73,7 @@ int main(int argc, char** argv) {
     }
     spdlog::set_level(spdlog::level::from_str(logLevel));
     if (*runCmd) return agedem::app::runCommand(scene, outDir);
+    if (*resumeCmd) return agedem::app::resumeCommand(resumeDir);
     if (*cmpCmd) return agedem::app::compareCommand(cmpScene, cmpOut, cmpQuick);
     if (*benchCmd) return agedem::app::runBench(bench);
     if (*surfCmd) {

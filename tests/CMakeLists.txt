@@ -31,3 +31,7 @@ agedem_module_tests(scene agedem_scene)
 target_compile_definitions(agedem_scene_tests PRIVATE
   AGEDEM_SHIPPED_SCENES_DIR="${PROJECT_SOURCE_DIR}/scenarios")
 agedem_module_tests(app agedem_app nlohmann_json::nlohmann_json)
+# ResumeTest runs the agedem command on tests/app/data scenes as a subprocess.
+add_dependencies(agedem_app_tests agedem)
+target_compile_definitions(agedem_app_tests PRIVATE
+  AGEDEM_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/app/data")

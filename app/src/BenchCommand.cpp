@@ -43,9 +43,8 @@ void print(const BenchOptions& o, const scene::BenchReport& b) {
                       << " ms; after one failure implicit " << b.afterFailureImplicitSeconds * 1e3
                       << " ms (" << b.afterFailureImplicit.iterations << " iterations, "
                       << outcome(b.afterFailureImplicit) << "), damped global "
-                      << b.afterFailureGlobalSeconds * 1e3 << " ms ("
-                      << b.afterFailureGlobal.cycles << " cycles, "
-                      << outcome(b.afterFailureGlobal) << "): ratio "
+                      << b.afterFailureGlobalSeconds * 1e3 << " ms (" << b.afterFailureGlobal.cycles
+                      << " cycles, " << outcome(b.afterFailureGlobal) << "): ratio "
                       << b.afterFailureGlobalSeconds / b.afterFailureImplicitSeconds
                       << "x; platen position difference " << b.equilibriumErrorOfMove
                       << " of the failure's platen move, " << b.equilibriumErrorOfPosition

@@ -285,6 +285,7 @@ void parseOutput(TableReader& r, OutputSpec& o, const std::filesystem::path& fil
     o.dir = r.text("dir", "out/" + file.stem().string());
     o.firstTime = r.positive("first_time", o.firstTime);
     o.count = static_cast<int>(r.integer("count", o.count, 1, 100000));
+    o.checkpointInterval = r.optionalPositive("checkpoint_interval").value_or(0.0);  // wall s
     r.rejectUnknown();
 }
 

@@ -16,6 +16,11 @@ namespace agedem::app {
 /// convergence.csv, failures.csv and summary.json (into outOverride when not empty).
 int runCommand(const std::filesystem::path& sceneFile, const std::string& outOverride);
 
+/// `agedem resume DIR`: continues the run whose checkpoint is DIR/checkpoint.bin (written with
+/// `[output] checkpoint_interval`, docs/checkpoints.md) and writes the same outputs as the
+/// uninterrupted run; 2 when the checkpoint is missing or corrupt (one line naming the file).
+int resumeCommand(const std::filesystem::path& dir);
+
 /// `agedem compare SCENE.toml --out DIR [--quick]`: a converged reference plus a ladder of
 /// settings for each clock; writes DIR/comparison.csv (clock, setting, wall_s, relaxations,
 /// failures, max_convergence_error, failure_time_error, ...), comparison_summary.json,

@@ -77,6 +77,8 @@ struct OutputSpec {
     std::filesystem::path dir = "out";
     double firstTime = 1.0;  ///< first log-spaced output time, s
     int count = 30;          ///< number of log-spaced output times up to end_time
+    /// s of wall time between checkpoints (docs/checkpoints.md); 0 = no checkpoints.
+    double checkpointInterval = 0.0;
 };
 
 struct ScenarioSpec {

@@ -1,0 +1,48 @@
+#pragma once
+/// Long runs: periodic checkpoints of a running scene and `agedem resume` (docs/checkpoints.md).
+///
+/// With `[output] checkpoint_interval = S` (seconds of wall time) a run writes DIR/checkpoint.bin
+/// at the clock's clean points, at most every S seconds: the scenario file's path and text, the
+/// build report, the simulation and the clock's loop state. The file is replaced atomically
+/// (written to a temporary sibling, synced, renamed), so the previous checkpoint stays valid
+/// until the new one is complete and a kill at any moment leaves one complete checkpoint.
+/// resumeScene() continues from it and ends with the outputs of the uninterrupted run.
+
+#include <agedem/corrosion/Clock.hpp>
+#include <agedem/scene/ScenarioRunner.hpp>
+#include <agedem/scene/ScenarioSpec.hpp>
+
+#include <filesystem>
+#include <functional>
+
+namespace agedem::scene {
+
+/// What a long run reports while it runs (app/ prints it; the library never does).
+struct RunHooks {
+    std::function<void(const corrosion::ClockProgress&)> progress;
+    /// Called after each checkpoint file is complete, with its path.
+    std::function<void(const std::filesystem::path&)> checkpointWritten;
+};
+
+/// DIR/checkpoint.bin.
+std::filesystem::path checkpointPath(const std::filesystem::path& dir);
+
+/// runScene() with progress reports and, when spec.output.checkpointInterval > 0, checkpoints
+/// into spec.output.dir (created). The result is the same as runScene(spec)'s (wall times
+/// excepted). Throws ScenarioError when the scenario file cannot be read back for the checkpoint.
+RunResult runSceneWithCheckpoints(const ScenarioSpec& spec, const RunHooks& hooks = {});
+
+struct ResumedRun {
+    ScenarioSpec spec;  ///< parsed from the text the checkpoint holds, output.dir = the given dir
+    RunResult run;
+};
+
+/// Continues the run whose checkpoint is in dir, checkpointing on into dir as the run did.
+/// Throws ScenarioError naming the file for a missing, truncated, corrupt or foreign checkpoint
+/// ("DIR/checkpoint.bin: ...").
+ResumedRun resumeScene(const std::filesystem::path& dir, const RunHooks& hooks = {});
+
+/// Removes DIR/checkpoint.bin (after a completed run's outputs are written).
+void removeCheckpoint(const std::filesystem::path& dir);
+
+}  // namespace agedem::scene

@@ -1,0 +1,223 @@
+// Checkpoint files of long runs and their resumption (docs/checkpoints.md, "The checkpoint
+// file"). The simulation and clock records come from the engine and corrosion libraries; this
+// file adds the scene around them (scenario text, build report) and a checksum, and owns the
+// atomic replacement of DIR/checkpoint.bin.
+#include <agedem/engine/BinaryIo.hpp>
+#include <agedem/scene/Checkpoint.hpp>
+#include <agedem/scene/ScenarioParser.hpp>
+
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+
+namespace agedem::scene {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+constexpr std::uint64_t kMagic = 0x4b434e4d45474741ull;  // "AGGEMNCK" read little-endian
+constexpr std::uint64_t kVersion = 1;
+
+std::uint64_t fnv1a(const std::string& bytes) {
+    std::uint64_t h = 1469598103934665603ull;
+    for (const char c : bytes) {
+        h ^= static_cast<unsigned char>(c);
+        h *= 1099511628211ull;
+    }
+    return h;
+}
+
+void writeBuild(engine::BinaryWriter& w, const BuildReport& b) {
+    w.u64(b.packedParticles);
+    w.u64(b.particles);
+    w.u64(b.bonds);
+    w.f64(b.meanRadius);
+    w.f64(b.porosity);
+    w.f64(b.packingSeconds);
+    w.f64(b.carvedRms);
+    w.f64(b.surfaceRms);
+    w.f64(b.topZ);
+    w.f64(b.contactArea);
+}
+BuildReport readBuild(engine::BinaryReader& r) {
+    BuildReport b;
+    b.packedParticles = r.u64();
+    b.particles = r.u64();
+    b.bonds = r.u64();
+    b.meanRadius = r.f64();
+    b.porosity = r.f64();
+    b.packingSeconds = r.f64();
+    b.carvedRms = r.f64();
+    b.surfaceRms = r.f64();
+    b.topZ = r.f64();
+    b.contactArea = r.f64();
+    return b;
+}
+
+/// Writes bytes to path through a synced temporary sibling and a rename: the old file stays
+/// until the new one is complete on disk.
+void replaceAtomically(const fs::path& path, const std::string& bytes) {
+    const fs::path tmp = path.string() + ".tmp";
+    const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+    if (fd < 0) throw std::runtime_error(tmp.string() + ": cannot write: " + std::strerror(errno));
+    std::size_t done = 0;
+    while (done < bytes.size()) {
+        const ssize_t n = ::write(fd, bytes.data() + done, bytes.size() - done);
+        if (n < 0 && errno == EINTR) continue;
+        if (n <= 0) {
+            const int e = errno;
+            ::close(fd);
+            throw std::runtime_error(tmp.string() + ": write failed: " + std::strerror(e));
+        }
+        done += static_cast<std::size_t>(n);
+    }
+    if (::fsync(fd) != 0 || ::close(fd) != 0)
+        throw std::runtime_error(tmp.string() + ": write failed: " + std::strerror(errno));
+    fs::rename(tmp, path);
+}
+
+std::string readText(const fs::path& file) {
+    std::ifstream in(file, std::ios::binary);
+    if (!in) throw ScenarioError(file.string() + ": cannot read the scenario file for checkpoints");
+    std::ostringstream os;
+    os << in.rdbuf();
+    return os.str();
+}
+
+/// Everything a checkpoint holds besides the two library records.
+struct Header {
+    std::string scenarioPath, scenarioText;
+    BuildReport build;
+};
+
+/// ClockSettings with the checkpoint writer into dir and the progress hook installed.
+corrosion::ClockSettings clockWithHooks(const ScenarioSpec& spec, const Header& header,
+                                        const RunHooks& hooks) {
+    corrosion::ClockSettings clock = spec.clock;
+    clock.progress = hooks.progress;
+    if (spec.output.checkpointInterval > 0.0) {
+        const fs::path dir = spec.output.dir;
+        fs::create_directories(dir);
+        clock.checkpoint.wallInterval = spec.output.checkpointInterval;
+        clock.checkpoint.write = [dir, header, hooks](const engine::Simulation& sim,
+                                                      const corrosion::ClockResumeState& state) {
+            std::ostringstream os;
+            engine::BinaryWriter w(os);
+            w.u64(kMagic);
+            w.u64(kVersion);
+            w.text(header.scenarioPath);
+            w.text(header.scenarioText);
+            writeBuild(w, header.build);
+            sim.saveState(os);
+            state.save(os);
+            std::string bytes = os.str();
+            std::ostringstream tail;
+            engine::BinaryWriter(tail).u64(fnv1a(bytes));
+            bytes += tail.str();
+            const fs::path path = checkpointPath(dir);
+            replaceAtomically(path, bytes);
+            if (hooks.checkpointWritten) hooks.checkpointWritten(path);
+        };
+    }
+    return clock;
+}
+
+RunResult resultOf(const BuildReport& build, const engine::Simulation& sim,
+                   corrosion::ClockReport report) {
+    RunResult out;
+    out.build = build;
+    out.clock = std::move(report);
+    out.failures = sim.failures();
+    out.stateHash = sim.stateHash();
+    return out;
+}
+
+}  // namespace
+
+fs::path checkpointPath(const fs::path& dir) {
+    return dir / "checkpoint.bin";
+}
+
+RunResult runSceneWithCheckpoints(const ScenarioSpec& spec, const RunHooks& hooks) {
+    // Without corrosion a scene is one relaxation: nothing to checkpoint or report.
+    if (!spec.corrosion) return runScene(spec);
+    Header header;
+    header.scenarioPath = spec.file.string();
+    if (spec.output.checkpointInterval > 0.0) header.scenarioText = readText(spec.file);
+    BuiltScene scene = buildScene(spec);
+    header.build = scene.report;
+    const corrosion::ClockSettings clock = clockWithHooks(spec, header, hooks);
+    corrosion::ClockReport report = corrosion::runClock(scene.sim, *spec.corrosion, clock);
+    return resultOf(scene.report, scene.sim, std::move(report));
+}
+
+ResumedRun resumeScene(const fs::path& dir, const RunHooks& hooks) {
+    const fs::path path = checkpointPath(dir);
+    std::string bytes;
+    {
+        std::ifstream in(path, std::ios::binary);
+        if (!in) throw ScenarioError(path.string() + ": no checkpoint to resume from");
+        std::ostringstream os;
+        os << in.rdbuf();
+        bytes = os.str();
+    }
+    const auto bad = [&](const std::string& why) {
+        return ScenarioError(path.string() + ": " + why);
+    };
+    if (bytes.size() < 24) throw bad("not an agedem checkpoint (too short)");
+    const std::string body = bytes.substr(0, bytes.size() - 8);
+    {
+        std::istringstream tail(bytes.substr(bytes.size() - 8));
+        if (engine::BinaryReader(tail).u64() != fnv1a(body))
+            throw bad("corrupt checkpoint (checksum mismatch)");
+    }
+    std::istringstream is(body);
+    engine::BinaryReader r(is);
+    Header header;
+    ResumedRun out;
+    try {
+        if (r.u64() != kMagic) throw bad("not an agedem checkpoint");
+        const std::uint64_t version = r.u64();
+        if (version != kVersion)
+            throw bad("checkpoint version " + std::to_string(version) +
+                      " (this agedem reads version " + std::to_string(kVersion) + ")");
+        header.scenarioPath = r.text();
+        header.scenarioText = r.text();
+        header.build = readBuild(r);
+        out.spec = parseScenarioText(header.scenarioText, header.scenarioPath);
+    } catch (const engine::ParameterError& e) {
+        throw bad(e.what());
+    } catch (const ScenarioError& e) {
+        throw bad(std::string("the scenario it holds: ") + e.what());
+    }
+    out.spec.output.dir = dir;
+    if (!out.spec.corrosion) throw bad("the scenario it holds has no [corrosion]");
+    try {
+        engine::Simulation sim = engine::Simulation::loadState(is);
+        const corrosion::ClockResumeState state = corrosion::ClockResumeState::load(is);
+        if (is.peek() != std::char_traits<char>::eof()) throw bad("trailing bytes");
+        const corrosion::ClockSettings clock = clockWithHooks(out.spec, header, hooks);
+        corrosion::ClockReport report =
+            corrosion::resumeClock(sim, *out.spec.corrosion, clock, state);
+        out.run = resultOf(header.build, sim, std::move(report));
+    } catch (const engine::ParameterError& e) {
+        const std::string what = e.what();
+        // Record errors name the checkpoint; anything else is the run's own error.
+        if (what.starts_with("checkpoint:")) throw bad(what.substr(12));
+        throw;
+    }
+    return out;
+}
+
+void removeCheckpoint(const fs::path& dir) {
+    std::error_code ec;
+    fs::remove(checkpointPath(dir), ec);
+}
+
+}  // namespace agedem::scene

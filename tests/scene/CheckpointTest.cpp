@@ -1,0 +1,120 @@
+// Checkpoints of scenes (docs/checkpoints.md): the [output] checkpoint_interval key, and a run
+// resumed in-process from a checkpoint file ends as the uninterrupted runScene() does.
+#include <agedem/scene/Checkpoint.hpp>
+#include <agedem/scene/ScenarioParser.hpp>
+#include <agedem/scene/ScenarioRunner.hpp>
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+using namespace agedem::scene;
+namespace fs = std::filesystem;
+
+namespace {
+
+// The small bonded box of ScenarioTest.cpp, on the stepped clock (the app test covers the event
+// clock end to end).
+const char* kScene = R"(schema_version = 1
+name = "checkpointed"
+seed = 3
+[geometry]
+shape = "box"
+size = [6e-6, 6e-6, 4e-6]
+particle_radius = 0.5e-6
+radius_spread = 0.2
+[bonds]
+tensile_strength = 60e6
+tensile_strength_sd = 10e6
+shear_strength = 600e6
+[contacts]
+[platen]
+force = 1e-4
+[corrosion]
+beta1 = 1e-10
+beta2 = 20.0
+activation_stress = 2e6
+[clock]
+kind = "stepped"
+end_time = 300.0
+[output]
+first_time = 10.0
+count = 4
+)";
+
+std::string withInterval(const std::string& value) {
+    return std::string(kScene) + "checkpoint_interval = " + value + "\n";
+}
+
+std::string errorOf(const std::string& text) {
+    try {
+        parseScenarioText(text, "scene.toml");
+    } catch (const ScenarioError& e) {
+        return e.what();
+    }
+    return "";
+}
+
+TEST(CheckpointKey, IsSecondsOfWallTimeAndPositive) {
+    EXPECT_EQ(parseScenarioText(kScene, "scene.toml").output.checkpointInterval, 0.0);
+    EXPECT_EQ(parseScenarioText(withInterval("600"), "scene.toml").output.checkpointInterval,
+              600.0);
+    for (const char* bad : {"0", "-5"}) {
+        const std::string e = errorOf(withInterval(bad));
+        EXPECT_NE(e.find("scene.toml"), std::string::npos) << e;
+        EXPECT_NE(e.find("checkpoint_interval"), std::string::npos) << e;
+    }
+}
+
+TEST(CheckpointScene, ResumedFromTheLastCheckpointEndsAsTheUninterruptedRun) {
+    const fs::path dir = fs::temp_directory_path() / "agedem_test_checkpoint_scene";
+    fs::remove_all(dir);
+    fs::create_directories(dir);
+    const fs::path file = dir / "scene.toml";
+    std::ofstream(file) << withInterval("1e-9");  // every clean point
+    ScenarioSpec spec = parseScenarioFile(file);
+    spec.output.dir = dir / "run";
+
+    const RunResult plain = runScene(spec);
+    ASSERT_TRUE(plain.clock.completed) << plain.clock.message;
+
+    std::size_t written = 0;
+    RunHooks hooks;
+    hooks.checkpointWritten = [&](const fs::path& p) {
+        EXPECT_EQ(p, checkpointPath(spec.output.dir));
+        ++written;
+    };
+    std::size_t progress = 0;
+    hooks.progress = [&](const agedem::corrosion::ClockProgress&) { ++progress; };
+    const RunResult checkpointed = runSceneWithCheckpoints(spec, hooks);
+    EXPECT_GT(written, 2u);
+    EXPECT_GE(progress, written);
+    EXPECT_EQ(checkpointed.stateHash, plain.stateHash);
+
+    // The file left behind is the last clean point's: resuming it replays the end of the run.
+    const ResumedRun resumed = resumeScene(spec.output.dir);
+    EXPECT_EQ(resumed.spec.name, "checkpointed");
+    EXPECT_EQ(resumed.spec.file, file);
+    EXPECT_EQ(resumed.run.stateHash, plain.stateHash);
+    EXPECT_EQ(resumed.run.failures.size(), plain.failures.size());
+    ASSERT_EQ(resumed.run.clock.samples.size(), plain.clock.samples.size());
+    for (std::size_t k = 0; k < plain.clock.samples.size(); ++k)
+        EXPECT_EQ(resumed.run.clock.samples[k].convergence, plain.clock.samples[k].convergence);
+    EXPECT_EQ(resumed.run.clock.relaxations, plain.clock.relaxations);
+    EXPECT_EQ(resumed.run.build.bonds, plain.build.bonds);
+
+    // A foreign file in its place is refused, naming it.
+    std::ofstream(checkpointPath(spec.output.dir), std::ios::trunc) << "not a checkpoint at all";
+    try {
+        resumeScene(spec.output.dir);
+        FAIL() << "a foreign checkpoint was accepted";
+    } catch (const ScenarioError& e) {
+        EXPECT_NE(std::string(e.what()).find(checkpointPath(spec.output.dir).string()),
+                  std::string::npos)
+            << e.what();
+    }
+}
+
+}  // namespace
