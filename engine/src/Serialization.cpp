@@ -116,6 +116,7 @@ struct StateIo {
             w.f64(f.sigma);
             w.f64(f.tau);
             w.f64(f.radius);
+            w.f64(f.initialRadius);
             w.vec3(f.position);
         }
 
@@ -268,6 +269,7 @@ struct StateIo {
             f.sigma = r.f64();
             f.tau = r.f64();
             f.radius = r.f64();
+            f.initialRadius = r.f64();
             f.position = r.vec3();
             sim.m_failures.push_back(f);
         }

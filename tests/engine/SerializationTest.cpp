@@ -38,7 +38,20 @@ TEST(Serialization, RestoredCopyContinuesBitForBit) {
     Simulation copy = roundTrip(original);
     EXPECT_EQ(copy.stateHash(), original.stateHash());
     EXPECT_EQ(copy.time(), original.time());
-    EXPECT_EQ(copy.failures().size(), original.failures().size());
+    ASSERT_EQ(copy.failures().size(), original.failures().size());
+    for (std::size_t k = 0; k < copy.failures().size(); ++k) {
+        const BondFailure &a = copy.failures()[k], &b = original.failures()[k];
+        EXPECT_EQ(a.bond, b.bond);
+        EXPECT_EQ(a.particle1, b.particle1);
+        EXPECT_EQ(a.particle2, b.particle2);
+        EXPECT_EQ(a.time, b.time);
+        EXPECT_EQ(a.cause, b.cause);
+        EXPECT_EQ(a.sigma, b.sigma);
+        EXPECT_EQ(a.tau, b.tau);
+        EXPECT_EQ(a.radius, b.radius);
+        EXPECT_EQ(a.initialRadius, b.initialRadius);
+        EXPECT_EQ(a.position, b.position);
+    }
     EXPECT_EQ(copy.cyclesDone(), original.cyclesDone());
     EXPECT_EQ(copy.effects(), original.effects());
 
