@@ -26,7 +26,7 @@ namespace detail {
 namespace {
 
 constexpr std::uint64_t kMagic = 0x5453444d45474141ull;  // "AAGEMDST" read little-endian
-constexpr std::uint64_t kVersion = 1;
+constexpr std::uint64_t kVersion = 2;
 constexpr std::uint64_t kEndTag = 0x444e45ull;  // "END"
 
 void writeMaterial(BinaryWriter& w, const ContactMaterial& m) {
@@ -178,6 +178,16 @@ struct StateIo {
             w.u64(l.p);
             w.vec3(l.force);
             w.vec3(l.torque);
+        }
+        w.boolean(st.lateral.has_value());
+        if (st.lateral) {
+            w.vec3(st.lateral->axisPoint);
+            w.f64(st.lateral->radius);
+            w.f64(st.lateral->pressure);
+            w.f64(st.lateral->shellDepth);
+            w.vector(st.lateralCarrier);
+            w.vector(st.lateralCarrierMagnitude);
+            w.f64(st.lateralArea);
         }
 
         w.vector(st.invMass);
@@ -336,6 +346,19 @@ struct StateIo {
             l.force = r.vec3();
             l.torque = r.vec3();
             st.loads.push_back(l);
+        }
+        if (r.boolean()) {
+            LateralPressure lp;
+            lp.axisPoint = r.vec3();
+            lp.radius = r.f64();
+            lp.pressure = r.f64();
+            lp.shellDepth = r.f64();
+            st.lateral = lp;
+            st.lateralCarrier = r.vector<ParticleIndex>();
+            st.lateralCarrierMagnitude = r.vector<double>();
+            st.lateralArea = r.f64();
+            if (st.lateralCarrier.size() != st.lateralCarrierMagnitude.size())
+                throw ParameterError("checkpoint: malformed lateral pressure");
         }
 
         st.invMass = r.vector<double>();

@@ -20,6 +20,12 @@ Simulation loadedBlock() {
     test::addServoPlatens(sim, r, 0.3);
     sim.setGravity(Vec3(0, 0, -9.81));
     sim.applyLoad(3, Vec3(1e-3, 0, 0), Vec3(0, 1e-9, 0));
+    // A side pressure about the block's vertical axis (its carriers and magnitudes travel).
+    LateralPressure lp;
+    lp.axisPoint = Vec3(3.0 * r, 3.0 * r, 0.0);
+    lp.radius = 4.0 * r;
+    lp.pressure = 1e3;
+    sim.enableLateralPressure(lp);
     // A few bonds weak enough to break under the load: the failure log and broken slots travel.
     for (std::size_t b = 0; b < 6; ++b) sim.bonds()->sigmaC[b] = 1e5;
     for (int k = 0; k < 300; ++k) sim.cycle();
