@@ -1,6 +1,8 @@
-#include <agedem/engine/Packing.hpp>
+#include <agedem/engine/PackingCache.hpp>
 #include <agedem/engine/Simulation.hpp>
 #include <agedem/scene/Bench.hpp>
+
+#include "Packings.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -43,7 +45,8 @@ Assembly buildAssembly(std::size_t particles, std::uint64_t seed, int threads) {
     ps.count = particles;
     ps.seed = seed;
     const auto t0 = Clock::now();
-    const PackingResult pack = generatePacking(ps);
+    // Repeated benches of one size reuse the packing (AGEDEM_PACKING_CACHE).
+    const PackingResult pack = generatePackingCached(ps, packingCacheDir(""));
     a.packSeconds = secondsSince(t0);
     loadPacking(pack, a.sim.particles(), 2650);
     BondMaterial bm;

@@ -1,9 +1,10 @@
-#include <agedem/engine/Packing.hpp>
+#include <agedem/engine/PackingCache.hpp>
 #include <agedem/scene/ScenarioBuilder.hpp>
 #include <agedem/surface/Carving.hpp>
 #include <agedem/surface/SurfaceGenerator.hpp>
 
 #include "Log.hpp"
+#include "Packings.hpp"
 
 #include <algorithm>
 #include <numbers>
@@ -48,7 +49,8 @@ BuiltScene buildScene(const ScenarioSpec& s) {
     BuiltScene out;
     Simulation& sim = out.sim;
     BuildReport& rep = out.report;
-    const PackingResult pack = generatePacking(packingSpecOf(s));
+    const PackingResult pack =
+        generatePackingCached(packingSpecOf(s), packingCacheDir(s.geometry.packingCache));
     rep.packedParticles = pack.positions.size();
     rep.porosity = pack.stats.porosity;
     rep.packingSeconds = pack.stats.wallSeconds;

@@ -176,6 +176,7 @@ void parseGeometry(TableReader& r, GeometrySpec& g) {
     if (g.radiusNear.has_value() != g.radiusFar.has_value())
         r.fail("radius_near", "radius_near and radius_far go together");
     g.density = r.positive("density", g.density);
+    g.packingCache = r.text("packing_cache", "");
     r.rejectUnknown();
 }
 

@@ -35,6 +35,8 @@ struct GeometrySpec {
     /// Graded field (hemisphere): radius at the pole and far from it (m), grading length (m).
     std::optional<double> radiusNear, radiusFar, gradingLength;
     double density = 2650.0;  ///< kg/m^3
+    /// Packing cache directory ("" = $AGEDEM_PACKING_CACHE, unset = none); engine/PackingCache.
+    std::string packingCache;
 };
 
 struct BondSpec {
