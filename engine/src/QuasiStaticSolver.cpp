@@ -10,6 +10,7 @@
 #include <array>
 #include <chrono>
 #include <cmath>
+#include <cstdlib>
 #include <limits>
 #include <sstream>
 
@@ -142,6 +143,10 @@ std::uint64_t key(std::uint64_t a, std::uint64_t b) {
 /// the area fell below this fraction of the factored one, the factor is downdated to the
 /// current radius. Smaller changes only slow the Newton iteration a little.
 constexpr double kBondRefreshAreaFraction = 0.9;
+/// An interaction whose axis turned by more than about a degree since it was factored is
+/// refactored locally (downdate the old modes, update the current ones), so the factor follows
+/// the geometry without a global refactorization.
+constexpr double kFrameRefreshCosine = 0.9998;
 /// Newton iterations (each one solve and one force evaluation) before giving up on the implicit
 /// solve and finishing with damped relaxation.
 constexpr int kMaxNewtonIterations = 40;
@@ -240,6 +245,7 @@ bool QuasiStaticSolver::factorize(Simulation& sim) {
     m_pairs.clear();
     m_wallContacts.clear();
 
+    const auto tAssembly = std::chrono::steady_clock::now();
     std::vector<Eigen::Triplet<double>> trip;
     std::vector<Mode> modes;
     auto emit = [&]() {
@@ -356,15 +362,19 @@ bool QuasiStaticSolver::factorize(Simulation& sim) {
     As.sorted = 1;
     As.packed = 1;
     cholmod_common& c = m_cm->c;
+    const auto tA = std::chrono::steady_clock::now();
     m_cm->L = cholmod_analyze(&As, &c);
     if (!m_cm->L) return false;
     const auto t0 = std::chrono::steady_clock::now();
     cholmod_factorize(&As, m_cm->L, &c);
+    const auto t1 = std::chrono::steady_clock::now();
     engineLog().debug(
         "implicit factorization of {} dofs: nnz(A) {}, nnz(L) {:.3g}, {:.3g} "
-        "flops, {:.3f} s",
-        m_dofs, A.nonZeros(), c.lnz, c.fl,
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+        "flops, ordering {}, assembly {:.3f} s, analyse {:.3f} s, factorize {:.3f} s",
+        m_dofs, A.nonZeros(), c.lnz, c.fl, c.method[c.selected].ordering,
+        std::chrono::duration<double>(tA - tAssembly).count(),
+        std::chrono::duration<double>(t0 - tA).count(),
+        std::chrono::duration<double>(t1 - t0).count());
     if (c.status != CHOLMOD_OK || m_cm->L->minor < m_cm->L->n) {
         m_cm->drop();
         return false;
@@ -394,6 +404,16 @@ bool QuasiStaticSolver::synchronise(Simulation& sim) {
             }
             const double r = bs->radius[b];
             const double f = (r * r) / (rec.radius * rec.radius);
+            const BondFrame fr = bondFrame(pos[i], pos[j], rad[i], rad[j]);
+            if (fr.nrm.dot(rec.n) < kFrameRefreshCosine) {
+                // The axis turned: the factored modes are replaced by the current ones.
+                bondModes(m_firstDof[i], m_firstDof[j], rec.n, rec.armI, rec.armJ, rec.radius,
+                          bs->knBar[b], bs->ksBar[b], removed);
+                rec = {r, fr.nrm, fr.armI, fr.armJ};
+                bondModes(m_firstDof[i], m_firstDof[j], rec.n, rec.armI, rec.armJ, rec.radius,
+                          bs->knBar[b], bs->ksBar[b], added);
+                continue;
+            }
             if (f >= kBondRefreshAreaFraction) continue;
             // Downdate by the difference: the area terms scale with f, the inertia terms with f^2.
             const std::size_t first = removed.size();
@@ -423,7 +443,10 @@ bool QuasiStaticSolver::synchronise(Simulation& sim) {
             const bool touching = im.pairNormal[k] > 0.0;
             const bool sliding =
                 touching && atCoulombLimit(im.pairShear[k], cm.friction, im.pairNormal[k]);
-            if (factored && touching && it->second.sliding == sliding) {
+            ContactFrame fr{};
+            if (touching) fr = contactFrame(pos[i], pos[j], rad[i], rad[j]);
+            if (factored && touching && it->second.sliding == sliding &&
+                fr.nrm.dot(it->second.n) >= kFrameRefreshCosine) {
                 ++it;
                 continue;
             }
@@ -432,7 +455,6 @@ bool QuasiStaticSolver::synchronise(Simulation& sim) {
                 it = m_pairs.erase(it);
             }
             if (touching) {
-                const ContactFrame fr = contactFrame(pos[i], pos[j], rad[i], rad[j]);
                 const double kn = Kernels::pairKn(cm, rad[i], rad[j]);
                 const ContactRecord rec{fr.nrm, fr.armI, fr.armJ, kn, kn / cm.stiffnessRatio,
                                         sliding};
@@ -510,7 +532,12 @@ bool QuasiStaticSolver::synchronise(Simulation& sim) {
         return ok && c.status == CHOLMOD_OK && m_cm->L->minor >= m_cm->L->n;
     };
     // Updates first: the intermediate matrix stays positive definite.
-    return modify(added, true) && modify(removed, false);
+    const auto t0 = std::chrono::steady_clock::now();
+    const bool ok = modify(added, true) && modify(removed, false);
+    engineLog().trace("implicit factor upkeep: {} modes added, {} removed, updown {:.4f} s",
+                      added.size(), removed.size(),
+                      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+    return ok;
 }
 
 void QuasiStaticSolver::approachPlaten(Simulation& sim) {
@@ -557,9 +584,14 @@ RelaxResult QuasiStaticSolver::solve(Simulation& sim, const RelaxSettings& s) {
     sim.computeForces();
     approachPlaten(sim);
 
-    double previous = std::numeric_limits<double>::infinity();
-    int stalls = 0;
-    bool refactored = false;  // at most one refactorization for slow convergence per solve
+    // Wall time per phase of the iteration, logged at debug level (where an event's cost goes).
+    using Tick = std::chrono::steady_clock;
+    std::array<double, 6> phase{};  // ratio, synchronise, factorize, rhs+solve, step, other
+    auto lap = [t = Tick::now()](double& into) mutable {
+        const auto now = Tick::now();
+        into += std::chrono::duration<double>(now - t).count();
+        t = now;
+    };
     for (int it = 0;; ++it) {
         double ratio = 0.0;
         if (!sim.unbalancedRatio(s.kind, ratio)) {
@@ -571,6 +603,7 @@ RelaxResult QuasiStaticSolver::solve(Simulation& sim, const RelaxSettings& s) {
         r.ratio = ratio;
         r.servoError = sim.servoError();
         r.iterations = it;
+        lap(phase[0]);
         const bool servoOk = !im.servo || r.servoError <= im.servo->tolerance;
         engineLog().trace("implicit iteration {}: ratio {:.3g}, servo error {:.3g}", it, ratio,
                           r.servoError);
@@ -579,8 +612,6 @@ RelaxResult QuasiStaticSolver::solve(Simulation& sim, const RelaxSettings& s) {
                 // Equilibrium with bonds over strength: break them all, then re-equilibrate
                 // (a cascade is a sequence of such equilibria).
                 sim.breakPendingFailures();
-                previous = std::numeric_limits<double>::infinity();
-                stalls = 0;
                 continue;
             }
             r.converged = true;
@@ -592,22 +623,22 @@ RelaxResult QuasiStaticSolver::solve(Simulation& sim, const RelaxSettings& s) {
                         " iterations: ratio " + std::to_string(ratio);
             break;
         }
-        // Linear convergence slower than halving per step means the factor is far from the
-        // current tangent (many contacts changed, large rotations): refactor once.
-        stalls = ratio > 0.5 * previous ? stalls + 1 : 0;
-        previous = ratio;
-        bool ready = m_cm->L != nullptr && (stalls < 2 || refactored);
+        // The updated factor is the tangent of the current state (synchronise refreshes every
+        // interaction whose stiffness or frame changed), so a slow iteration is the physics
+        // (contacts changing state), not a stale factor: refactoring would not help.
+        bool ready = m_cm->L != nullptr;
         if (ready && !synchronise(sim)) ready = false;
+        lap(phase[1]);
         if (!ready) {
+            ++r.factorizations;
             if (!factorize(sim)) {
                 r.message =
                     "implicit solve: the stiffness is not positive definite (a particle "
                     "or the platen has lost every load path)";
                 break;
             }
-            refactored = stalls >= 2;
-            stalls = 0;
         }
+        lap(phase[2]);
         // Right-hand side: the unbalanced generalized forces.
         cholmod_common& c = m_cm->c;
         cholmod_dense* b = cholmod_zeros(static_cast<std::size_t>(m_dofs), 1, CHOLMOD_REAL, &c);
@@ -629,6 +660,7 @@ RelaxResult QuasiStaticSolver::solve(Simulation& sim, const RelaxSettings& s) {
             break;
         }
         const auto* xx = static_cast<const double*>(x->x);
+        lap(phase[3]);
         // Small-displacement range: a step that would move something by more than a tenth of
         // a mean radius (a gap to close, a mechanism in the stiffness) is not taken; damped
         // relaxation, which follows a physical path, takes over from the current state.
@@ -659,7 +691,13 @@ RelaxResult QuasiStaticSolver::solve(Simulation& sim, const RelaxSettings& s) {
             },
             m_platenDof >= 0 ? xx[m_platenDof] : 0.0);
         cholmod_free_dense(&x, &c);
+        lap(phase[4]);
     }
+    lap(phase[5]);
+    engineLog().debug(
+        "implicit solve: {} iterations; s: ratio {:.4f}, synchronise {:.4f}, factorize {:.4f}, "
+        "solve {:.4f}, step {:.4f}, other {:.4f}",
+        r.iterations, phase[0], phase[1], phase[2], phase[3], phase[4], phase[5]);
     r.failures = sim.failures().size() - failuresBefore;
     return r;
 }

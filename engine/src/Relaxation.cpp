@@ -89,6 +89,7 @@ RelaxResult Simulation::relax(const RelaxSettings& s) {
     detail::engineLog().debug("{}; continuing with damped relaxation", r.message);
     RelaxResult d = relaxDamped(s);
     d.iterations = r.iterations;
+    d.factorizations = r.factorizations;
     d.failures += r.failures;
     d.message = r.message + "; damped relaxation: " + d.message;
     return d;

@@ -145,3 +145,43 @@ TEST(ImplicitEquilibrium, CloneContinuesBitForBit) {
     }
     EXPECT_EQ(a.stateHash(), b.stateHash());
 }
+
+TEST(ImplicitEquilibrium, LaterFailuresReuseTheFactor) {
+    // Cost follows the disturbance (docs/physics.md, "Implicit equilibrium"): once factored, a
+    // failure is absorbed by rank updates of the factor, never by a global refactorization,
+    // and the equilibrium still agrees with tight damped relaxation (frictionless: unique).
+    Simulation sim = loadedBlock(6, 0.05, false, 0.0);
+    ASSERT_TRUE(sim.relax(tight(EquilibriumMethod::DampedRelaxation, 1e-8)).converged);
+    auto mostLoaded = [](const Simulation& s) {
+        const BondStore& bs = *s.bonds();
+        BondIndex worst = 0;
+        double top = -1e300;
+        for (std::size_t b = 0; b < bs.size(); ++b) {
+            if (!bs.isActive(static_cast<BondIndex>(b))) continue;
+            const double sigma = s.bondStress(static_cast<BondIndex>(b)).sigma;
+            if (sigma > top) {
+                top = sigma;
+                worst = static_cast<BondIndex>(b);
+            }
+        }
+        return worst;
+    };
+    sim.breakBond(mostLoaded(sim), FailureCause::StressCorrosion);
+    const RelaxResult first = sim.relax(tight(EquilibriumMethod::Implicit, 1e-8));
+    ASSERT_TRUE(first.converged) << first.message;
+    EXPECT_EQ(first.factorizations, 1);
+    for (int event = 0; event < 3; ++event) {
+        const BondIndex b = mostLoaded(sim);
+        Simulation damped = sim.clone();
+        const double before = lidPosition(sim);
+        sim.breakBond(b, FailureCause::StressCorrosion);
+        damped.breakBond(b, FailureCause::StressCorrosion);
+        const RelaxResult ri = sim.relax(tight(EquilibriumMethod::Implicit, 1e-8));
+        const RelaxResult rd = damped.relax(tight(EquilibriumMethod::DampedRelaxation, 1e-8));
+        ASSERT_TRUE(ri.converged && rd.converged) << ri.message << " / " << rd.message;
+        EXPECT_EQ(ri.cycles, 0) << "event " << event << " needed the damped fallback";
+        EXPECT_EQ(ri.factorizations, 0) << "event " << event;
+        const double moveD = lidPosition(damped) - before;
+        EXPECT_NEAR(lidPosition(sim) - before, moveD, 1e-3 * std::abs(moveD)) << "event " << event;
+    }
+}

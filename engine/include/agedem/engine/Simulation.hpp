@@ -79,6 +79,7 @@ struct RelaxResult {
     double ratio = 0.0;        ///< final unbalanced-force ratio
     double servoError = 0.0;   ///< final |F_wall - F_target| / F_target (0 without servo)
     long iterations = 0;       ///< implicit Newton iterations (0 for damped relaxation)
+    long factorizations = 0;   ///< implicit: global factorizations of the stiffness
     std::size_t failures = 0;  ///< bonds broken during this relaxation
     std::string message;       ///< why it stopped, for logs
 };
