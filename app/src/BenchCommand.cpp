@@ -50,6 +50,18 @@ void print(const BenchOptions& o, const scene::BenchReport& b) {
                       << "x; platen position difference " << b.equilibriumErrorOfMove
                       << " of the failure's platen move, " << b.equilibriumErrorOfPosition
                       << " of the position" << std::endl;
+            if (const auto& f = b.frictionless)
+                std::cout << "  frictionless copy (unique equilibrium): set-up "
+                          << f->implicitSetupSeconds * 1e3 << " ms; after one failure implicit "
+                          << f->implicitSeconds * 1e3 << " ms (" << f->implicit.iterations
+                          << " iterations, " << outcome(f->implicit) << "), damped global "
+                          << f->globalSeconds * 1e3 << " ms (" << f->global.cycles << " cycles, "
+                          << outcome(f->global) << "): ratio "
+                          << f->globalSeconds / f->implicitSeconds
+                          << "x; platen position difference " << f->errorOfMove
+                          << " of the failure's platen move; against a tight reference: implicit "
+                          << f->implicitErrorOfMove << ", damped global "
+                          << f->globalErrorOfMove << std::endl;
         }
     }
 }
@@ -89,6 +101,20 @@ int runBench(const BenchOptions& o) {
             b.afterFailureGlobalSeconds / b.afterFailureImplicitSeconds;
         out["relax_after_failure_equilibrium_error"] = b.equilibriumErrorOfMove;
         out["relax_after_failure_equilibrium_error_of_position"] = b.equilibriumErrorOfPosition;
+        out["relax_after_failure_implicit_factorizations"] =
+            b.afterFailureImplicit.factorizations;
+        if (const auto& f = b.frictionless) {
+            out["frictionless_relax_implicit_setup_ms"] = f->implicitSetupSeconds * 1e3;
+            out["frictionless_relax_after_failure_implicit_ms"] = f->implicitSeconds * 1e3;
+            out["frictionless_relax_after_failure_implicit_iterations"] = f->implicit.iterations;
+            out["frictionless_relax_after_failure_global_ms"] = f->globalSeconds * 1e3;
+            out["frictionless_relax_after_failure_implicit_speedup"] =
+                f->globalSeconds / f->implicitSeconds;
+            out["frictionless_relax_after_failure_equilibrium_error"] = f->errorOfMove;
+            out["frictionless_relax_after_failure_implicit_error_vs_tight"] =
+                f->implicitErrorOfMove;
+            out["frictionless_relax_after_failure_global_error_vs_tight"] = f->globalErrorOfMove;
+        }
         out["bond_evals_per_s"] = evals1;
         out["bond_evals_per_s_2threads"] = evals2;
         out["particle_steps_per_s"] = steps1;

@@ -32,7 +32,8 @@ struct Assembly {
     double packSeconds = 0.0;
 };
 
-Assembly buildAssembly(std::size_t particles, std::uint64_t seed, int threads) {
+Assembly buildAssembly(std::size_t particles, std::uint64_t seed, int threads,
+                       double friction) {
     Assembly a;
     const double r = 0.36e-6;
     // Cylinder 6 um thick whose radius gives ~particles at porosity 0.38.
@@ -55,17 +56,19 @@ Assembly buildAssembly(std::size_t particles, std::uint64_t seed, int threads) {
     sd.tensileStdDev = sd.shearStdDev = 0.0;
     sd.seed = seed;
     a.sim.bondNeighbours(bm, pack.stats.gapTolerance, sd);
-    a.sim.enableContacts(ContactMaterial{});
+    ContactMaterial cm;
+    cm.friction = friction;
+    a.sim.enableContacts(cm);
     Wall bottom;
     bottom.point = Vec3(0, 0, 0);
-    a.sim.addWall(bottom, ContactMaterial{});
+    a.sim.addWall(bottom, cm);
     double top = 0.0;
     for (std::size_t p = 0; p < pack.positions.size(); ++p)
         top = std::max(top, pack.positions[p].z() + pack.radii[p]);
     Wall lid;
     lid.point = Vec3(0, 0, top);
     lid.normal = -Vec3::UnitZ();
-    a.sim.addWall(lid, ContactMaterial{});
+    a.sim.addWall(lid, cm);
     ServoSettings s;
     s.wall = 1;
     s.targetForce = 1222e6 * std::numbers::pi * R * R * 0.5;  // about half the paper's sigma_rr
@@ -78,6 +81,68 @@ Assembly buildAssembly(std::size_t particles, std::uint64_t seed, int threads) {
     return a;
 }
 
+/// The most loaded bond (largest sigma), the one the after-failure comparisons break.
+BondIndex mostLoadedBond(const Simulation& sim) {
+    const BondStore& bs = *sim.bonds();
+    BondIndex worst = 0;
+    double worstSigma = -1e300;
+    for (std::size_t b = 0; b < bs.size(); ++b) {
+        if (!bs.isActive(static_cast<BondIndex>(b))) continue;
+        const double s = sim.bondStress(static_cast<BondIndex>(b)).sigma;
+        if (s > worstSigma) {
+            worstSigma = s;
+            worst = static_cast<BondIndex>(b);
+        }
+    }
+    return worst;
+}
+
+/// The same failure to the size-independent criterion, from one tight equilibrium: implicit
+/// solve against damped global relaxation.
+BenchAfterFailure compareAfterFailure(const Simulation& loaded, BondIndex worst, double ratio,
+                                      bool tightReference) {
+    BenchAfterFailure out;
+    RelaxSettings tight;
+    tight.maxCycles = 200000;
+    tight.kind = RatioKind::Max;
+    tight.ratio = ratio;
+    tight.checkInterval = 25;
+    tight.method = EquilibriumMethod::Implicit;
+    Simulation implicit = loaded.clone();
+    auto t0 = Clock::now();
+    out.implicitSetup = implicit.relax(tight);
+    out.implicitSetupSeconds = secondsSince(t0);
+    Simulation global = implicit.clone();
+    const double before = implicit.wall(1).point.z();
+    implicit.breakBond(worst, FailureCause::StressCorrosion);
+    t0 = Clock::now();
+    out.implicit = implicit.relax(tight);
+    out.implicitSeconds = secondsSince(t0);
+    global.breakBond(worst, FailureCause::StressCorrosion);
+    tight.method = EquilibriumMethod::DampedRelaxation;
+    t0 = Clock::now();
+    out.global = global.relax(tight);
+    out.globalSeconds = secondsSince(t0);
+    const double zi = implicit.wall(1).point.z(), zg = global.wall(1).point.z();
+    out.errorOfMove = std::abs(zi - zg) / std::abs(zg - before);
+    out.errorOfPosition = std::abs(zi - zg) / std::abs(zg);
+    if (tightReference) {
+        // Damped relaxation continued far below the criterion, platen force included: the
+        // equilibrium both methods approximate, so each one's own error can be read off.
+        Simulation reference = global.clone();
+        ServoSettings servo = reference.servo();
+        servo.tolerance = 1e-9;
+        reference.enableServo(servo);
+        tight.ratio = 1e-3 * ratio;
+        const RelaxResult rr = reference.relax(tight);
+        if (!rr.converged) throw ParameterError("bench: tight reference: " + rr.message);
+        const double zr = reference.wall(1).point.z(), move = std::abs(zr - before);
+        out.implicitErrorOfMove = std::abs(zi - zr) / move;
+        out.globalErrorOfMove = std::abs(zg - zr) / move;
+    }
+    return out;
+}
+
 }  // namespace
 
 BenchReport runBench(const BenchSettings& o) {
@@ -85,7 +150,7 @@ BenchReport runBench(const BenchSettings& o) {
         throw ParameterError("bench: particles must be >= 1000 and repeats >= 1");
     BenchReport out;
     for (int threads : {1, 2}) {
-        Assembly a = buildAssembly(o.particles, o.seed, threads);
+        Assembly a = buildAssembly(o.particles, o.seed, threads, ContactMaterial{}.friction);
         Simulation& sim = a.sim;
         sim.setup();
         const double nb = static_cast<double>(sim.bonds()->activeCount());
@@ -122,42 +187,30 @@ BenchReport runBench(const BenchSettings& o) {
             out.loadApplication = sim.relax(rs);
             out.loadApplicationSeconds = secondsSince(t0);
             // Break the most loaded bond and re-equilibrate (the event clock's unit of work).
-            const BondStore& bs = *sim.bonds();
-            BondIndex worst = 0;
-            double worstSigma = -1e300;
-            for (std::size_t b = 0; b < bs.size(); ++b) {
-                if (!bs.isActive(static_cast<BondIndex>(b))) continue;
-                const double s = sim.bondStress(static_cast<BondIndex>(b)).sigma;
-                if (s > worstSigma) {
-                    worstSigma = s;
-                    worst = static_cast<BondIndex>(b);
-                }
+            const BondIndex worst = mostLoadedBond(sim);
+            out.equilibriumRatio = 1e-4;
+            const BenchAfterFailure f =
+                compareAfterFailure(sim, worst, out.equilibriumRatio, false);
+            out.implicitSetup = f.implicitSetup;
+            out.implicitSetupSeconds = f.implicitSetupSeconds;
+            out.afterFailureImplicit = f.implicit;
+            out.afterFailureImplicitSeconds = f.implicitSeconds;
+            out.afterFailureGlobal = f.global;
+            out.afterFailureGlobalSeconds = f.globalSeconds;
+            out.equilibriumErrorOfMove = f.errorOfMove;
+            out.equilibriumErrorOfPosition = f.errorOfPosition;
+            if (o.frictionless) {
+                // The same comparison at equal physics: without friction the equilibrium is
+                // unique (docs/physics.md, "Implicit equilibrium", uniqueness), so what is left
+                // of the difference is solver error, not path dependence.
+                Assembly b = buildAssembly(o.particles, o.seed, 1, 0.0);
+                b.sim.setup();
+                const RelaxResult load = b.sim.relax(rs);
+                if (!load.converged)
+                    throw ParameterError("bench: frictionless load application: " + load.message);
+                out.frictionless = compareAfterFailure(b.sim, mostLoadedBond(b.sim),
+                                                       out.equilibriumRatio, true);
             }
-            // The same failure to the size-independent criterion, from a tight equilibrium:
-            // implicit solve against damped global relaxation.
-            RelaxSettings tight = rs;
-            tight.kind = RatioKind::Max;
-            tight.ratio = out.equilibriumRatio = 1e-4;
-            tight.checkInterval = 25;
-            tight.method = EquilibriumMethod::Implicit;
-            Simulation implicit = sim.clone();
-            t0 = Clock::now();
-            out.implicitSetup = implicit.relax(tight);
-            out.implicitSetupSeconds = secondsSince(t0);
-            Simulation global = implicit.clone();
-            const double before = implicit.wall(1).point.z();
-            implicit.breakBond(worst, FailureCause::StressCorrosion);
-            t0 = Clock::now();
-            out.afterFailureImplicit = implicit.relax(tight);
-            out.afterFailureImplicitSeconds = secondsSince(t0);
-            global.breakBond(worst, FailureCause::StressCorrosion);
-            tight.method = EquilibriumMethod::DampedRelaxation;
-            t0 = Clock::now();
-            out.afterFailureGlobal = global.relax(tight);
-            out.afterFailureGlobalSeconds = secondsSince(t0);
-            const double zi = implicit.wall(1).point.z(), zg = global.wall(1).point.z();
-            out.equilibriumErrorOfMove = std::abs(zi - zg) / std::abs(zg - before);
-            out.equilibriumErrorOfPosition = std::abs(zi - zg) / std::abs(zg);
 
             sim.breakBond(worst, FailureCause::StressCorrosion);
             t0 = Clock::now();

@@ -6,6 +6,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -15,6 +16,26 @@ struct BenchSettings {
     std::size_t particles = 20000;  ///< approximate assembly size (>= 1000)
     int repeats = 5;                ///< timed repetitions; medians are reported (>= 1)
     std::uint64_t seed = 1;         ///< packing and bond-strength seed
+    /// Also compare the solvers after a failure on a frictionless copy of the disk (equal
+    /// physics: a unique equilibrium), next to the frictional one (path dependent).
+    bool frictionless = true;
+};
+
+/// One failure re-equilibrated to the max-ratio criterion by the implicit solver and by damped
+/// global relaxation, from the same equilibrium.
+struct BenchAfterFailure {
+    engine::RelaxResult implicitSetup;  ///< first implicit solve (factorization)
+    double implicitSetupSeconds = 0.0;
+    engine::RelaxResult implicit;
+    double implicitSeconds = 0.0;
+    engine::RelaxResult global;
+    double globalSeconds = 0.0;
+    double errorOfMove = 0.0;      ///< |z_implicit - z_global| / platen travel (global)
+    double errorOfPosition = 0.0;  ///< |z_implicit - z_global| / distance from the base
+    /// Frictionless only (a unique equilibrium): each method's platen position against damped
+    /// relaxation to 1e-3 of the criterion with a tight servo, over that reference's travel.
+    double implicitErrorOfMove = 0.0;
+    double globalErrorOfMove = 0.0;
 };
 
 /// Medians at one thread count.
@@ -48,6 +69,8 @@ struct BenchReport {
     double equilibriumErrorOfMove = 0.0;
     /// |z_implicit - z_global| over the platen's distance from the base wall
     double equilibriumErrorOfPosition = 0.0;
+    /// The same comparison without friction (BenchSettings::frictionless).
+    std::optional<BenchAfterFailure> frictionless;
 };
 
 /// Builds the assembly once per thread count and times it. Throws engine::ParameterError
