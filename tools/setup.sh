@@ -11,7 +11,7 @@ build="${AGEDEM_BUILD_DIR:-build}"
 
 packages=(build-essential cmake ninja-build pkg-config libeigen3-dev libsundials-dev
   libfftw3-dev libboost-dev libspdlog-dev libfmt-dev libgtest-dev libgmock-dev
-  libtomlplusplus-dev libcli11-dev nlohmann-json3-dev libsuitesparse-dev gnuplot-nox)
+  libtomlplusplus-dev libcli11-dev nlohmann-json3-dev libsuitesparse-dev libopenblas-dev gnuplot-nox)
 
 install_deps() {
   local missing=()
