@@ -5,3 +5,4 @@ add_library(agedem_scene ${AGEDEM_SCENE_SOURCES})
 target_include_directories(agedem_scene PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(agedem_scene PUBLIC agedem_engine agedem_corrosion agedem_surface
   PRIVATE tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json spdlog::spdlog agedem_warnings)
+target_compile_definitions(agedem_scene PRIVATE AGEDEM_VERSION="${PROJECT_VERSION}")

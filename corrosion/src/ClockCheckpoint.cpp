@@ -12,7 +12,7 @@ namespace agedem::corrosion {
 namespace {
 
 constexpr std::uint64_t kMagic = 0x4b434f4c434d4741ull;  // "AGMCLOCK" read little-endian
-constexpr std::uint64_t kVersion = 1;
+constexpr std::uint64_t kVersion = 2;
 constexpr std::uint64_t kModelsTag = 0x534c45444f4dull;  // "MODELS"
 constexpr std::uint64_t kEndTag = 0x444e45ull;           // "END"
 
@@ -46,6 +46,7 @@ void writeReport(BinaryWriter& w, const ClockReport& rep) {
         w.f64(s.platenForce);
         w.u64(s.failures);
         w.u64(s.activeBonds);
+        w.u64(s.platenContacts);
     }
     w.u64(rep.relaxations);
     w.i64(rep.relaxCycles);
@@ -76,6 +77,7 @@ ClockReport readReport(BinaryReader& r) {
         s.platenForce = r.f64();
         s.failures = r.u64();
         s.activeBonds = r.u64();
+        s.platenContacts = r.u64();
         rep.samples.push_back(s);
     }
     rep.relaxations = r.u64();

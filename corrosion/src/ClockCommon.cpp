@@ -84,6 +84,7 @@ ConvergenceSample ClockRun::sample(double t) const {
     s.time = t;
     s.convergence = convergenceNow();
     s.platenForce = sim.wallForce(m_servoWall);
+    s.platenContacts = sim.wallContactCount(m_servoWall);
     s.failures = sim.failures().size() - m_failuresAfterLoad;
     const engine::BondStore& bs = *sim.bonds();
     for (std::size_t b = 0; b < bs.size(); ++b)
@@ -122,6 +123,7 @@ bool ClockRun::outputDue(double t) const {
 void ClockRun::recordOutput(const ConvergenceSample& s) {
     report.samples.push_back(s);
     ++m_nextOutput;
+    if (settings.sampleObserver) settings.sampleObserver(sim, s);
 }
 
 void ClockRun::recordIfOutput(double t) {
@@ -129,8 +131,10 @@ void ClockRun::recordIfOutput(double t) {
 }
 
 void ClockRun::finishQuiescent(const char* why) {
-    for (; m_nextOutput < settings.outputTimes.size(); ++m_nextOutput)
+    for (; m_nextOutput < settings.outputTimes.size(); ++m_nextOutput) {
         report.samples.push_back(sample(settings.outputTimes[m_nextOutput]));
+        if (settings.sampleObserver) settings.sampleObserver(sim, report.samples.back());
+    }
     report.completed = true;
     report.message = why;
 }

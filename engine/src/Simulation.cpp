@@ -148,6 +148,11 @@ double Simulation::wallForce(std::size_t w) const {
     return m_state->walls.at(w).force;
 }
 
+std::size_t Simulation::wallContactCount(std::size_t w) const {
+    const auto& nf = m_state->walls.at(w).normalForce;
+    return static_cast<std::size_t>(std::count_if(nf.begin(), nf.end(), [](double f) { return f > 0.0; }));
+}
+
 void Simulation::enableServo(const ServoSettings& s) {
     if (s.wall >= m_state->walls.size())
         throw ParameterError("servo.wall: wall " + std::to_string(s.wall) + " does not exist");

@@ -22,7 +22,7 @@ namespace fs = std::filesystem;
 namespace {
 
 constexpr std::uint64_t kMagic = 0x4b434e4d45474741ull;  // "AGGEMNCK" read little-endian
-constexpr std::uint64_t kVersion = 1;
+constexpr std::uint64_t kVersion = 2;
 
 std::uint64_t fnv1a(const std::string& bytes) {
     std::uint64_t h = 1469598103934665603ull;
@@ -44,6 +44,7 @@ void writeBuild(engine::BinaryWriter& w, const BuildReport& b) {
     w.f64(b.surfaceRms);
     w.f64(b.topZ);
     w.f64(b.contactArea);
+    w.f64(b.lateralArea);
 }
 BuildReport readBuild(engine::BinaryReader& r) {
     BuildReport b;
@@ -57,6 +58,7 @@ BuildReport readBuild(engine::BinaryReader& r) {
     b.surfaceRms = r.f64();
     b.topZ = r.f64();
     b.contactArea = r.f64();
+    b.lateralArea = r.f64();
     return b;
 }
 
@@ -101,6 +103,7 @@ corrosion::ClockSettings clockWithHooks(const ScenarioSpec& spec, const Header& 
                                         const RunHooks& hooks) {
     corrosion::ClockSettings clock = spec.clock;
     clock.progress = hooks.progress;
+    if (hooks.observerFor) clock.sampleObserver = hooks.observerFor(spec);
     if (spec.output.checkpointInterval > 0.0) {
         const fs::path dir = spec.output.dir;
         fs::create_directories(dir);
@@ -196,6 +199,7 @@ ResumedRun resumeScene(const fs::path& dir, const RunHooks& hooks) {
     } catch (const ScenarioError& e) {
         throw bad(std::string("the scenario it holds: ") + e.what());
     }
+    if (hooks.adjustSpec) hooks.adjustSpec(out.spec);
     out.spec.output.dir = dir;
     if (!out.spec.corrosion) throw bad("the scenario it holds has no [corrosion]");
     try {

@@ -1,4 +1,5 @@
 #include <agedem/scene/Output.hpp>
+#include <agedem/scene/ScenarioSpec.hpp>
 
 #include <fstream>
 #include <iomanip>
@@ -18,6 +19,20 @@ void writeAtomically(const fs::path& path, const std::string& text) {
         if (!f) throw std::runtime_error(tmp.string() + ": write failed");
     }
     fs::rename(tmp, path);
+}
+
+void ensureWritableDirectory(const fs::path& dir) {
+    std::error_code ec;
+    fs::create_directories(dir, ec);
+    const fs::path probe = dir / ".agedem-write-probe";
+    {
+        std::ofstream f(probe, std::ios::binary | std::ios::trunc);
+        if (!ec && f) f << "probe";
+        if (ec || !f)
+            throw ScenarioError(dir.string() + ": output directory is not writable" +
+                                (ec ? " (" + ec.message() + ")" : std::string()));
+    }
+    fs::remove(probe, ec);
 }
 
 std::string formatNumber(double v) {

@@ -26,13 +26,19 @@ PackingSpec packingSpecOf(const ScenarioSpec& s) {
             p.domain = BoxDomain{Vec3::Zero(), Vec3(g.size[0], g.size[1], g.size[2])};
             break;
         case Shape::Hemisphere:
-            p.domain = HemisphereDomain{Vec3(0, 0, g.radius), g.radius, false};
+            // The half-grain (paper section 3): the flat face, the grain's symmetry plane, rests
+            // on the base at z = 0; the dome's pole at z = radius touches the servo platen.
+            p.domain = HemisphereDomain{Vec3::Zero(), g.radius, true};
             break;
     }
     if (g.radiusNear) {
-        // Graded away from the origin: the hemisphere's pole (its contact with the base) or the
-        // centre of a cylinder's / box's base.
-        p.radius = RadiusField::radial(Vec3::Zero(), *g.radiusNear, *g.radiusFar,
+        // Graded away from the contact: the hemisphere's pole, or the centre of a cylinder's /
+        // box's top.
+        const Vec3 origin = g.shape == Shape::Hemisphere ? Vec3(0, 0, g.radius)
+                            : g.shape == Shape::Box
+                                ? Vec3(0.5 * g.size[0], 0.5 * g.size[1], g.size[2])
+                                : Vec3(0, 0, g.height);
+        p.radius = RadiusField::radial(origin, *g.radiusNear, *g.radiusFar,
                                        g.gradingLength.value_or(g.radius), 2.0, g.radiusSpread);
     } else {
         p.radius = RadiusField::uniform(g.particleRadius, g.radiusSpread);
@@ -125,15 +131,31 @@ BuiltScene buildScene(const ScenarioSpec& s) {
     cm.stiffnessRatio = contacts.stiffnessRatio;
     cm.friction = contacts.friction;
     if (s.contacts) sim.enableContacts(cm);
-    // Fixed base (the grain below the contact region) and the servo platen on top.
+    // Fixed base (the grain below the contact region, or the half-grain's symmetry plane) and
+    // the servo platen on top, each with its own friction.
+    ContactMaterial baseMaterial = cm;
+    baseMaterial.friction = s.base.friction.value_or(
+        s.geometry.shape == Shape::Hemisphere ? 0.0 : contacts.friction);
+    ContactMaterial platenMaterial = cm;
+    platenMaterial.friction = s.platen.friction.value_or(contacts.friction);
     Wall base;
     base.point = Vec3(0, 0, bottom);
     base.normal = Vec3::UnitZ();
-    sim.addWall(base, cm);
+    sim.addWall(base, baseMaterial);
     Wall lid;
     lid.point = Vec3(0, 0, top);
     lid.normal = -Vec3::UnitZ();
-    const std::size_t lidIndex = sim.addWall(lid, cm);
+    const std::size_t lidIndex = sim.addWall(lid, platenMaterial);
+    if (s.lateral) {
+        // The disk's side carries the grain's circumferential stress (docs/physics.md,
+        // "Lateral pressure").
+        LateralPressure lp;
+        lp.axisPoint = Vec3::Zero();
+        lp.radius = s.geometry.radius;
+        lp.pressure = s.lateral->stress;
+        lp.shellDepth = s.lateral->shellDepth;
+        sim.enableLateralPressure(lp);
+    }
     rep.topZ = top;
     rep.contactArea = s.geometry.shape == Shape::Box
                           ? s.geometry.size[0] * s.geometry.size[1]
@@ -150,6 +172,7 @@ BuiltScene buildScene(const ScenarioSpec& s) {
     is.threads = s.threads;
     sim.setIntegrator(is);
     sim.setup();
+    rep.lateralArea = sim.lateralArea();
     logger()->info(
         "scenario: {} particles ({} before carving), {} bonds, mean radius {:.3g} m, "
         "packing {:.1f} s",

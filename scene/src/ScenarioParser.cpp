@@ -3,6 +3,7 @@
 
 #include <toml++/toml.h>
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <optional>
@@ -180,6 +181,27 @@ void parseGeometry(TableReader& r, GeometrySpec& g) {
     r.rejectUnknown();
 }
 
+void parseHertz(TableReader& r, HertzSpec& h) {
+    h.grainRadius = r.positive("grain_radius", h.grainRadius);
+    h.grainYoungsModulus = r.positive("grain_youngs_modulus", h.grainYoungsModulus);
+    h.grainPoisson = r.inRange("grain_poisson", h.grainPoisson, -1.0, 0.5, true, false);
+    h.platenYoungsModulus = r.positive("platen_youngs_modulus", h.platenYoungsModulus);
+    h.platenPoisson = r.inRange("platen_poisson", h.platenPoisson, -1.0, 0.5, true, false);
+    r.rejectUnknown();
+}
+
+void parseLateral(TableReader& r, LateralSpec& l) {
+    if (!r.has("stress")) r.fail("stress", "missing (Pa, compression-positive)");
+    l.stress = r.number("stress", 0.0);
+    l.shellDepth = r.nonNegative("shell_depth", l.shellDepth);
+    r.rejectUnknown();
+}
+
+void parseBase(TableReader& r, BaseSpec& b) {
+    if (r.has("friction")) b.friction = r.nonNegative("friction", 0.0);
+    r.rejectUnknown();
+}
+
 void parseBonds(TableReader& r, BondSpec& b) {
     b.youngsModulus = r.positive("youngs_modulus", b.youngsModulus);
     b.stiffnessRatio = r.positive("stiffness_ratio", b.stiffnessRatio);
@@ -217,6 +239,7 @@ void parsePlaten(TableReader& r, PlatenSpec& p) {
     p.gain = r.inRange("gain", p.gain, 0.0, 1.0, true, false);
     p.maxSpeedFraction = r.positive("max_speed_fraction", p.maxSpeedFraction);
     p.tolerance = r.positive("tolerance", p.tolerance);
+    if (r.has("friction")) p.friction = r.nonNegative("friction", 0.0);
     r.rejectUnknown();
 }
 
@@ -286,11 +309,40 @@ void parseOutput(TableReader& r, OutputSpec& o, const std::filesystem::path& fil
     o.dir = r.text("dir", "out/" + file.stem().string());
     o.firstTime = r.positive("first_time", o.firstTime);
     o.count = static_cast<int>(r.integer("count", o.count, 1, 100000));
+    o.times = r.numbers("times");
+    for (std::size_t k = 0; k < o.times.size(); ++k) {
+        if (!(o.times[k] > 0.0)) r.fail("times", "every output time must be > 0 s");
+        if (k > 0 && !(o.times[k] > o.times[k - 1]))
+            r.fail("times", "output times must be strictly increasing");
+    }
+    o.paraview = r.boolean("paraview", o.paraview);
     o.checkpointInterval = r.optionalPositive("checkpoint_interval").value_or(0.0);  // wall s
     r.rejectUnknown();
 }
 
 }  // namespace
+
+void setOutputTimes(ScenarioSpec& spec) {
+    const std::string file = spec.file.string();
+    if (spec.output.firstTime >= spec.clock.endTime && spec.corrosion)
+        throw ScenarioError(file + ": output.first_time: must be < clock.end_time");
+    spec.clock.outputTimes = logSpacedTimes(spec.output.firstTime, spec.clock.endTime,
+                                            spec.corrosion ? spec.output.count : 1);
+    if (spec.output.times.empty() || !spec.corrosion) return;
+    if (spec.output.times.back() > spec.clock.endTime)
+        throw ScenarioError(file + ": output.times: every time must be <= clock.end_time");
+    auto& t = spec.clock.outputTimes;
+    t.insert(t.end(), spec.output.times.begin(), spec.output.times.end());
+    std::sort(t.begin(), t.end());
+    t.erase(std::unique(t.begin(), t.end()), t.end());
+}
+
+double hertzContactRadius(const HertzSpec& h, double force) {
+    // Paper Eqs. 2-3.
+    const double invE = (1.0 - h.grainPoisson * h.grainPoisson) / h.grainYoungsModulus +
+                        (1.0 - h.platenPoisson * h.platenPoisson) / h.platenYoungsModulus;
+    return std::cbrt(3.0 * force * h.grainRadius * invE / 4.0);
+}
 
 std::vector<double> logSpacedTimes(double first, double end, int count) {
     std::vector<double> t;
@@ -348,6 +400,22 @@ ScenarioSpec parseScenarioText(std::string_view text, const std::filesystem::pat
         spec.surface = surf;
     section(
         "platen", [&](TableReader& r) { parsePlaten(r, spec.platen); }, true);
+    section(
+        "base", [&](TableReader& r) { parseBase(r, spec.base); }, false);
+    LateralSpec lateral;
+    if (section(
+            "lateral", [&](TableReader& r) { parseLateral(r, lateral); }, false))
+        spec.lateral = lateral;
+    HertzSpec hertz;
+    if (section(
+            "hertz", [&](TableReader& r) { parseHertz(r, hertz); }, false)) {
+        // The nominal contact radius follows from the platen force (paper Eq. 2).
+        const toml::table* g = top.subtable("geometry");
+        if (g && g->contains("radius"))
+            top.fail("hertz", "give geometry.radius or [hertz], not both");
+        spec.geometry.hertz = hertz;
+        spec.geometry.radius = hertzContactRadius(hertz, spec.platen.force);
+    }
     spec.relax.checkInterval = 50;
     section(
         "relax", [&](TableReader& r) { parseRelax(r, spec.relax); }, false);
@@ -365,16 +433,17 @@ ScenarioSpec parseScenarioText(std::string_view text, const std::filesystem::pat
         "output", [&](TableReader& r) { parseOutput(r, spec.output, file); }, false);
     top.rejectUnknown();
 
+    if (spec.lateral && spec.geometry.shape != Shape::Cylinder)
+        top.fail("lateral", "a lateral pressure needs a cylinder (the disk's side)");
+    if (spec.geometry.hertz && spec.geometry.shape != Shape::Cylinder)
+        top.fail("hertz", "the Hertz radius sizes a cylinder (the nominal-contact disk)");
     if (spec.surface && spec.geometry.shape == Shape::Hemisphere)
         throw ScenarioError(file.string() + ": surface: carving applies to a cylinder or box top");
     if (spec.surface && spec.surface->datumDepth >= spec.geometry.height &&
         spec.geometry.shape == Shape::Cylinder)
         throw ScenarioError(file.string() +
                             ": surface.datum_depth: must be less than geometry.height");
-    if (spec.output.firstTime >= spec.clock.endTime && spec.corrosion)
-        throw ScenarioError(file.string() + ": output.first_time: must be < clock.end_time");
-    spec.clock.outputTimes = logSpacedTimes(spec.output.firstTime, spec.clock.endTime,
-                                            spec.corrosion ? spec.output.count : 1);
+    setOutputTimes(spec);
     spec.clock.relax = spec.relax;  // the clocks relax with the scene's criterion
     try {
         if (spec.corrosion) spec.corrosion->validate();

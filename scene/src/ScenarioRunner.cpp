@@ -1,10 +1,13 @@
 #include <agedem/scene/Output.hpp>
 #include <agedem/scene/ScenarioRunner.hpp>
 
+#include "SummaryJson.hpp"
+
 #include <spdlog/spdlog.h>
 #include <nlohmann/json.hpp>
 
 #include <chrono>
+#include <cmath>
 #include <map>
 #include <sstream>
 
@@ -18,6 +21,44 @@ namespace {
 std::string fmt(double v) {
     return formatNumber(v);
 }
+
+}  // namespace
+
+nlohmann::json convergenceAtDays(const std::vector<corrosion::ConvergenceSample>& samples) {
+    // Whole-day output times (the paper reports 1, 5, 20 and 25 days), keyed by the day.
+    nlohmann::json j = nlohmann::json::object();
+    for (const auto& s : samples) {
+        const double days = s.time / 86400.0;
+        const double whole = std::round(days);
+        if (whole >= 1.0 && std::abs(days - whole) < 1e-9 * whole)
+            j[std::to_string(static_cast<long>(whole))] = s.convergence * 1e9;
+    }
+    return j;
+}
+
+nlohmann::json settingsJson(const ScenarioSpec& spec) {
+    nlohmann::json s;
+    s["geometry_radius_m"] = spec.geometry.radius;
+    s["platen_force_N"] = spec.platen.force;
+    s["bond_tensile_strength_Pa"] = spec.bonds.tensileStrength;
+    s["bond_shear_strength_Pa"] = spec.bonds.shearStrength;
+    if (spec.surface) s["surface_rms_m"] = spec.surface->rms;
+    if (spec.corrosion) {
+        s["beta1_m_per_s"] = spec.corrosion->beta1;
+        s["beta2"] = spec.corrosion->beta2;
+        s["activation_stress_Pa"] = spec.corrosion->activationStress;
+        s["clock"] = spec.clock.kind == corrosion::ClockKind::Event ? "event" : "stepped";
+        s["end_time_s"] = spec.clock.endTime;
+        s["eps"] = spec.clock.event.integrator.reequilibrationFraction;
+    }
+    s["relax_ratio"] = spec.relax.ratio;
+    s["relax_kind"] = spec.relax.kind == engine::RatioKind::Max ? "max" : "mean";
+    s["relax_method"] =
+        spec.relax.method == engine::EquilibriumMethod::Implicit ? "implicit" : "damped";
+    return s;
+}
+
+namespace {
 
 }  // namespace
 
@@ -35,6 +76,7 @@ RunResult runScene(const ScenarioSpec& spec) {
         corrosion::ConvergenceSample s;
         s.platenForce = sim.wallForce(sim.servo().wall);
         s.activeBonds = sim.bonds()->activeCount();
+        s.platenContacts = sim.wallContactCount(sim.servo().wall);
         out.clock.samples.push_back(s);
         out.clock.loadApplicationFailures = sim.failures().size();
         out.clock.failures = sim.failures().size();
@@ -88,10 +130,12 @@ void writeRunOutputs(const ScenarioSpec& spec, const RunResult& run, const fs::p
     std::ostringstream conv;
     conv << "# agedem convergence: platen approach since the t = 0 equilibrium (one contact "
             "region, this scene only)\n";
-    conv << "time_s,convergence_m,platen_force_N,failures,active_bonds\n";
+    conv << "time_s,convergence_m,platen_force_N,platen_force_error,failures,active_bonds,"
+            "contact_points\n";
     for (const auto& s : run.clock.samples)
         conv << fmt(s.time) << "," << fmt(s.convergence) << "," << fmt(s.platenForce) << ","
-             << s.failures << "," << s.activeBonds << "\n";
+             << fmt(std::abs(s.platenForce - spec.platen.force) / spec.platen.force) << ","
+             << s.failures << "," << s.activeBonds << "," << s.platenContacts << "\n";
     writeAtomically(dir / "convergence.csv", conv.str());
 
     std::ostringstream fail;
@@ -144,6 +188,17 @@ void writeRunOutputs(const ScenarioSpec& spec, const RunResult& run, const fs::p
     j["final_convergence_m"] =
         run.clock.samples.empty() ? 0.0 : run.clock.samples.back().convergence;
     j["state_hash"] = fmt::format("{:016x}", run.stateHash);
+    j["version"] = kVersion;
+    j["settings"] = settingsJson(spec);
+    if (!run.clock.samples.empty())
+        j["contact_points"] = {{"start", run.clock.samples.front().platenContacts},
+                               {"end", run.clock.samples.back().platenContacts}};
+    j["convergence_nm_at_days"] = convergenceAtDays(run.clock.samples);
+    if (spec.geometry.hertz) j["hertz_contact_radius_m"] = spec.geometry.radius;
+    if (spec.lateral) {
+        j["lateral_stress_Pa"] = spec.lateral->stress;
+        j["lateral_area_m2"] = run.build.lateralArea;
+    }
     writeAtomically(dir / "summary.json", j.dump(2) + "\n");
 }
 

@@ -1,4 +1,6 @@
-// Every scene shipped in scenarios/ parses into a valid ScenarioSpec.
+// Every scene shipped in scenarios/ parses into a valid ScenarioSpec, and every grain test into
+// two components that sample the same times.
+#include <agedem/scene/GrainTest.hpp>
 #include <agedem/scene/ScenarioParser.hpp>
 
 #include <gtest/gtest.h>
@@ -17,8 +19,20 @@ TEST(ShippedScenes, EveryShippedSceneParsesIntoAValidSpec) {
             scenes.push_back(entry.path());
     std::sort(scenes.begin(), scenes.end());
     ASSERT_GE(scenes.size(), 4u) << "scenarios/ has testD.toml, quick/ and paper/";
+    int tests = 0;
     for (const fs::path& file : scenes) {
         SCOPED_TRACE(file.string());
+        if (isGrainTestFile(file)) {
+            GrainTestSpec g;
+            ASSERT_NO_THROW(g = parseGrainTestFile(file));
+            EXPECT_EQ(g.halfGrain.clock.outputTimes, g.contact.clock.outputTimes);
+            EXPECT_EQ(g.halfGrain.geometry.shape, Shape::Hemisphere);
+            EXPECT_EQ(g.contact.geometry.shape, Shape::Cylinder);
+            EXPECT_TRUE(g.contact.lateral.has_value());
+            EXPECT_FALSE(g.test.empty());
+            ++tests;
+            continue;
+        }
         ScenarioSpec spec;
         ASSERT_NO_THROW(spec = parseScenarioFile(file));
         EXPECT_EQ(spec.file, file);
@@ -30,4 +44,9 @@ TEST(ShippedScenes, EveryShippedSceneParsesIntoAValidSpec) {
             EXPECT_NO_THROW(spec.clock.validate());
         }
     }
+    // The paper's Tests A-E at paper resolution and the quick variants of B and E.
+    EXPECT_GE(tests, 7);
+    for (const char* name : {"testA", "testB", "testC", "testD", "testE"})
+        EXPECT_TRUE(fs::exists(fs::path(AGEDEM_SHIPPED_SCENES_DIR) / (std::string(name) + ".toml")))
+            << name;
 }

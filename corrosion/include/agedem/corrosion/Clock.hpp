@@ -40,6 +40,7 @@ namespace agedem::corrosion {
 
 struct ClockProgress;     // below: what the progress callback receives
 struct ClockResumeState;  // below: the loop state a checkpoint holds
+struct ConvergenceSample; // below: one output sample
 
 enum class ClockKind : std::uint8_t { Stepped, Event };
 /// How bond stresses evolve between equilibria (BondLoadModel.hpp, LoadRedistribution.hpp).
@@ -98,6 +99,10 @@ struct ClockSettings {
     /// Called at every clean point of the loop (after each accepted equilibrium); the library
     /// never prints, app/ turns this into a progress line (empty = none).
     std::function<void(const ClockProgress&)> progress;
+    /// Called with the simulation each time an output sample is recorded (the t = 0 equilibrium
+    /// first), for snapshots such as ParaView files; the state is the sample's equilibrium
+    /// unless outputs are predicted (EventClockSettings::predictOutputs). Empty = none.
+    std::function<void(const engine::Simulation&, const ConvergenceSample&)> sampleObserver;
     /// Checkpoints at clean points (docs/checkpoints.md, "Clock state"); off unless write is set.
     struct Checkpoints {
         /// Receives the simulation and the loop state at a clean point; together they are
@@ -121,6 +126,9 @@ struct ConvergenceSample {
     double platenForce = 0.0;  ///< N (servo wall force)
     std::size_t failures = 0;  ///< bonds broken since t = 0 (excluding load application)
     std::size_t activeBonds = 0;
+    /// Particles touching the servo platen with a compressive force (the paper's contact
+    /// points, Fig. 11).
+    std::size_t platenContacts = 0;
 };
 
 struct ClockReport {

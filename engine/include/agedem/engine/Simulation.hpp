@@ -155,6 +155,9 @@ class Simulation {
     const Wall& wall(std::size_t w) const;
     /// Summed normal contact force of the particles on wall w, N (>= 0, compressive).
     double wallForce(std::size_t w) const;
+    /// Particles touching wall w with a compressive force at the last force evaluation (the
+    /// paper's "contact points" on a platen, Fig. 11).
+    std::size_t wallContactCount(std::size_t w) const;
 
     void enableServo(const ServoSettings& servo);
     bool hasServo() const;

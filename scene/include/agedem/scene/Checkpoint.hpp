@@ -22,6 +22,14 @@ struct RunHooks {
     std::function<void(const corrosion::ClockProgress&)> progress;
     /// Called after each checkpoint file is complete, with its path.
     std::function<void(const std::filesystem::path&)> checkpointWritten;
+    /// Makes the observer called at every output sample with the simulation
+    /// (ClockSettings::sampleObserver) for the spec being run or resumed, e.g. snapshotObserver.
+    std::function<std::function<void(const engine::Simulation&,
+                                     const corrosion::ConvergenceSample&)>(const ScenarioSpec&)>
+        observerFor;
+    /// Applied to the spec that resumeScene() parses from the checkpoint's scenario text, before
+    /// anything else: a component of a grain test gets the test's overrides back this way.
+    std::function<void(ScenarioSpec&)> adjustSpec;
 };
 
 /// DIR/checkpoint.bin.

@@ -19,6 +19,7 @@ struct BuildReport {
     double surfaceRms = 0.0;   ///< RMS of the target surface at the same samples, m
     double topZ = 0.0;         ///< initial platen position, m
     double contactArea = 0.0;  ///< nominal area under the platen, m^2
+    double lateralArea = 0.0;  ///< side area carrying the lateral pressure, m^2 (0 = none)
 };
 
 struct BuiltScene {

@@ -11,6 +11,10 @@ namespace agedem::scene {
 
 /// Parses and validates a scenario file.
 ScenarioSpec parseScenarioFile(const std::filesystem::path& file);
+
+/// spec.clock.outputTimes from spec.output (log-spaced times plus the exact ones) and the clock
+/// end time; throws ScenarioError naming spec.file and the key when they do not fit.
+void setOutputTimes(ScenarioSpec& spec);
 /// Same, from text (`file` is only used in messages and to resolve relative output paths).
 ScenarioSpec parseScenarioText(std::string_view text, const std::filesystem::path& file);
 

@@ -1,0 +1,484 @@
+#include <agedem/scene/GrainTest.hpp>
+#include <agedem/scene/Output.hpp>
+#include <agedem/scene/ScenarioParser.hpp>
+#include <agedem/scene/Snapshots.hpp>
+
+#include "Log.hpp"
+#include "SummaryJson.hpp"
+
+#include <nlohmann/json.hpp>
+#include <toml++/toml.h>
+
+#include <chrono>
+#include <cmath>
+#include <exception>
+#include <fstream>
+#include <sstream>
+#include <thread>
+
+namespace agedem::scene {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+constexpr std::int64_t kSchemaVersion = 1;
+constexpr double kDay = 86400.0;  // s
+
+std::string readText(const fs::path& path) {
+    std::ifstream in(path, std::ios::binary);
+    if (!in) throw ScenarioError(path.string() + ": cannot open file");
+    std::ostringstream ss;
+    ss << in.rdbuf();
+    return ss.str();
+}
+
+toml::table parseToml(const std::string& text, const fs::path& file) {
+    try {
+        return toml::parse(text, file.string());
+    } catch (const toml::parse_error& e) {
+        std::ostringstream os;
+        os << file.string() << ":" << e.source().begin.line
+           << ": malformed TOML: " << e.description();
+        throw ScenarioError(os.str());
+    }
+}
+
+/// What a test imposes on both components, so that their samples align.
+struct Overrides {
+    std::optional<double> endTime;
+    std::optional<corrosion::ClockKind> kind;
+    std::optional<double> firstTime;
+    std::optional<int> count;
+    std::vector<double> times;
+    std::optional<bool> paraview;
+    std::optional<double> checkpointInterval;
+};
+
+void applyOverrides(ScenarioSpec& s, const Overrides& o, const fs::path& outDir) {
+    if (o.endTime) s.clock.endTime = *o.endTime;
+    if (o.kind) s.clock.kind = *o.kind;
+    if (o.firstTime) s.output.firstTime = *o.firstTime;
+    if (o.count) s.output.count = *o.count;
+    if (!o.times.empty()) s.output.times = o.times;
+    if (o.paraview) s.output.paraview = *o.paraview;
+    if (o.checkpointInterval) s.output.checkpointInterval = *o.checkpointInterval;
+    s.output.dir = outDir;
+    setOutputTimes(s);
+    try {
+        s.clock.validate();
+    } catch (const std::exception& e) {
+        throw ScenarioError(s.file.string() + ": " + e.what());
+    }
+}
+
+[[noreturn]] void fail(const fs::path& file, const std::string& key, const std::string& what) {
+    throw ScenarioError(file.string() + ": " + key + ": " + what);
+}
+
+double number(const toml::table& t, const std::string& key, const std::string& path,
+              const fs::path& file) {
+    const toml::node* n = t.get(key);
+    if (auto v = n->value_exact<double>()) return *v;
+    if (auto v = n->value_exact<std::int64_t>()) return static_cast<double>(*v);
+    fail(file, path, "must be a number");
+}
+
+std::vector<double> numbers(const toml::table& t, const std::string& key, const std::string& path,
+                            const fs::path& file) {
+    std::vector<double> out;
+    const toml::array* a = t.get_as<toml::array>(key);
+    if (!a) fail(file, path, "must be an array of numbers");
+    for (const auto& e : *a) {
+        if (auto v = e.value_exact<double>())
+            out.push_back(*v);
+        else if (auto w = e.value_exact<std::int64_t>())
+            out.push_back(static_cast<double>(*w));
+        else
+            fail(file, path, "must be an array of numbers");
+    }
+    return out;
+}
+
+void rejectUnknown(const toml::table& t, const std::vector<std::string>& known,
+                   const std::string& prefix, const fs::path& file) {
+    for (const auto& [k, v] : t) {
+        const std::string key(k.str());
+        if (std::find(known.begin(), known.end(), key) == known.end())
+            fail(file, prefix.empty() ? key : prefix + "." + key, "unknown key");
+    }
+}
+
+std::vector<corrosion::ConvergenceSample> readConvergenceCsv(const fs::path& path) {
+    std::ifstream in(path);
+    if (!in) throw ScenarioError(path.string() + ": cannot open component output");
+    std::string line;
+    std::vector<std::string> header;
+    std::vector<corrosion::ConvergenceSample> out;
+    while (std::getline(in, line)) {
+        if (line.empty() || line[0] == '#') continue;
+        std::vector<std::string> cells;
+        std::stringstream ss(line);
+        std::string cell;
+        while (std::getline(ss, cell, ',')) cells.push_back(cell);
+        if (header.empty()) {
+            header = cells;
+            continue;
+        }
+        auto col = [&](const char* name) -> double {
+            for (std::size_t k = 0; k < header.size() && k < cells.size(); ++k)
+                if (header[k] == name) return std::stod(cells[k]);
+            throw ScenarioError(path.string() + ": no column " + name);
+        };
+        corrosion::ConvergenceSample s;
+        s.time = col("time_s");
+        s.convergence = col("convergence_m");
+        s.platenForce = col("platen_force_N");
+        s.failures = static_cast<std::size_t>(col("failures"));
+        s.activeBonds = static_cast<std::size_t>(col("active_bonds"));
+        s.platenContacts = static_cast<std::size_t>(col("contact_points"));
+        out.push_back(s);
+    }
+    return out;
+}
+
+nlohmann::json readJson(const fs::path& path) {
+    std::ifstream in(path);
+    if (!in) throw ScenarioError(path.string() + ": cannot open component output");
+    try {
+        return nlohmann::json::parse(in);
+    } catch (const std::exception& e) {
+        throw ScenarioError(path.string() + ": " + e.what());
+    }
+}
+
+/// Runs one component with its snapshots; returns the result.
+RunResult runComponent(const ScenarioSpec& spec, RunHooks hooks) {
+    hooks.observerFor = [](const ScenarioSpec& s) { return snapshotObserver(s); };
+    RunResult r = runSceneWithCheckpoints(spec, hooks);
+    writeRunOutputs(spec, r, spec.output.dir);
+    if (r.clock.completed) removeCheckpoint(spec.output.dir);
+    return r;
+}
+
+}  // namespace
+
+bool isGrainTestFile(const fs::path& path) {
+    const toml::table t = parseToml(readText(path), path);
+    return t.contains("components");
+}
+
+GrainTestSpec parseGrainTestFile(const fs::path& path) {
+    return parseGrainTestText(readText(path), path);
+}
+
+GrainTestSpec parseGrainTestText(const std::string& text, const fs::path& file) {
+    const toml::table root = parseToml(text, file);
+    GrainTestSpec g;
+    g.file = file;
+    g.text = text;
+    rejectUnknown(root,
+                  {"schema_version", "name", "description", "test", "components", "clock",
+                   "output", "measured"},
+                  "", file);
+    const auto version = root["schema_version"].value<std::int64_t>();
+    if (!version) fail(file, "schema_version", "missing (this agedem reads schema_version = 1)");
+    if (*version != kSchemaVersion)
+        fail(file, "schema_version", "unsupported version " + std::to_string(*version));
+    g.name = root["name"].value_or(file.stem().string());
+    g.test = root["test"].value_or(std::string());
+    const toml::table* comp = root["components"].as_table();
+    if (!comp) fail(file, "components", "must be a table naming halfgrain and contact");
+    rejectUnknown(*comp, {"halfgrain", "contact", "concurrent"}, "components", file);
+    const fs::path base = file.parent_path();
+    for (const char* key : {"halfgrain", "contact"}) {
+        const auto v = (*comp)[key].value<std::string>();
+        if (!v) fail(file, std::string("components.") + key, "missing (a scene file path)");
+        const fs::path p = base / *v;
+        if (!fs::exists(p))
+            fail(file, std::string("components.") + key, "no such file " + p.string());
+        (std::string(key) == "halfgrain" ? g.halfGrainFile : g.contactFile) = p;
+    }
+    g.concurrent = (*comp)["concurrent"].value_or(true);
+
+    Overrides o;
+    if (const toml::table* c = root["clock"].as_table()) {
+        rejectUnknown(*c, {"end_time", "kind"}, "clock", file);
+        if (c->contains("end_time")) {
+            o.endTime = number(*c, "end_time", "clock.end_time", file);
+            if (!(*o.endTime > 0.0)) fail(file, "clock.end_time", "must be > 0 s");
+        }
+        if (c->contains("kind")) {
+            const std::string k = (*c)["kind"].value_or(std::string());
+            if (k != "event" && k != "stepped")
+                fail(file, "clock.kind", "must be one of \"event\", \"stepped\"");
+            o.kind = k == "event" ? corrosion::ClockKind::Event : corrosion::ClockKind::Stepped;
+        }
+    }
+    g.outDir = "out/" + file.stem().string();
+    if (const toml::table* out = root["output"].as_table()) {
+        rejectUnknown(*out, {"dir", "first_time", "count", "times", "paraview", "checkpoint_interval"},
+                      "output", file);
+        if (auto d = (*out)["dir"].value<std::string>()) g.outDir = *d;
+        if (out->contains("first_time")) {
+            o.firstTime = number(*out, "first_time", "output.first_time", file);
+            if (!(*o.firstTime > 0.0)) fail(file, "output.first_time", "must be > 0 s");
+        }
+        if (out->contains("count")) {
+            const double c = number(*out, "count", "output.count", file);
+            if (!(c >= 1.0 && c <= 100000.0)) fail(file, "output.count", "must be in [1, 100000]");
+            o.count = static_cast<int>(c);
+        }
+        if (out->contains("times")) {
+            o.times = numbers(*out, "times", "output.times", file);
+            for (std::size_t k = 0; k < o.times.size(); ++k)
+                if (!(o.times[k] > 0.0) || (k > 0 && !(o.times[k] > o.times[k - 1])))
+                    fail(file, "output.times", "must be > 0 s and strictly increasing");
+        }
+        if (out->contains("paraview")) o.paraview = (*out)["paraview"].value_or(false);
+        if (out->contains("checkpoint_interval")) {
+            o.checkpointInterval =
+                number(*out, "checkpoint_interval", "output.checkpoint_interval", file);
+            if (!(*o.checkpointInterval > 0.0))
+                fail(file, "output.checkpoint_interval", "must be > 0 s of wall time");
+        }
+    }
+    if (const toml::table* m = root["measured"].as_table()) {
+        rejectUnknown(*m, {"days", "convergence_nm", "source"}, "measured", file);
+        const std::vector<double> days = numbers(*m, "days", "measured.days", file);
+        const std::vector<double> nm = numbers(*m, "convergence_nm", "measured.convergence_nm", file);
+        if (days.size() != nm.size())
+            fail(file, "measured.convergence_nm", "needs one value per measured.days entry");
+        for (std::size_t k = 0; k < days.size(); ++k) {
+            if (!(days[k] > 0.0)) fail(file, "measured.days", "must be > 0");
+            g.measured.push_back({days[k] * kDay, nm[k] * 1e-9});
+        }
+    }
+    g.halfGrain = parseScenarioFile(g.halfGrainFile);
+    g.contact = parseScenarioFile(g.contactFile);
+    for (ScenarioSpec* s : {&g.halfGrain, &g.contact})
+        if (!s->corrosion)
+            fail(s->file, "corrosion", "a grain-test component needs [corrosion] (its creep)");
+    applyOverrides(g.halfGrain, o, g.outDir / "halfgrain");
+    applyOverrides(g.contact, o, g.outDir / "contact");
+    if (g.halfGrain.clock.outputTimes != g.contact.clock.outputTimes ||
+        g.halfGrain.clock.endTime != g.contact.clock.endTime)
+        fail(file, "output",
+             "the components must sample the same times: set clock.end_time and the output "
+             "times in the test file");
+    return g;
+}
+
+std::vector<GrainSample> composeGrain(const std::vector<corrosion::ConvergenceSample>& half,
+                                      double halfForce,
+                                      const std::vector<corrosion::ConvergenceSample>& contact,
+                                      double contactForce) {
+    if (half.size() != contact.size())
+        throw engine::ParameterError("grain: the components have " + std::to_string(half.size()) +
+                                     " and " + std::to_string(contact.size()) + " samples");
+    std::vector<GrainSample> out;
+    for (std::size_t k = 0; k < half.size(); ++k) {
+        if (std::abs(half[k].time - contact[k].time) > 1e-9 * std::max(1.0, half[k].time))
+            throw engine::ParameterError("grain: sample " + std::to_string(k) +
+                                         " is at different times in the two components");
+        GrainSample g;
+        g.time = half[k].time;
+        g.halfGrain = half[k].convergence;
+        g.contact = contact[k].convergence;
+        // Two contacts and the two halves of the core lie between the platens (paper 4.3).
+        g.grain = 2.0 * (g.halfGrain + g.contact);
+        g.platenForceError = std::max(std::abs(half[k].platenForce - halfForce) / halfForce,
+                                      std::abs(contact[k].platenForce - contactForce) / contactForce);
+        g.failures = half[k].failures + contact[k].failures;
+        g.contactPoints = contact[k].platenContacts;
+        out.push_back(g);
+    }
+    return out;
+}
+
+namespace {
+
+/// Runs f(half) and f(contact), at once when the test asks for it (independent models: one
+/// core each; results do not depend on the thread count).
+template <class F>
+void forBoth(const GrainTestSpec& spec, ScenarioSpec& half, ScenarioSpec& contact, F f) {
+    if (!spec.concurrent) {
+        f(half);
+        f(contact);
+        return;
+    }
+    if (half.threads == 0) half.threads = 1;
+    if (contact.threads == 0) contact.threads = 1;
+    std::exception_ptr error;
+    std::thread worker([&] {
+        try {
+            f(half);
+        } catch (...) {
+            error = std::current_exception();
+        }
+    });
+    try {
+        f(contact);
+    } catch (...) {
+        worker.join();
+        throw;
+    }
+    worker.join();
+    if (error) std::rethrow_exception(error);
+}
+
+GrainTestResult composeFromOutputs(const GrainTestSpec& spec,
+                                   std::chrono::steady_clock::time_point t0) {
+    GrainTestResult result;
+    result.halfGrain = readRunOutputs(spec.halfGrain.output.dir);
+    result.contact = readRunOutputs(spec.contact.output.dir);
+    result.samples = composeGrain(result.halfGrain.clock.samples, spec.halfGrain.platen.force,
+                                  result.contact.clock.samples, spec.contact.platen.force);
+    result.wallSeconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    return result;
+}
+
+}  // namespace
+
+GrainTestResult runGrainTest(const GrainTestSpec& spec, const RunHooks& hooks) {
+    const auto t0 = std::chrono::steady_clock::now();
+    fs::create_directories(spec.outDir);
+    writeAtomically(spec.outDir / "test.toml", spec.text);
+    writeAtomically(spec.outDir / "test_origin.txt", fs::absolute(spec.file).string() + "\n");
+    ScenarioSpec half = spec.halfGrain, contact = spec.contact;
+    forBoth(spec, half, contact, [&](const ScenarioSpec& s) { runComponent(s, hooks); });
+    return composeFromOutputs(spec, t0);
+}
+
+GrainTestResult resumeGrainTest(const fs::path& dir, GrainTestSpec& spec, const RunHooks& hooks) {
+    const auto t0 = std::chrono::steady_clock::now();
+    const fs::path testFile = dir / "test.toml", origin = dir / "test_origin.txt";
+    if (!fs::exists(testFile) || !fs::exists(origin))
+        throw ScenarioError(testFile.string() + ": no grain test outputs here");
+    std::string originPath = readText(origin);
+    while (!originPath.empty() && (originPath.back() == '\n' || originPath.back() == '\r'))
+        originPath.pop_back();
+    // Components are named relative to the original test file; its kept text is what ran.
+    spec = parseGrainTestText(readText(testFile), originPath);
+    spec.outDir = dir;
+    spec.halfGrain.output.dir = dir / "halfgrain";
+    spec.contact.output.dir = dir / "contact";
+    ScenarioSpec half = spec.halfGrain, contact = spec.contact;
+    forBoth(spec, half, contact, [&](const ScenarioSpec& s) {
+        const fs::path cdir = s.output.dir;
+        if (fs::exists(checkpointPath(cdir))) {
+            RunHooks h = hooks;
+            h.observerFor = [](const ScenarioSpec& r) { return snapshotObserver(r); };
+            // The checkpoint holds the component file's text: give it the test's settings back.
+            h.adjustSpec = [&s](ScenarioSpec& r) {
+                r.clock.endTime = s.clock.endTime;
+                r.clock.kind = s.clock.kind;
+                r.clock.outputTimes = s.clock.outputTimes;
+                r.output = s.output;
+                r.threads = s.threads;
+            };
+            ResumedRun rr = resumeScene(cdir, h);
+            writeRunOutputs(rr.spec, rr.run, cdir);
+            if (rr.run.clock.completed) removeCheckpoint(cdir);
+            return;
+        }
+        if (fs::exists(cdir / "summary.json") && readJson(cdir / "summary.json").value("completed", false))
+            return;  // finished before the interruption
+        runComponent(s, hooks);
+    });
+    return composeFromOutputs(spec, t0);
+}
+
+void writeGrainTestOutputs(const GrainTestSpec& spec, const GrainTestResult& result) {
+    const fs::path& dir = spec.outDir;
+    fs::create_directories(dir);
+    std::ostringstream conv;
+    conv << "# agedem grain convergence: grain = 2 x (half-grain + one contact), nm, since the "
+            "t = 0 equilibrium\n";
+    conv << "time_s,grain_nm,halfgrain_nm,contact_nm,platen_force_error,failures,contact_points\n";
+    for (const GrainSample& s : result.samples)
+        conv << formatNumber(s.time) << "," << formatNumber(s.grain * 1e9) << ","
+             << formatNumber(s.halfGrain * 1e9) << "," << formatNumber(s.contact * 1e9) << ","
+             << formatNumber(s.platenForceError) << "," << s.failures << "," << s.contactPoints
+             << "\n";
+    writeAtomically(dir / "convergence.csv", conv.str());
+
+    // The measured points in the shape of the paper's table (for the picture).
+    std::ostringstream meas;
+    meas << "test,rms_nm,force_N,convergence_1d_nm,convergence_5d_nm,convergence_20d_nm,role\n";
+    if (!spec.test.empty()) {
+        auto at = [&](double days) {
+            for (const MeasuredPoint& m : spec.measured)
+                if (std::abs(m.time - days * kDay) < 1e-6 * kDay) return formatNumber(m.convergence * 1e9);
+            return std::string();
+        };
+        meas << spec.test << ","
+             << (spec.contact.surface ? formatNumber(spec.contact.surface->rms * 1e9) : "") << ","
+             << formatNumber(spec.contact.platen.force) << "," << at(1) << "," << at(5) << ","
+             << at(20) << "," << (spec.measured.empty() ? "prediction" : "calibration") << "\n";
+    }
+    writeAtomically(dir / "measured.csv", meas.str());
+
+    nlohmann::json j;
+    j["test"] = spec.name;
+    j["test_letter"] = spec.test;
+    j["test_file"] = spec.file.string();
+    j["version"] = kVersion;
+    j["composition"] = "grain = 2 x (halfgrain + contact)";
+    std::vector<corrosion::ConvergenceSample> grain, half, contact;
+    for (const GrainSample& s : result.samples) {
+        grain.push_back({s.time, s.grain, 0.0, 0, 0, 0});
+        half.push_back({s.time, s.halfGrain, 0.0, 0, 0, 0});
+        contact.push_back({s.time, s.contact, 0.0, 0, 0, 0});
+    }
+    j["convergence_nm_at_days"] = {{"grain", convergenceAtDays(grain)},
+                                   {"halfgrain", convergenceAtDays(half)},
+                                   {"contact", convergenceAtDays(contact)}};
+    if (!result.samples.empty())
+        j["contact_points"] = {{"start", result.samples.front().contactPoints},
+                               {"end", result.samples.back().contactPoints}};
+    j["final_grain_convergence_nm"] = result.samples.empty() ? 0.0 : result.samples.back().grain * 1e9;
+    nlohmann::json measured = nlohmann::json::object();
+    for (const MeasuredPoint& m : spec.measured)
+        measured[formatNumber(m.time / kDay)] = m.convergence * 1e9;
+    j["measured_nm_at_days"] = measured;
+    nlohmann::json comps;
+    bool completed = true;
+    for (const auto& [key, sp] : {std::pair<const char*, const ScenarioSpec*>{"halfgrain", &spec.halfGrain},
+                                  {"contact", &spec.contact}}) {
+        const nlohmann::json c = readJson(sp->output.dir / "summary.json");
+        nlohmann::json e;
+        e["scenario_file"] = sp->file.string();
+        e["seed"] = c.value("seed", 0);
+        e["particles"] = c.value("particles", 0);
+        e["bonds"] = c.value("bonds", 0);
+        e["failures_by_cause"] = c.value("failures_by_cause", nlohmann::json::object());
+        e["failures_total"] = c.value("failures_total", 0);
+        e["relaxations"] = c.value("relaxations", 0);
+        e["relax_cycles"] = c.value("relax_cycles", 0);
+        e["clock_wall_s"] = c.value("clock_wall_s", 0.0);
+        e["packing_s"] = c.value("packing_s", 0.0);
+        e["completed"] = c.value("completed", false);
+        e["settings"] = c.value("settings", nlohmann::json::object());
+        e["contact_points"] = c.value("contact_points", nlohmann::json::object());
+        completed = completed && c.value("completed", false);
+        comps[key] = e;
+    }
+    j["components"] = comps;
+    j["completed"] = completed;
+    j["wall_s"] = result.wallSeconds;
+    writeAtomically(dir / "summary.json", j.dump(2) + "\n");
+}
+
+RunResult readRunOutputs(const fs::path& dir) {
+    RunResult r;
+    r.clock.samples = readConvergenceCsv(dir / "convergence.csv");
+    const nlohmann::json s = readJson(dir / "summary.json");
+    r.clock.completed = s.value("completed", false);
+    r.clock.message = s.value("message", std::string());
+    r.build.particles = s.value("particles", std::size_t{0});
+    return r;
+}
+
+}  // namespace agedem::scene
