@@ -101,6 +101,39 @@ TEST(Resume, KilledRunResumesToTheUninterruptedOutputs) {
     expectSameOutputs(full, killed);
 }
 
+/// A grain test's summary.json without its wall-time keys (its own and its components').
+nlohmann::json grainSummaryWithoutWallTimes(const fs::path& dir) {
+    nlohmann::json j = nlohmann::json::parse(slurp(dir / "summary.json"));
+    j.erase("wall_s");
+    for (const char* c : {"halfgrain", "contact"})
+        for (const char* key : {"clock_wall_s", "packing_s"}) j["components"][c].erase(key);
+    return j;
+}
+
+// A grain test runs its two components on two threads, each checkpointing into its own
+// directory; killed at any checkpoint of either, `agedem resume` finishes both and composes the
+// same grain convergence as the uninterrupted test.
+TEST(Resume, KilledGrainTestResumesToTheUninterruptedOutputs) {
+    const fs::path scene = fs::path(AGEDEM_TEST_DATA_DIR) / "resume-grain.toml";
+    const fs::path full = scratchDir("grain_full"), killed = scratchDir("grain_killed");
+    const fs::path err = scratchDir("grain_stderr.txt");
+    ASSERT_EQ(exitCode(agedem("run '" + scene.string() + "' --out '" + full.string() + "'", err)),
+              0)
+        << slurp(err);
+    const int status = agedem("run '" + scene.string() + "' --out '" + killed.string() + "'", err,
+                              "AGEDEM_KILL_AFTER_CHECKPOINTS=6");
+    ASSERT_TRUE(killedBySigkill(status)) << status << slurp(err);
+    EXPECT_FALSE(fs::exists(killed / "summary.json"));
+    ASSERT_EQ(exitCode(agedem("resume '" + killed.string() + "'", err)), 0) << slurp(err);
+    EXPECT_EQ(slurp(full / "convergence.csv"), slurp(killed / "convergence.csv"));
+    EXPECT_EQ(grainSummaryWithoutWallTimes(full), grainSummaryWithoutWallTimes(killed));
+    for (const char* c : {"halfgrain", "contact"}) {
+        SCOPED_TRACE(c);
+        EXPECT_FALSE(fs::exists(killed / c / "checkpoint.bin"));
+        expectSameOutputs(full / c, killed / c);
+    }
+}
+
 TEST(Resume, MissingOrCorruptCheckpointIsOneLineAndExitCode2) {
     const fs::path dir = scratchDir("bad");
     const fs::path err = scratchDir("bad_stderr.txt");
