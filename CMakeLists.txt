@@ -17,6 +17,9 @@ endif()
 option(AGEDEM_WERROR "Treat compiler warnings as errors (CI turns this on)" OFF)
 option(AGEDEM_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(AGEDEM_OPENMP "Use OpenMP threads in the force and integration loops" ON)
+# MPI only distributes the independent runs of `agedem sweep` and `agedem calibrate` over
+# processes (app/ alone links it); without it both commands run in one process.
+option(AGEDEM_MPI "Distribute sweeps and calibrations over MPI ranks when MPI is found" ON)
 
 add_library(agedem_warnings INTERFACE)
 target_compile_options(agedem_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow
@@ -31,6 +34,10 @@ find_package(SUNDIALS REQUIRED COMPONENTS cvode nvecserial)
 find_package(tomlplusplus REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json REQUIRED)
+find_package(NLopt REQUIRED)  # calibration optimiser (BOBYQA, Nelder-Mead): libnlopt-dev
+if(AGEDEM_MPI)
+  find_package(MPI COMPONENTS C)
+endif()
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(FFTW3 REQUIRED IMPORTED_TARGET fftw3)
 if(AGEDEM_OPENMP)

@@ -44,6 +44,18 @@ int main(int argc, char** argv) {
     cmpCmd->add_option("--out", cmpOut, "output directory")->required();
     cmpCmd->add_flag("--quick", cmpQuick, "a shorter ladder");
 
+    std::string sweepFile, sweepOut;
+    auto* sweepCmd = app.add_subcommand(
+        "sweep", "run the variants of a scene (mpirun -n N agedem sweep ... shares them)");
+    sweepCmd->add_option("sweep", sweepFile, "sweep TOML file")->required();
+    sweepCmd->add_option("--out", sweepOut, "output directory (overrides `out`)");
+
+    std::string calFile, calOut;
+    auto* calCmd = app.add_subcommand(
+        "calibrate", "fit scene parameters to a measured curve (mpirun shares the seeds)");
+    calCmd->add_option("calibration", calFile, "calibration TOML file")->required();
+    calCmd->add_option("--out", calOut, "output directory (overrides `out`)");
+
     agedem::app::BenchOptions bench;
     auto* benchCmd = app.add_subcommand("bench", "engine throughput (1 and 2 threads)");
     benchCmd->add_option("--particles", bench.particles, "assembly size");
@@ -75,6 +87,8 @@ int main(int argc, char** argv) {
     if (*runCmd) return agedem::app::runCommand(scene, outDir);
     if (*resumeCmd) return agedem::app::resumeCommand(resumeDir);
     if (*cmpCmd) return agedem::app::compareCommand(cmpScene, cmpOut, cmpQuick);
+    if (*sweepCmd) return agedem::app::sweepCommand(sweepFile, sweepOut);
+    if (*calCmd) return agedem::app::calibrateCommand(calFile, calOut);
     if (*benchCmd) return agedem::app::runBench(bench);
     if (*surfCmd) {
         surf.rmsTarget = rmsTarget == "crop" ? agedem::surface::RmsTarget::Crop

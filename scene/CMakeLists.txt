@@ -4,4 +4,4 @@ file(GLOB AGEDEM_SCENE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src
 add_library(agedem_scene ${AGEDEM_SCENE_SOURCES})
 target_include_directories(agedem_scene PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(agedem_scene PUBLIC agedem_engine agedem_corrosion agedem_surface
-  PRIVATE tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json spdlog::spdlog agedem_warnings)
+  PRIVATE tomlplusplus::tomlplusplus NLopt::nlopt nlohmann_json::nlohmann_json spdlog::spdlog agedem_warnings)

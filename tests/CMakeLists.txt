@@ -30,8 +30,17 @@ agedem_module_tests(scene agedem_scene)
 # ShippedScenesTest parses every scenarios/**/*.toml.
 target_compile_definitions(agedem_scene_tests PRIVATE
   AGEDEM_SHIPPED_SCENES_DIR="${PROJECT_SOURCE_DIR}/scenarios")
+# tests/data: scenes, sweeps and calibrations shared by the scene and app tests.
+target_compile_definitions(agedem_scene_tests PRIVATE
+  AGEDEM_SHARED_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
 agedem_module_tests(app agedem_app nlohmann_json::nlohmann_json)
+target_compile_definitions(agedem_app_tests PRIVATE
+  AGEDEM_SHARED_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
 # ResumeTest runs the agedem command on tests/app/data scenes as a subprocess.
 add_dependencies(agedem_app_tests agedem)
 target_compile_definitions(agedem_app_tests PRIVATE
   AGEDEM_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/app/data")
+# SweepCommandTest runs `mpirun -n 2 agedem sweep` when the build has MPI.
+if(MPI_C_FOUND)
+  target_compile_definitions(agedem_app_tests PRIVATE AGEDEM_MPIEXEC="${MPIEXEC_EXECUTABLE}")
+endif()

@@ -11,7 +11,8 @@ build="${AGEDEM_BUILD_DIR:-build}"
 
 packages=(build-essential cmake ninja-build pkg-config libeigen3-dev libsundials-dev
   libfftw3-dev libboost-dev libspdlog-dev libfmt-dev libgtest-dev libgmock-dev
-  libtomlplusplus-dev libcli11-dev nlohmann-json3-dev libsuitesparse-dev libopenblas-dev gnuplot-nox)
+  libtomlplusplus-dev libcli11-dev nlohmann-json3-dev libsuitesparse-dev libopenblas-dev gnuplot-nox
+  libnlopt-dev libnlopt-cxx-dev libopenmpi-dev openmpi-bin)
 
 install_deps() {
   local missing=()

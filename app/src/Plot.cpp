@@ -522,4 +522,23 @@ bool plotForceChains(const fs::path& dir) {
     return runGnuplot(dir, "force_chains.gp");
 }
 
+bool plotCalibration(const fs::path& dir, const std::vector<std::uint64_t>& seeds) {
+    std::ostringstream s;
+    s << "# Fitted against measured convergence for `agedem calibrate` (gnuplot calibration.gp)\n"
+      << "set terminal pngcairo size 900,650 font 'Sans,12'\n"
+      << "set output 'calibration.png'\n"
+      << "set datafile separator ','\n"
+      << "set title 'Calibration: fitted (one line per seed) against measured'\n"
+      << "set logscale x\nset format x '10^{%L}'\n"
+      << "set xlabel 'time (s)'\nset ylabel 'convergence (nm)'\nset key top left\n"
+      << "plot ";
+    for (std::size_t k = 0; k < seeds.size(); ++k)
+        s << "'fitted_curves.dat' index " << k << " using 1:($2*1e9) with lines lw 2 title "
+          << gpString("seed " + std::to_string(seeds[k])) << ", \\\n     ";
+    s << "'measured.csv' skip 1 using 1:($2*1e9) with points pt 7 ps 1.3 lc rgb 'black' "
+         "title 'measured'\n";
+    scene::writeAtomically(dir / "calibration.gp", s.str());
+    return runGnuplot(dir, "calibration.gp");
+}
+
 }  // namespace agedem::app

@@ -28,6 +28,18 @@ int resumeCommand(const std::filesystem::path& dir);
 int compareCommand(const std::filesystem::path& sceneFile, const std::filesystem::path& outDir,
                    bool quick);
 
+/// `agedem sweep SWEEP.toml [--out DIR]` (docs/calibration.md, "Sweeps"): runs every variant
+/// of a scene into DIR/NAME/ and writes DIR/sweep.csv; under `mpirun -n N` the variants are
+/// shared round-robin by the ranks and rank 0 writes the table. 1 when a variant did not
+/// complete, 2 for a bad sweep file or variant (nothing is run or written).
+int sweepCommand(const std::filesystem::path& sweepFile, const std::string& outOverride);
+
+/// `agedem calibrate CALIBRATION.toml [--out DIR]` (docs/calibration.md): one fit per seed
+/// (shared by the ranks under mpirun), then DIR/calibration.json, evaluations.csv,
+/// measured.csv, fitted_curves.dat, calibration.gp and calibration.png (gnuplot). 1 when a seed
+/// had no completed run, 2 for a bad calibration file (nothing is run or written).
+int calibrateCommand(const std::filesystem::path& file, const std::string& outOverride);
+
 /// Options of `agedem bench`.
 struct BenchOptions {
     std::size_t particles = 20000;  ///< approximate assembly size (>= 1000)

@@ -4,6 +4,7 @@
 
 #include <agedem/surface/SurfaceAnalysis.hpp>
 
+#include <cstdint>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -62,5 +63,11 @@ bool plotContactPoints(const std::filesystem::path& dir);
 /// blue, others grey). Writes dir/force_chains.gp and draws dir/force_chains.png; true when drawn.
 /// Throws std::runtime_error when both force-chain files are missing.
 bool plotForceChains(const std::filesystem::path& dir);
+
+/// Fitted against measured convergence (docs/calibration.md): dir/measured.csv as points and
+/// one line per seed from dir/fitted_curves.dat (written by writeCalibrationOutputs, blocks in
+/// `seeds` order), nm against s on a log axis. Writes dir/calibration.gp and draws
+/// dir/calibration.png when gnuplot is available; true when drawn.
+bool plotCalibration(const std::filesystem::path& dir, const std::vector<std::uint64_t>& seeds);
 
 }  // namespace agedem::app

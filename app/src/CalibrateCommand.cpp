@@ -1,0 +1,73 @@
+// `agedem calibrate CALIBRATION.toml [--out DIR]` (Commands.hpp; docs/calibration.md): every
+// rank fits its round-robin share of the seeds (one fit per seed, seeds at once to fill its
+// cores) and writes DIR/seed-N.json for each; rank 0 gathers the fits and writes
+// calibration.json, evaluations.csv, the curves and the picture.
+#include "ExitCodes.hpp"
+#include "Ranks.hpp"
+
+#include <agedem/app/Commands.hpp>
+#include <agedem/app/Plot.hpp>
+#include <agedem/scene/Calibration.hpp>
+#include <agedem/scene/Output.hpp>
+#include <agedem/scene/Sweep.hpp>
+
+#include <cmath>
+#include <iostream>
+
+namespace agedem::app {
+
+int calibrateCommand(const std::filesystem::path& file, const std::string& outOverride) {
+    Ranks ranks;
+    return exitCodeOf(file.string(), [&] {
+        scene::CalibrationSpec spec = scene::parseCalibrationFile(file);
+        if (!outOverride.empty()) spec.outDir = outOverride;
+        const std::vector<std::size_t> mine =
+            scene::variantsOfRank(spec.seeds.size(), ranks.rank(), ranks.size());
+        const CoreSplit split =
+            splitCores(ranks.cores(), mine.size(), spec.concurrent, spec.threadsPerRun);
+        std::filesystem::create_directories(spec.outDir);
+        const std::vector<std::string> records =
+            runConcurrently(mine.size(), split.concurrent, [&](std::size_t k) {
+                const std::uint64_t seed = spec.seeds[mine[k]];
+                const std::string record =
+                    scene::encodeSeedFit(scene::fitSeed(spec, seed, split.threads));
+                scene::writeAtomically(spec.outDir / ("seed-" + std::to_string(seed) + ".json"),
+                                       record + "\n");
+                return record;
+            });
+        const std::vector<std::string> all = ranks.gather(records);
+        if (!ranks.root()) return 0;
+        std::vector<scene::SeedFit> fits;
+        for (const std::string& r : all) fits.push_back(scene::decodeSeedFit(r));
+        const scene::CalibrationResult result = scene::summarizeCalibration(spec, std::move(fits));
+        scene::writeCalibrationOutputs(spec, result, spec.outDir);
+        std::vector<std::uint64_t> seeds;
+        for (const scene::SeedFit& f : result.fits) seeds.push_back(f.seed);
+        plotCalibration(spec.outDir, seeds);
+        int failed = 0;
+        for (const scene::SeedFit& f : result.fits) {
+            std::cout << "agedem: calibrate: seed " << f.seed << ": objective " << f.objective
+                      << " after " << f.evaluations.size() << " runs (" << f.result << ")";
+            for (std::size_t k = 0; k < spec.parameters.size() && k < f.values.size(); ++k)
+                std::cout << ", " << spec.parameters[k].key << " = " << f.values[k];
+            if (spec.beta1Fitted) std::cout << ", corrosion.beta1 = " << f.beta1 << " m/s";
+            std::cout << "\n";
+            failed += std::isfinite(f.beta1) ? 0 : 1;
+        }
+        for (std::size_t k = 0; k < result.names.size(); ++k) {
+            std::cout << "agedem: calibrate: " << result.names[k] << " = ";
+            if (result.log10[k])
+                std::cout << std::pow(10.0, result.mean[k]) << " (x/ "
+                          << std::pow(10.0, result.spread[k]) << ")";
+            else
+                std::cout << result.mean[k] << " +- " << result.spread[k];
+            std::cout << " over " << result.fits.size() << " seed(s)\n";
+        }
+        std::cout << "agedem: calibrate: outputs in " << spec.outDir.string() << " ("
+                  << ranks.size() << (ranks.size() == 1 ? " process" : " MPI ranks") << ")\n";
+        if (failed) std::cerr << "agedem: calibrate: " << failed << " seed(s) without a completed run\n";
+        return failed ? 1 : 0;
+    });
+}
+
+}  // namespace agedem::app

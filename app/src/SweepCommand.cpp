@@ -1,0 +1,56 @@
+// `agedem sweep SWEEP.toml [--out DIR]` (Commands.hpp; docs/calibration.md, "Sweeps"): every
+// rank runs its round-robin share of the variants, filling its cores, and writes their outputs;
+// rank 0 gathers the rows and writes DIR/sweep.csv.
+#include "ExitCodes.hpp"
+#include "Ranks.hpp"
+
+#include <agedem/app/Commands.hpp>
+#include <agedem/scene/Output.hpp>
+#include <agedem/scene/Sweep.hpp>
+
+#include <iostream>
+
+namespace agedem::app {
+
+int sweepCommand(const std::filesystem::path& sweepFile, const std::string& outOverride) {
+    Ranks ranks;
+    return exitCodeOf(sweepFile.string(), [&] {
+        scene::SweepSpec sweep = scene::parseSweepFile(sweepFile);
+        if (!outOverride.empty()) scene::setSweepOutDir(sweep, outOverride);
+        const std::vector<std::size_t> mine =
+            scene::variantsOfRank(sweep.variants.size(), ranks.rank(), ranks.size());
+        const CoreSplit split =
+            splitCores(ranks.cores(), mine.size(), sweep.concurrent, sweep.threadsPerRun);
+        const std::vector<std::string> records =
+            runConcurrently(mine.size(), split.concurrent, [&](std::size_t k) {
+                return scene::encodeRow(scene::runSweepVariant(sweep, mine[k], split.threads));
+            });
+        const std::vector<std::string> all = ranks.gather(records);
+        if (!ranks.root()) {
+            for (const std::string& r : records)
+                if (!scene::decodeRow(r).completed) return 1;
+            return 0;
+        }
+        std::vector<scene::SweepRow> rows;
+        for (const std::string& r : all) rows.push_back(scene::decodeRow(r));
+        std::filesystem::create_directories(sweep.outDir);
+        scene::writeAtomically(sweep.outDir / "sweep.csv", scene::sweepTable(rows));
+        int failed = 0;
+        for (const scene::SweepRow& r : rows) {
+            std::cout << "agedem: sweep: " << r.name << ": "
+                      << (r.completed ? "completed" : "FAILED (" + r.message + ")")
+                      << ", final convergence " << r.finalConvergence << " m, " << r.failures
+                      << " failures, " << r.relaxations << " relaxations, "
+                      << scene::formatNumber(r.wallSeconds) << " s\n";
+            failed += r.completed ? 0 : 1;
+        }
+        std::cout << "agedem: sweep: " << rows.size() << " variants on " << ranks.size()
+                  << (ranks.size() == 1 ? " process" : " MPI ranks") << " (" << split.concurrent
+                  << " at once x " << split.threads << " threads per process); table in "
+                  << (sweep.outDir / "sweep.csv").string() << "\n";
+        if (failed) std::cerr << "agedem: sweep: " << failed << " variant(s) did not complete\n";
+        return failed ? 1 : 0;
+    });
+}
+
+}  // namespace agedem::app

@@ -1,0 +1,173 @@
+#pragma once
+/// `agedem calibrate CALIBRATION.toml` (docs/calibration.md): fits scene parameters to a
+/// measured convergence curve.
+///
+/// * beta1 costs no runs. Mechanics is quasi-static and rate-independent, so a run with beta1
+///   is the run at beta1_ref on the time axis t beta1_ref / beta1 (docs/calibration.md, "The
+///   time-scale identity"; tests/corrosion/TimeScaleTest.cpp): c(t; beta1) = c_ref(t beta1 /
+///   beta1_ref). One run per trial of the other parameters covers every beta1 in the bounds; the
+///   fit over beta1 is a 1-D search over the shift in log time on the interpolated curve.
+/// * The other parameters (dotted scene keys: "corrosion.beta2", "corrosion.activation_stress",
+///   ...) are fitted by NLopt (BOBYQA by default, or Nelder-Mead) on the beta1-minimised
+///   objective, with the seed (packing, strengths) held fixed during one fit.
+/// * One fit per seed; the mean over seeds is the estimate and the sample standard deviation
+///   over seeds its uncertainty (the spread the microstructure alone causes).
+///
+/// CALIBRATION.toml:
+///
+///     schema_version = 1
+///     scene = "../quick/bonded-block.toml"   # relative to this file
+///     out = "out/calibration-example"        # optional (default out/<file stem>)
+///     seeds = [1, 2, 3]                      # one fit each (default: the scene's seed)
+///     samples_per_decade = 10                # output density of the fit runs (default 10)
+///     concurrent = 0                         # fits at once per process (0 = cores)
+///     threads_per_run = 0                    # engine threads per run (0 = cores / concurrent)
+///     set = { "clock.eps" = 0.1 }            # optional overrides of every run
+///     [measured]                             # the measured curve, in this file
+///     time_s = [86400.0, 432000.0, 1728000.0]
+///     convergence_m = [2.1e-8, 3.0e-8, 4.2e-8]
+///     [beta1]                                # fitted by the time shift (omit: not fitted)
+///     min = 1e-12                            # m/s
+///     max = 1e-8                             # m/s
+///     reference = 1e-10                      # beta1_ref of the runs (default sqrt(min max))
+///     [[parameter]]                          # fitted by the optimiser
+///     key = "corrosion.beta2"
+///     min = 10.0
+///     max = 40.0
+///     log = false                            # search log(value) instead (bounds > 0)
+///     start = 20.0                           # default: the middle of the (log) range
+///     [optimizer]
+///     method = "bobyqa"                      # or "nelder-mead"
+///     max_evaluations = 40                   # per seed
+///     tolerance = 1e-3                       # on the parameters, fraction of each range
+
+#include <agedem/corrosion/Clock.hpp>
+#include <agedem/scene/Overrides.hpp>
+#include <agedem/scene/ScenarioSpec.hpp>
+
+#include <cstddef>
+#include <cstdint>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace agedem::scene {
+
+enum class OptimizerMethod : std::uint8_t { Bobyqa, NelderMead };
+
+struct CalibrationParameter {
+    std::string key;  ///< dotted scene key (never corrosion.beta1: [beta1] fits it)
+    double min = 0.0, max = 0.0;
+    bool logScale = false;
+    std::optional<double> start;
+};
+
+/// A convergence curve: time_s ascending, > 0; convergence in m.
+struct Curve {
+    std::vector<double> time;         ///< s
+    std::vector<double> convergence;  ///< m
+};
+
+struct CalibrationSpec {
+    std::filesystem::path file;
+    SceneSource base;
+    std::filesystem::path outDir;
+    Curve measured;
+    bool beta1Fitted = false;  ///< a [beta1] table: fitted by the time shift
+    double beta1Min = 0.0, beta1Max = 0.0;  ///< m/s (both the scene's beta1 when not fitted)
+    double beta1Reference = 0.0;            ///< m/s: the beta1 every run uses
+    std::vector<CalibrationParameter> parameters;
+    std::vector<Override> set;          ///< applied to every run
+    std::vector<std::uint64_t> seeds;   ///< one fit each
+    OptimizerMethod method = OptimizerMethod::Bobyqa;
+    int maxEvaluations = 40;  ///< runs per seed (>= 1)
+    double tolerance = 1e-3;  ///< parameter tolerance, fraction of each (log) range
+    int samplesPerDecade = 10;
+    int concurrent = 0;
+    int threadsPerRun = 0;
+    /// The scene of one run: the overrides (set, seed, parameters) plus the fit-run clock: beta1
+    /// = beta1Reference and output times covering [t_min beta1Min, t_max beta1Max] /
+    /// beta1Reference at samplesPerDecade. Throws ScenarioError for a rejected value.
+    ScenarioSpec trialScene(std::uint64_t seed, const std::vector<double>& values) const;
+};
+
+/// Parses and validates the file, including a trial scene at the bounds and starts of every
+/// parameter (so a bad key fails before any run). Throws ScenarioError "FILE: KEY: message".
+CalibrationSpec parseCalibrationFile(const std::filesystem::path& file);
+CalibrationSpec parseCalibrationText(const std::string& text, const std::filesystem::path& file);
+
+/// c(t) from a run's samples (the t = 0 sample first): linear in t up to the first output time,
+/// linear in log t after it (the output times are log spaced), the last value beyond the end.
+double interpolateCurve(const std::vector<corrosion::ConvergenceSample>& samples, double t);
+
+/// The objective: RMS over the measured points of (model - measured), over max |measured|
+/// (dimensionless; 0 = a perfect fit).
+double curveObjective(const std::vector<corrosion::ConvergenceSample>& samples, double timeScale,
+                      const Curve& measured);
+
+struct Beta1Fit {
+    double beta1 = 0.0;  ///< m/s
+    double objective = 0.0;
+};
+
+/// The best beta1 in [min, max] for a curve computed at beta1Reference: a scan in log beta1
+/// followed by golden-section refinement (the objective is a function of one variable, cheap,
+/// but not unimodal when failures make steps in the curve).
+Beta1Fit fitBeta1(const std::vector<corrosion::ConvergenceSample>& samples,
+                  const CalibrationSpec& spec);
+
+/// One run of the optimiser (evaluations.csv).
+struct Evaluation {
+    std::uint64_t seed = 0;
+    int index = 0;               ///< 0-based within the seed's fit
+    std::vector<double> values;  ///< the parameters (scene units), in spec order
+    double beta1 = 0.0;          ///< the best beta1 for this run, m/s
+    double objective = 0.0;
+    bool completed = false;      ///< the run reached its end time
+    double wallSeconds = 0.0;
+    std::string message;
+};
+
+struct SeedFit {
+    std::uint64_t seed = 0;
+    std::vector<double> values;  ///< fitted parameters, spec order
+    double beta1 = 0.0;          ///< fitted (or fixed) beta1, m/s
+    double objective = 0.0;
+    std::string result;  ///< the optimiser's stop reason
+    std::vector<Evaluation> evaluations;
+    Curve fitted;                    ///< the best run on the fitted beta1's time axis
+    std::vector<double> residuals;  ///< model - measured at the measured times, m
+};
+
+/// Fits one seed (runs are sequential; `threads` engine threads each, 0 = the scene's).
+/// A run that throws or does not complete scores kFailedRunObjective.
+SeedFit fitSeed(const CalibrationSpec& spec, std::uint64_t seed, int threads);
+
+/// The objective of a run that failed: worse than any completed run can score against data
+/// that is not all zero.
+inline constexpr double kFailedRunObjective = 10.0;
+
+/// The estimate over seeds.
+struct CalibrationResult {
+    std::vector<SeedFit> fits;  ///< in spec.seeds order
+    /// Per parameter (spec order), then beta1 last when fitted: mean and sample standard
+    /// deviation over seeds (0 with one seed), in log10 for log-scale parameters and beta1.
+    std::vector<std::string> names;
+    std::vector<bool> log10;
+    std::vector<double> mean, spread;
+};
+
+CalibrationResult summarizeCalibration(const CalibrationSpec& spec, std::vector<SeedFit> fits);
+
+/// calibration.json (estimate, spread, per-seed fits, residuals), evaluations.csv (the
+/// objective at every evaluation), measured.csv and fitted_curves.dat (gnuplot blocks, one per
+/// seed) into dir (created), each written atomically.
+void writeCalibrationOutputs(const CalibrationSpec& spec, const CalibrationResult& result,
+                             const std::filesystem::path& dir);
+
+/// A fit as one line (for gathering over MPI) and back; std::invalid_argument when malformed.
+std::string encodeSeedFit(const SeedFit& fit);
+SeedFit decodeSeedFit(const std::string& record);
+
+}  // namespace agedem::scene

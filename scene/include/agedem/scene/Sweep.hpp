@@ -1,0 +1,103 @@
+#pragma once
+/// `agedem sweep SWEEP.toml` (docs/calibration.md, "Sweeps"): independent variants of one scene
+/// (seeds, resolutions, parameters), each run into its own subdirectory, tabulated in sweep.csv.
+///
+/// SWEEP.toml:
+///
+///     schema_version = 1
+///     scene = "../quick/bonded-block.toml"   # relative to the sweep file
+///     out = "out/sweep-example"              # optional (default out/<sweep file stem>)
+///     concurrent = 2                         # optional: runs at once per process (0 = cores)
+///     threads_per_run = 1                    # optional (0 = cores / concurrent)
+///     [[variant]]                            # explicit variants, in order
+///     name = "seed3-beta2-25"
+///     set = { "seed" = 3, "corrosion.beta2" = 25.0 }
+///     [grid]                                 # cartesian product, after the variants
+///     "seed" = [1, 2]
+///     "corrosion.beta2" = [15.0, 20.0]
+///
+/// The library parses, validates and runs; distributing the variants over MPI ranks and
+/// printing are app/'s (app/src/SweepCommand.cpp).
+
+#include <agedem/scene/Overrides.hpp>
+#include <agedem/scene/ScenarioRunner.hpp>
+
+#include <cstddef>
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+namespace agedem::scene {
+
+struct SweepVariant {
+    std::string name;  ///< [A-Za-z0-9._-]+, unique: also its output subdirectory
+    std::vector<Override> set;
+};
+
+struct SweepSpec {
+    std::filesystem::path file;  ///< the sweep file (messages)
+    SceneSource base;            ///< the base scene
+    std::filesystem::path outDir;
+    int concurrent = 0;     ///< runs at once per process (0 = as many as cores)
+    int threadsPerRun = 0;  ///< engine threads per run (0 = cores / concurrent runs)
+    std::vector<SweepVariant> variants;
+    /// One parsed scene per variant, output.dir = outDir / name: every variant is validated
+    /// when the sweep is parsed, before anything runs or is written.
+    std::vector<ScenarioSpec> scenes;
+};
+
+/// Parses and validates a sweep file, and every variant's scene. Throws ScenarioError
+/// "FILE: KEY: message" (or "FILE: variant NAME: BASEFILE: KEY: message" for a rejected
+/// override). Never writes anything.
+SweepSpec parseSweepFile(const std::filesystem::path& file);
+SweepSpec parseSweepText(const std::string& text, const std::filesystem::path& file);
+
+/// Moves the sweep's output (`out`) to dir: every variant's output.dir = dir / name.
+void setSweepOutDir(SweepSpec& sweep, const std::filesystem::path& dir);
+
+/// One row of sweep.csv.
+struct SweepRow {
+    std::size_t index = 0;  ///< variant index in the sweep
+    std::string name;
+    std::string overrides;  ///< describe(variant.set)
+    bool completed = false;
+    std::string message;  ///< the clock's message, or the exception that stopped the run
+    double finalTime = 0.0;         ///< s
+    double finalConvergence = 0.0;  ///< m
+    std::size_t failures = 0;       ///< all failures, load application included
+    std::size_t loadApplicationFailures = 0;
+    std::size_t relaxations = 0;
+    long relaxCycles = 0;
+    std::size_t particles = 0;
+    std::size_t bonds = 0;
+    std::uint64_t stateHash = 0;
+    double wallSeconds = 0.0;  ///< s, the whole run (build included)
+};
+
+/// Runs variant `index` with `threads` engine threads (0 = the scene's setting) and writes its
+/// outputs (writeRunOutputs) into its subdirectory. An exception from the run becomes a row with
+/// completed = false and the message, so one bad variant never stops the others.
+SweepRow runSweepVariant(const SweepSpec& sweep, std::size_t index, int threads);
+
+/// Runs `indices` in this process, `concurrent` at a time (>= 1) with `threadsPerRun` engine
+/// threads each; rows in the order of `indices`.
+std::vector<SweepRow> runSweepVariants(const SweepSpec& sweep,
+                                       const std::vector<std::size_t>& indices, int concurrent,
+                                       int threadsPerRun);
+
+/// The variants rank `rank` of `ranks` runs: round-robin (index % ranks == rank).
+std::vector<std::size_t> variantsOfRank(std::size_t variants, int rank, int ranks);
+
+/// sweep.csv: a header and one row per variant, sorted by index. Columns: name, overrides,
+/// completed, final_time_s, final_convergence_m, failures, load_application_failures,
+/// relaxations, relax_cycles, particles, bonds, state_hash, message, wall_s (last: the only
+/// column that differs between two runs of the same sweep).
+std::string sweepTable(std::vector<SweepRow> rows);
+
+/// One row as a single line (for gathering over MPI) and back. Throws std::invalid_argument
+/// for a malformed record.
+std::string encodeRow(const SweepRow& row);
+SweepRow decodeRow(const std::string& record);
+
+}  // namespace agedem::scene

@@ -1,0 +1,601 @@
+// `agedem calibrate` (Calibration.hpp; docs/calibration.md): beta1 by the time shift of one run,
+// the other parameters by NLopt, one fit per seed, the spread over seeds as the uncertainty.
+#include "InputFile.hpp"
+
+#include <agedem/scene/Calibration.hpp>
+#include <agedem/scene/Output.hpp>
+#include <agedem/scene/ScenarioRunner.hpp>
+
+#include <nlohmann/json.hpp>
+#include <nlopt.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <exception>
+#include <limits>
+#include <set>
+#include <sstream>
+
+namespace agedem::scene {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+constexpr std::int64_t kCalibrationSchemaVersion = 1;
+/// Keys the fit runs own: the seed and beta1 (the fit sets them), the clock's span and the
+/// output times (chosen to cover every beta1 in the bounds) and the output directory.
+const std::set<std::string> kOwnedKeys = {"seed",       "corrosion.beta1",   "clock.end_time",
+                                          "output.dir", "output.first_time", "output.count"};
+
+/// Points of the beta1 scan in log beta1 before refinement: fine enough that a step of the
+/// curve (a failure) spans several points over the shift range of a few decades.
+constexpr int kBeta1ScanPoints = 401;
+constexpr int kGoldenIterations = 60;
+
+double toUnit(const CalibrationParameter& p, double v) {
+    return p.logScale ? (std::log(v) - std::log(p.min)) / (std::log(p.max) - std::log(p.min))
+                      : (v - p.min) / (p.max - p.min);
+}
+
+double fromUnit(const CalibrationParameter& p, double x) {
+    x = std::clamp(x, 0.0, 1.0);
+    return p.logScale ? std::exp(std::log(p.min) + x * (std::log(p.max) - std::log(p.min)))
+                      : p.min + x * (p.max - p.min);
+}
+
+std::string resultText(nlopt_result r) {
+    switch (r) {
+        case NLOPT_SUCCESS: return "success";
+        case NLOPT_STOPVAL_REACHED: return "objective reached 0";
+        case NLOPT_FTOL_REACHED: return "objective tolerance reached";
+        case NLOPT_XTOL_REACHED: return "parameter tolerance reached";
+        case NLOPT_MAXEVAL_REACHED: return "evaluation budget used";
+        case NLOPT_MAXTIME_REACHED: return "time budget used";
+        case NLOPT_FAILURE: return "NLopt failure";
+        case NLOPT_INVALID_ARGS: return "NLopt: invalid arguments";
+        case NLOPT_OUT_OF_MEMORY: return "NLopt: out of memory";
+        case NLOPT_ROUNDOFF_LIMITED: return "round-off limited";
+        case NLOPT_FORCED_STOP: return "stopped";
+        default: return "NLopt result " + std::to_string(static_cast<int>(r));
+    }
+}
+
+void checkCurve(detail::Keys& r, const Curve& c) {
+    if (c.time.empty()) r.fail("time_s", "missing (the measured times, s)");
+    if (c.time.size() != c.convergence.size())
+        r.fail("convergence_m", "must have as many values as time_s (" +
+                                    std::to_string(c.time.size()) + "), got " +
+                                    std::to_string(c.convergence.size()));
+    for (std::size_t k = 0; k < c.time.size(); ++k) {
+        if (!(c.time[k] > 0.0)) r.fail("time_s", "every time must be > 0 s");
+        if (k > 0 && !(c.time[k] > c.time[k - 1])) r.fail("time_s", "must be strictly increasing");
+    }
+    if (std::all_of(c.convergence.begin(), c.convergence.end(), [](double v) { return v == 0.0; }))
+        r.fail("convergence_m", "must not be all zero (the objective is relative to its maximum)");
+}
+
+}  // namespace
+
+ScenarioSpec CalibrationSpec::trialScene(std::uint64_t seed, const std::vector<double>& values) const {
+    std::vector<Override> o = set;
+    o.push_back({"seed", static_cast<std::int64_t>(seed)});
+    for (std::size_t k = 0; k < parameters.size(); ++k) o.push_back({parameters[k].key, values.at(k)});
+    // The run at beta1Reference must cover every measured time for every beta1 in the bounds:
+    // c(t; beta1) = c_ref(t beta1 / beta1Reference).
+    const double end = measured.time.back() * beta1Max / beta1Reference;
+    const double first = std::min(measured.time.front() * beta1Min / beta1Reference, 0.1 * end);
+    const double decades = std::log10(end / first);
+    const auto count = static_cast<std::int64_t>(std::ceil(decades * samplesPerDecade)) + 1;
+    o.push_back({"corrosion.beta1", beta1Reference});
+    o.push_back({"clock.end_time", end});
+    o.push_back({"output.first_time", first});
+    o.push_back({"output.count", std::max<std::int64_t>(count, 2)});
+    return sceneWithOverrides(base, o, file.string() + ": seed " + std::to_string(seed));
+}
+
+CalibrationSpec parseCalibrationText(const std::string& text, const fs::path& file) {
+    const toml::table root = detail::parseToml(text, file);
+    detail::Keys top(root, "", file);
+    const std::int64_t version = top.integer("schema_version", -1, -1, 1000);
+    if (version == -1) top.fail("schema_version", "missing (this agedem reads schema_version = 1)");
+    if (version != kCalibrationSchemaVersion)
+        top.fail("schema_version",
+                 "unsupported version " + std::to_string(version) + " (this agedem reads 1)");
+    CalibrationSpec s;
+    s.file = file;
+    top.text("description", "");
+    const auto scene = top.text("scene");
+    if (!scene) top.fail("scene", "missing (the scene file, relative to this file)");
+    s.base = readSceneSource(detail::besideFile(file, *scene));
+    const ScenarioSpec baseSpec = parseScenarioText(s.base.text, s.base.file);
+    if (!baseSpec.corrosion)
+        top.fail("scene", s.base.file.string() + " has no [corrosion] table: nothing to calibrate");
+    s.outDir = top.text("out", "out/" + file.stem().string());
+    s.samplesPerDecade = static_cast<int>(top.integer("samples_per_decade", 10, 1, 1000));
+    s.concurrent = static_cast<int>(top.integer("concurrent", 0, 0, 4096));
+    s.threadsPerRun = static_cast<int>(top.integer("threads_per_run", 0, 0, 256));
+    if (const toml::array* seeds = top.array("seeds")) {
+        std::set<std::uint64_t> seen;
+        for (const auto& e : *seeds) {
+            const auto v = e.value_exact<std::int64_t>();
+            if (!v || *v < 0) top.fail("seeds", "must be an array of integers >= 0");
+            if (!seen.insert(static_cast<std::uint64_t>(*v)).second)
+                top.fail("seeds", "duplicate seed " + std::to_string(*v));
+            s.seeds.push_back(static_cast<std::uint64_t>(*v));
+        }
+        if (s.seeds.empty()) top.fail("seeds", "must list at least one seed");
+    } else {
+        s.seeds.push_back(baseSpec.seed);
+    }
+    if (const toml::table* set = top.table("set")) {
+        std::vector<std::pair<std::string, const toml::node*>> leaves;
+        detail::flatten(*set, "", leaves);
+        for (const auto& [key, node] : leaves) {
+            if (kOwnedKeys.count(key))
+                top.fail("set." + key, "is set by the calibration for every run");
+            s.set.push_back({key, detail::overrideValue(*node, file, "set." + key)});
+        }
+    }
+
+    const toml::table* measured = top.table("measured");
+    if (!measured) top.fail("measured", "missing table [measured] (time_s, convergence_m)");
+    {
+        detail::Keys r(*measured, "measured", file);
+        s.measured.time = r.numbers("time_s");
+        s.measured.convergence = r.numbers("convergence_m");
+        checkCurve(r, s.measured);
+        r.rejectUnknown();
+    }
+
+    if (const toml::table* b = top.table("beta1")) {
+        detail::Keys r(*b, "beta1", file);
+        s.beta1Fitted = true;
+        s.beta1Min = r.requiredNumber("min");
+        s.beta1Max = r.requiredNumber("max");
+        if (!(s.beta1Min > 0.0)) r.fail("min", "must be > 0 m/s");
+        if (!(s.beta1Max >= s.beta1Min)) r.fail("max", "must be >= beta1.min");
+        s.beta1Reference = r.number("reference", std::sqrt(s.beta1Min * s.beta1Max));
+        if (!(s.beta1Reference > 0.0)) r.fail("reference", "must be > 0 m/s");
+        r.rejectUnknown();
+    } else {
+        s.beta1Min = s.beta1Max = s.beta1Reference = baseSpec.corrosion->beta1;
+    }
+
+    if (const toml::array* params = top.array("parameter")) {
+        std::set<std::string> keys;
+        for (std::size_t k = 0; k < params->size(); ++k) {
+            const std::string where = "parameter[" + std::to_string(k) + "]";
+            const toml::table* t = (*params)[k].as_table();
+            if (!t) top.fail(where, "must be a table ([[parameter]])");
+            detail::Keys r(*t, where, file);
+            CalibrationParameter p;
+            const auto key = r.text("key");
+            if (!key) r.fail("key", "missing (a dotted scene key, e.g. \"corrosion.beta2\")");
+            p.key = *key;
+            if (p.key == "corrosion.beta1")
+                r.fail("key", "corrosion.beta1 is fitted by the time shift: use a [beta1] table");
+            if (kOwnedKeys.count(p.key)) r.fail("key", p.key + " is set by the calibration");
+            if (!keys.insert(p.key).second) r.fail("key", "duplicate parameter " + p.key);
+            p.min = r.requiredNumber("min");
+            p.max = r.requiredNumber("max");
+            if (!(p.max > p.min)) r.fail("max", "must be > min");
+            p.logScale = r.boolean("log", false);
+            if (p.logScale && !(p.min > 0.0)) r.fail("min", "must be > 0 with log = true");
+            p.start = r.number("start");
+            if (p.start && !(*p.start >= p.min && *p.start <= p.max))
+                r.fail("start", "must be in [min, max]");
+            r.rejectUnknown();
+            s.parameters.push_back(p);
+        }
+    }
+    if (s.parameters.empty() && !s.beta1Fitted)
+        top.fail("parameter", "nothing to fit: add a [beta1] table or [[parameter]] tables");
+
+    if (const toml::table* opt = top.table("optimizer")) {
+        detail::Keys r(*opt, "optimizer", file);
+        s.method = r.text("method", "bobyqa", {"bobyqa", "nelder-mead"}) == "nelder-mead"
+                       ? OptimizerMethod::NelderMead
+                       : OptimizerMethod::Bobyqa;
+        s.maxEvaluations = static_cast<int>(r.integer("max_evaluations", s.maxEvaluations, 1, 100000));
+        s.tolerance = r.number("tolerance", s.tolerance);
+        if (!(s.tolerance > 0.0 && s.tolerance < 1.0)) r.fail("tolerance", "must be in (0, 1)");
+        r.rejectUnknown();
+    }
+    top.rejectUnknown();
+
+    // Every parameter at its bounds and start through the scenario parser now, so that a key the
+    // scene does not know or a bound it rejects fails before any run.
+    std::vector<double> lo, hi, start;
+    for (const CalibrationParameter& p : s.parameters) {
+        lo.push_back(p.min);
+        hi.push_back(p.max);
+        start.push_back(p.start.value_or(fromUnit(p, 0.5)));
+    }
+    for (const auto* v : {&lo, &hi, &start}) s.trialScene(s.seeds.front(), *v);
+    return s;
+}
+
+CalibrationSpec parseCalibrationFile(const fs::path& file) {
+    return parseCalibrationText(detail::fileText(file, "calibration file"), file);
+}
+
+double interpolateCurve(const std::vector<corrosion::ConvergenceSample>& samples, double t) {
+    if (samples.empty() || !(t > 0.0)) return samples.empty() ? 0.0 : samples.front().convergence;
+    if (t >= samples.back().time) return samples.back().convergence;
+    std::size_t k = 1;
+    while (samples[k].time < t) ++k;  // samples[k-1].time < t <= samples[k].time
+    const auto& a = samples[k - 1];
+    const auto& b = samples[k];
+    const double w = a.time > 0.0 ? std::log(t / a.time) / std::log(b.time / a.time)
+                                  : t / b.time;  // linear from the t = 0 equilibrium
+    return a.convergence + w * (b.convergence - a.convergence);
+}
+
+double curveObjective(const std::vector<corrosion::ConvergenceSample>& samples, double timeScale,
+                      const Curve& measured) {
+    double sum = 0.0, peak = 0.0;
+    for (std::size_t i = 0; i < measured.time.size(); ++i) {
+        const double d = interpolateCurve(samples, measured.time[i] * timeScale) -
+                         measured.convergence[i];
+        sum += d * d;
+        peak = std::max(peak, std::abs(measured.convergence[i]));
+    }
+    return std::sqrt(sum / static_cast<double>(measured.time.size())) / peak;
+}
+
+Beta1Fit fitBeta1(const std::vector<corrosion::ConvergenceSample>& samples,
+                  const CalibrationSpec& spec) {
+    auto objectiveAt = [&](double logBeta1) {
+        return curveObjective(samples, std::exp(logBeta1) / spec.beta1Reference, spec.measured);
+    };
+    if (!spec.beta1Fitted || spec.beta1Min == spec.beta1Max) {
+        const double b = spec.beta1Fitted ? spec.beta1Min : spec.beta1Reference;
+        return {b, objectiveAt(std::log(b))};
+    }
+    const double lo = std::log(spec.beta1Min), hi = std::log(spec.beta1Max);
+    const double h = (hi - lo) / (kBeta1ScanPoints - 1);
+    int best = 0;
+    double bestF = std::numeric_limits<double>::infinity();
+    for (int k = 0; k < kBeta1ScanPoints; ++k) {
+        const double f = objectiveAt(lo + h * k);
+        if (f < bestF) {
+            bestF = f;
+            best = k;
+        }
+    }
+    double bestX = lo + h * best;
+    // Golden section on the bracket of the best scan point.
+    double a = std::max(lo, bestX - h), b = std::min(hi, bestX + h);
+    const double g = 0.5 * (std::sqrt(5.0) - 1.0);
+    double c = b - g * (b - a), d = a + g * (b - a);
+    double fc = objectiveAt(c), fd = objectiveAt(d);
+    for (int it = 0; it < kGoldenIterations; ++it) {
+        if (fc <= fd) {
+            b = d;
+            d = c;
+            fd = fc;
+            c = b - g * (b - a);
+            fc = objectiveAt(c);
+        } else {
+            a = c;
+            c = d;
+            fc = fd;
+            d = a + g * (b - a);
+            fd = objectiveAt(d);
+        }
+    }
+    if (fc < bestF) {
+        bestF = fc;
+        bestX = c;
+    }
+    if (fd < bestF) {
+        bestF = fd;
+        bestX = d;
+    }
+    return {std::exp(bestX), bestF};
+}
+
+namespace {
+
+struct FitState {
+    const CalibrationSpec* spec = nullptr;
+    std::uint64_t seed = 0;
+    int threads = 0;
+    SeedFit fit;
+    std::vector<corrosion::ConvergenceSample> bestSamples;
+    double best = std::numeric_limits<double>::infinity();
+
+    double evaluate(const std::vector<double>& values) {
+        Evaluation e;
+        e.seed = seed;
+        e.index = static_cast<int>(fit.evaluations.size());
+        e.values = values;
+        e.objective = kFailedRunObjective;
+        e.beta1 = std::numeric_limits<double>::quiet_NaN();
+        const auto t0 = std::chrono::steady_clock::now();
+        std::vector<corrosion::ConvergenceSample> samples;
+        try {
+            ScenarioSpec scene = spec->trialScene(seed, values);
+            if (threads > 0) scene.threads = threads;
+            const RunResult run = runScene(scene);
+            e.completed = run.clock.completed;
+            e.message = run.clock.message;
+            if (e.completed) {
+                const Beta1Fit b = fitBeta1(run.clock.samples, *spec);
+                e.beta1 = b.beta1;
+                e.objective = b.objective;
+                samples = run.clock.samples;
+            }
+        } catch (const std::exception& ex) {
+            e.message = ex.what();
+        }
+        e.wallSeconds =
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        if (e.completed && e.objective < best) {
+            best = e.objective;
+            fit.values = values;
+            fit.beta1 = e.beta1;
+            fit.objective = e.objective;
+            bestSamples = std::move(samples);
+        }
+        fit.evaluations.push_back(e);
+        return e.objective;
+    }
+};
+
+double nloptObjective(unsigned n, const double* x, double* grad, void* data) {
+    (void)grad;  // derivative-free methods only
+    auto* st = static_cast<FitState*>(data);
+    std::vector<double> values(n);
+    for (unsigned k = 0; k < n; ++k) values[k] = fromUnit(st->spec->parameters[k], x[k]);
+    return st->evaluate(values);
+}
+
+}  // namespace
+
+SeedFit fitSeed(const CalibrationSpec& spec, std::uint64_t seed, int threads) {
+    FitState st;
+    st.spec = &spec;
+    st.seed = seed;
+    st.threads = threads;
+    st.fit.seed = seed;
+    const unsigned n = static_cast<unsigned>(spec.parameters.size());
+    if (n == 0) {
+        st.evaluate({});
+        st.fit.result = "beta1 only: one run";
+    } else {
+        // The optimiser works on the unit cube (each parameter's range, or log range, mapped to
+        // [0, 1]) so that one tolerance and one initial step fit every parameter.
+        nlopt_opt opt = nlopt_create(
+            spec.method == OptimizerMethod::NelderMead ? NLOPT_LN_NELDERMEAD : NLOPT_LN_BOBYQA, n);
+        std::vector<double> lo(n, 0.0), hi(n, 1.0), x(n), step(n, 0.25);
+        for (unsigned k = 0; k < n; ++k) {
+            const CalibrationParameter& p = spec.parameters[k];
+            x[k] = p.start ? toUnit(p, *p.start) : 0.5;
+        }
+        nlopt_set_lower_bounds(opt, lo.data());
+        nlopt_set_upper_bounds(opt, hi.data());
+        nlopt_set_min_objective(opt, nloptObjective, &st);
+        nlopt_set_maxeval(opt, spec.maxEvaluations);
+        nlopt_set_xtol_abs1(opt, spec.tolerance);
+        nlopt_set_stopval(opt, 0.0);
+        nlopt_set_initial_step(opt, step.data());
+        double f = 0.0;
+        const nlopt_result r = nlopt_optimize(opt, x.data(), &f);
+        nlopt_destroy(opt);
+        st.fit.result = resultText(r);
+    }
+    SeedFit& fit = st.fit;
+    if (!std::isfinite(st.best)) {
+        fit.objective = kFailedRunObjective;
+        fit.beta1 = std::numeric_limits<double>::quiet_NaN();
+        fit.result += "; no run completed";
+        return fit;
+    }
+    // The best run on the fitted beta1's time axis: a sample at run time u is at t = u
+    // beta1_ref / beta1.
+    const double toData = spec.beta1Reference / fit.beta1;
+    for (const auto& smp : st.bestSamples) {
+        if (smp.time <= 0.0) continue;
+        fit.fitted.time.push_back(smp.time * toData);
+        fit.fitted.convergence.push_back(smp.convergence);
+    }
+    for (std::size_t i = 0; i < spec.measured.time.size(); ++i)
+        fit.residuals.push_back(interpolateCurve(st.bestSamples, spec.measured.time[i] / toData) -
+                                spec.measured.convergence[i]);
+    return fit;
+}
+
+CalibrationResult summarizeCalibration(const CalibrationSpec& spec, std::vector<SeedFit> fits) {
+    CalibrationResult out;
+    // In spec.seeds order, whatever order the ranks returned them in.
+    for (std::uint64_t seed : spec.seeds)
+        for (SeedFit& f : fits)
+            if (f.seed == seed) out.fits.push_back(std::move(f));
+    for (const CalibrationParameter& p : spec.parameters) {
+        out.names.push_back(p.key);
+        out.log10.push_back(p.logScale);
+    }
+    if (spec.beta1Fitted) {
+        out.names.push_back("corrosion.beta1");
+        out.log10.push_back(true);
+    }
+    for (std::size_t k = 0; k < out.names.size(); ++k) {
+        std::vector<double> v;
+        for (const SeedFit& f : out.fits) {
+            if (!std::isfinite(f.beta1)) continue;  // no completed run
+            const double x = k < spec.parameters.size() ? f.values[k] : f.beta1;
+            v.push_back(out.log10[k] ? std::log10(x) : x);
+        }
+        double mean = 0.0, ss = 0.0;
+        for (double x : v) mean += x;
+        mean = v.empty() ? std::numeric_limits<double>::quiet_NaN() : mean / static_cast<double>(v.size());
+        for (double x : v) ss += (x - mean) * (x - mean);
+        out.mean.push_back(mean);
+        out.spread.push_back(v.size() > 1 ? std::sqrt(ss / static_cast<double>(v.size() - 1)) : 0.0);
+    }
+    return out;
+}
+
+namespace {
+
+nlohmann::json number(double v) {
+    return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr);
+}
+
+nlohmann::json fitJson(const SeedFit& f) {
+    nlohmann::json j;
+    j["seed"] = f.seed;
+    j["values"] = f.values;
+    j["beta1"] = number(f.beta1);
+    j["objective"] = f.objective;
+    j["result"] = f.result;
+    j["fitted_time"] = f.fitted.time;
+    j["fitted_convergence"] = f.fitted.convergence;
+    j["residuals"] = f.residuals;
+    nlohmann::json ev = nlohmann::json::array();
+    for (const Evaluation& e : f.evaluations)
+        ev.push_back({{"index", e.index},
+                      {"values", e.values},
+                      {"beta1", number(e.beta1)},
+                      {"objective", e.objective},
+                      {"completed", e.completed},
+                      {"wall", e.wallSeconds},
+                      {"message", e.message}});
+    j["evaluations"] = ev;
+    return j;
+}
+
+double numberOf(const nlohmann::json& j) {
+    return j.is_null() ? std::numeric_limits<double>::quiet_NaN() : j.get<double>();
+}
+
+std::string csvCell(const std::string& s) {
+    if (s.find_first_of(",\"\n\r") == std::string::npos) return s;
+    std::string out = "\"";
+    for (char c : s) {
+        if (c == '"') out += '"';
+        out += (c == '\n' || c == '\r') ? ' ' : c;
+    }
+    return out + "\"";
+}
+
+}  // namespace
+
+std::string encodeSeedFit(const SeedFit& fit) {
+    return fitJson(fit).dump();
+}
+
+SeedFit decodeSeedFit(const std::string& record) {
+    try {
+        const nlohmann::json j = nlohmann::json::parse(record);
+        SeedFit f;
+        f.seed = j.at("seed").get<std::uint64_t>();
+        f.values = j.at("values").get<std::vector<double>>();
+        f.beta1 = numberOf(j.at("beta1"));
+        f.objective = j.at("objective").get<double>();
+        f.result = j.at("result").get<std::string>();
+        f.fitted.time = j.at("fitted_time").get<std::vector<double>>();
+        f.fitted.convergence = j.at("fitted_convergence").get<std::vector<double>>();
+        f.residuals = j.at("residuals").get<std::vector<double>>();
+        for (const auto& e : j.at("evaluations")) {
+            Evaluation ev;
+            ev.seed = f.seed;
+            ev.index = e.at("index").get<int>();
+            ev.values = e.at("values").get<std::vector<double>>();
+            ev.beta1 = numberOf(e.at("beta1"));
+            ev.objective = e.at("objective").get<double>();
+            ev.completed = e.at("completed").get<bool>();
+            ev.wallSeconds = e.at("wall").get<double>();
+            ev.message = e.at("message").get<std::string>();
+            f.evaluations.push_back(ev);
+        }
+        return f;
+    } catch (const nlohmann::json::exception& e) {
+        throw std::invalid_argument(std::string("calibration fit record: ") + e.what());
+    }
+}
+
+void writeCalibrationOutputs(const CalibrationSpec& spec, const CalibrationResult& result,
+                             const fs::path& dir) {
+    fs::create_directories(dir);
+    nlohmann::json j;
+    j["calibration_file"] = spec.file.string();
+    j["scene_file"] = spec.base.file.string();
+    j["objective"] = "rms over the measured points of (model - measured) / max |measured|";
+    j["beta1_reference_m_per_s"] = spec.beta1Reference;
+    j["beta1_fitted"] = spec.beta1Fitted;
+    j["optimizer"] = spec.method == OptimizerMethod::NelderMead ? "nelder-mead" : "bobyqa";
+    j["seeds"] = spec.seeds;
+    nlohmann::json est = nlohmann::json::object();
+    for (std::size_t k = 0; k < result.names.size(); ++k) {
+        nlohmann::json e;
+        if (result.log10[k]) {
+            e["value"] = number(std::pow(10.0, result.mean[k]));
+            e["mean_log10"] = number(result.mean[k]);
+            e["spread_log10"] = number(result.spread[k]);
+            e["factor"] = number(std::pow(10.0, result.spread[k]));
+        } else {
+            e["value"] = number(result.mean[k]);
+            e["spread"] = number(result.spread[k]);
+        }
+        e["uncertainty"] = "sample standard deviation of the per-seed fits";
+        est[result.names[k]] = e;
+    }
+    j["estimate"] = est;
+    nlohmann::json fits = nlohmann::json::array();
+    for (const SeedFit& f : result.fits) {
+        nlohmann::json fj;
+        fj["seed"] = f.seed;
+        nlohmann::json vals = nlohmann::json::object();
+        for (std::size_t k = 0; k < spec.parameters.size() && k < f.values.size(); ++k)
+            vals[spec.parameters[k].key] = f.values[k];
+        if (spec.beta1Fitted) vals["corrosion.beta1"] = number(f.beta1);
+        fj["values"] = vals;
+        fj["objective"] = f.objective;
+        fj["evaluations"] = f.evaluations.size();
+        fj["result"] = f.result;
+        fj["residuals_m"] = f.residuals;
+        fits.push_back(fj);
+    }
+    j["fits"] = fits;
+    j["measured"] = {{"time_s", spec.measured.time}, {"convergence_m", spec.measured.convergence}};
+    writeAtomically(dir / "calibration.json", j.dump(2) + "\n");
+
+    std::ostringstream ev;
+    ev << "seed,evaluation";
+    for (const CalibrationParameter& p : spec.parameters) ev << "," << p.key;
+    ev << ",beta1_m_per_s,objective,completed,wall_s,message\n";
+    for (const SeedFit& f : result.fits)
+        for (const Evaluation& e : f.evaluations) {
+            ev << e.seed << "," << e.index;
+            for (double v : e.values) ev << "," << formatNumber(v);
+            ev << "," << formatNumber(e.beta1) << "," << formatNumber(e.objective) << ","
+               << (e.completed ? 1 : 0) << "," << formatNumber(e.wallSeconds) << ","
+               << csvCell(e.message) << "\n";
+        }
+    writeAtomically(dir / "evaluations.csv", ev.str());
+
+    std::ostringstream m;
+    m << "time_s,convergence_m\n";
+    for (std::size_t i = 0; i < spec.measured.time.size(); ++i)
+        m << formatNumber(spec.measured.time[i]) << "," << formatNumber(spec.measured.convergence[i])
+          << "\n";
+    writeAtomically(dir / "measured.csv", m.str());
+
+    // gnuplot data blocks (two blank lines apart: `index k`), one per seed.
+    std::ostringstream c;
+    for (const SeedFit& f : result.fits) {
+        c << "# seed " << f.seed << ": time_s,convergence_m\n";
+        for (std::size_t i = 0; i < f.fitted.time.size(); ++i)
+            c << formatNumber(f.fitted.time[i]) << "," << formatNumber(f.fitted.convergence[i])
+              << "\n";
+        if (f.fitted.time.empty()) c << "nan,nan\n";  // keeps the block (and its index)
+        c << "\n\n";
+    }
+    writeAtomically(dir / "fitted_curves.dat", c.str());
+}
+
+}  // namespace agedem::scene

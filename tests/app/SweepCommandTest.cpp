@@ -1,0 +1,177 @@
+// `agedem sweep` and `agedem calibrate` end to end (docs/calibration.md): the table of a sweep
+// matches its variants' own outputs, `mpirun -n 2` gives the table of one process, and bad
+// sweep and calibration files exit with 2 and leave existing outputs untouched.
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+
+#include <sys/wait.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace agedem::app {
+namespace {
+
+namespace fs = std::filesystem;
+
+const fs::path kAgedem = fs::path(AGEDEM_BINARY_DIR) / "agedem";
+const fs::path kData = AGEDEM_SHARED_TEST_DATA_DIR;
+
+fs::path scratchDir(const std::string& name) {
+    const fs::path dir = fs::path(AGEDEM_BINARY_DIR) / "sweep_test_out" / name;
+    fs::remove_all(dir);
+    fs::create_directories(dir.parent_path());
+    return dir;
+}
+
+/// Runs `[prefix] agedem --log warn ARGS`; returns the exit code (-1 when it did not exit).
+int agedem(const std::string& args, const fs::path& errFile, const std::string& prefix = "") {
+    const std::string cmd = prefix + (prefix.empty() ? "" : " ") + "'" + kAgedem.string() +
+                            "' --log warn " + args + " > /dev/null 2> '" + errFile.string() + "'";
+    const int status = std::system(cmd.c_str());
+    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+std::string slurp(const fs::path& p) {
+    std::ifstream in(p, std::ios::binary);
+    std::ostringstream os;
+    os << in.rdbuf();
+    return os.str();
+}
+
+/// CSV rows split into cells (no quoted cells in these tables' checked columns).
+std::vector<std::vector<std::string>> rowsOf(const std::string& csv) {
+    std::vector<std::vector<std::string>> rows;
+    std::istringstream in(csv);
+    std::string line;
+    while (std::getline(in, line)) {
+        std::vector<std::string> cells;
+        std::stringstream ss(line);
+        std::string cell;
+        while (std::getline(ss, cell, ',')) cells.push_back(cell);
+        rows.push_back(cells);
+    }
+    return rows;
+}
+
+/// sweep.csv without its last column (wall_s, the only one that differs between runs).
+std::string withoutWallTimes(const std::string& csv) {
+    std::istringstream in(csv);
+    std::string line, out;
+    while (std::getline(in, line)) out += line.substr(0, line.rfind(',')) + "\n";
+    return out;
+}
+
+TEST(SweepCommand, TheTableMatchesEachVariantsOwnOutputs) {
+    const fs::path out = scratchDir("single");
+    const fs::path err = out.string() + ".err";
+    ASSERT_EQ(agedem("sweep '" + (kData / "sweep-grid.toml").string() + "' --out '" +
+                         out.string() + "'",
+                     err),
+              0)
+        << slurp(err);
+    const auto rows = rowsOf(slurp(out / "sweep.csv"));
+    ASSERT_EQ(rows.size(), 1u + 4u);
+    ASSERT_EQ(rows[0][0], "name");
+    EXPECT_EQ(rows[0][4], "final_convergence_m");
+    EXPECT_EQ(rows[0][11], "state_hash");
+    const std::vector<std::string> names = {"base", "stepped-seed4", "grid-000", "grid-001"};
+    for (std::size_t k = 0; k < names.size(); ++k) {
+        SCOPED_TRACE(names[k]);
+        const auto& row = rows[k + 1];
+        EXPECT_EQ(row[0], names[k]);
+        EXPECT_EQ(row[2], "1");  // completed
+        const nlohmann::json j = nlohmann::json::parse(slurp(out / names[k] / "summary.json"));
+        EXPECT_EQ(row[11], j["state_hash"].get<std::string>());
+        EXPECT_DOUBLE_EQ(std::stod(row[4]), j["final_convergence_m"].get<double>());
+        EXPECT_EQ(std::stoul(row[5]), j["failures_total"].get<std::size_t>());
+        EXPECT_EQ(std::stoul(row[7]), j["relaxations"].get<std::size_t>());
+    }
+    EXPECT_EQ(rows[2][1], "seed=4; clock.kind=\"stepped\"; corrosion.beta2=22.0");
+}
+
+#ifdef AGEDEM_MPIEXEC
+TEST(SweepCommand, TwoMpiRanksGiveTheTableOfOneProcess) {
+    const fs::path one = scratchDir("mpi-one"), two = scratchDir("mpi-two");
+    const fs::path err = two.string() + ".err";
+    const std::string sweep = "sweep '" + (kData / "sweep-grid.toml").string() + "' --out ";
+    ASSERT_EQ(agedem(sweep + "'" + one.string() + "'", err), 0) << slurp(err);
+    // CI runs as root: Open MPI refuses that unless told, and two ranks may exceed the slots.
+    const std::string mpirun = std::string("OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 '") +
+                               AGEDEM_MPIEXEC + "' -n 2 --oversubscribe";
+    ASSERT_EQ(agedem(sweep + "'" + two.string() + "'", err, mpirun), 0) << slurp(err);
+    const std::string a = slurp(one / "sweep.csv"), b = slurp(two / "sweep.csv");
+    ASSERT_FALSE(a.empty());
+    EXPECT_EQ(withoutWallTimes(a), withoutWallTimes(b));
+    // Each rank wrote its own variants' outputs.
+    for (const char* name : {"base", "stepped-seed4", "grid-000", "grid-001"})
+        EXPECT_EQ(slurp(one / name / "convergence.csv"), slurp(two / name / "convergence.csv"))
+            << name;
+}
+#endif
+
+TEST(SweepCommand, BadSweepFilesExitWithTwoAndDestroyNothing) {
+    const fs::path out = scratchDir("bad");
+    fs::create_directories(out);
+    std::ofstream(out / "sweep.csv") << "an earlier table\n";
+    const fs::path err = out.string() + ".err";
+    EXPECT_EQ(agedem("sweep '" + (kData / "sweep-bad-value.toml").string() + "' --out '" +
+                         out.string() + "'",
+                     err),
+              2);
+    const std::string message = slurp(err);
+    EXPECT_NE(message.find("sweep-bad-value.toml: variant negative-beta2: "), std::string::npos)
+        << message;
+    EXPECT_NE(message.find("corrosion.beta2: must be >= 0"), std::string::npos) << message;
+    EXPECT_EQ(slurp(out / "sweep.csv"), "an earlier table\n");
+    EXPECT_FALSE(fs::exists(out / "fine"));  // the good variant did not run either
+    EXPECT_EQ(agedem("sweep '" + (kData / "missing.toml").string() + "'", err), 2);
+    EXPECT_NE(slurp(err).find("missing.toml: cannot open sweep file"), std::string::npos);
+}
+
+TEST(CalibrateCommand, WritesTheFitTheEvaluationsAndThePicture) {
+    const fs::path out = scratchDir("calibrate");
+    const fs::path err = out.string() + ".err";
+    ASSERT_EQ(agedem("calibrate '" + (kData / "calibration-block.toml").string() + "' --out '" +
+                         out.string() + "'",
+                     err),
+              0)
+        << slurp(err);
+    const nlohmann::json j = nlohmann::json::parse(slurp(out / "calibration.json"));
+    const auto& beta1 = j["estimate"]["corrosion.beta1"];
+    // The points are the seed-3 curve at beta1 = 1e-10 m/s, rounded.
+    EXPECT_NEAR(j["fits"][0]["values"]["corrosion.beta1"].get<double>(), 1e-10, 0.05e-10);
+    EXPECT_GT(beta1["spread_log10"].get<double>(), 0.0);  // seeds 3 and 4 differ
+    EXPECT_EQ(j["fits"].size(), 2u);
+    EXPECT_EQ(j["fits"][0]["residuals_m"].size(), 6u);
+    const auto ev = rowsOf(slurp(out / "evaluations.csv"));
+    ASSERT_EQ(ev.size(), 1u + 2u);  // one run per seed: beta1 costs no runs
+    EXPECT_EQ(ev[0][0], "seed");
+    EXPECT_TRUE(fs::exists(out / "calibration.gp"));
+    EXPECT_TRUE(fs::exists(out / "seed-3.json"));
+}
+
+TEST(CalibrateCommand, BadCalibrationFilesExitWithTwoAndDestroyNothing) {
+    const fs::path out = scratchDir("calibrate-bad");
+    fs::create_directories(out);
+    std::ofstream(out / "calibration.json") << "{}\n";
+    const fs::path err = out.string() + ".err";
+    EXPECT_EQ(agedem("calibrate '" + (kData / "calibration-bad.toml").string() + "' --out '" +
+                         out.string() + "'",
+                     err),
+              2);
+    EXPECT_NE(slurp(err).find("calibration-bad.toml: parameter[0].key: corrosion.beta1 is fitted "
+                              "by the time shift"),
+              std::string::npos)
+        << slurp(err);
+    EXPECT_EQ(slurp(out / "calibration.json"), "{}\n");
+    EXPECT_FALSE(fs::exists(out / "evaluations.csv"));
+}
+
+}  // namespace
+}  // namespace agedem::app

@@ -1,0 +1,211 @@
+// Sweeps (docs/calibration.md, "Sweeps"): dotted-key overrides reach the scenario parser, bad
+// sweep files are one-line errors before anything is written, and a sweep's table is the
+// table of its variants run one by one.
+#include <agedem/scene/Overrides.hpp>
+#include <agedem/scene/ScenarioParser.hpp>
+#include <agedem/scene/ScenarioRunner.hpp>
+#include <agedem/scene/Sweep.hpp>
+
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+using namespace agedem::scene;
+namespace fs = std::filesystem;
+
+namespace {
+
+const fs::path kData = AGEDEM_SHARED_TEST_DATA_DIR;
+const fs::path kBase = kData / "sweep-block.toml";
+
+/// A sweep file written next to the base scene's copy in a scratch directory.
+fs::path scratch(const std::string& name) {
+    const fs::path dir = fs::temp_directory_path() / "agedem_sweep_test" / name;
+    fs::remove_all(dir);
+    fs::create_directories(dir);
+    fs::copy_file(kBase, dir / "sweep-block.toml");
+    return dir;
+}
+
+SweepSpec parse(const std::string& body, const fs::path& dir) {
+    const std::string text = "schema_version = 1\nscene = \"sweep-block.toml\"\nout = \"" +
+                             (dir / "out").string() + "\"\n" + body;
+    return parseSweepText(text, dir / "sweep.toml");
+}
+
+std::string errorOf(const std::string& body, const fs::path& dir) {
+    try {
+        parse(body, dir);
+    } catch (const ScenarioError& e) {
+        return e.what();
+    }
+    return "(no error)";
+}
+
+}  // namespace
+
+TEST(Overrides, WithoutOverridesTheTextIsTheBaseFile) {
+    const SceneSource base = readSceneSource(kBase);
+    EXPECT_EQ(applyOverrides(base, {}, "test"), base.text);
+}
+
+TEST(Overrides, ReachTheParsedSceneAndLeaveEverythingElseUnchanged) {
+    const SceneSource base = readSceneSource(kBase);
+    const ScenarioSpec plain = parseScenarioFile(kBase);
+    const ScenarioSpec s = sceneWithOverrides(
+        base,
+        {{"seed", std::int64_t{7}},
+         {"corrosion.beta2", 25.0},
+         {"clock.kind", std::string("stepped")},
+         {"geometry.size", std::vector<double>{4e-6, 4e-6, 2.5e-6}},
+         {"relax.ratio", 2e-4}},  // a table the base file does not have
+        "test");
+    EXPECT_EQ(s.seed, 7u);
+    EXPECT_EQ(s.corrosion->beta2, 25.0);
+    EXPECT_EQ(s.clock.kind, agedem::corrosion::ClockKind::Stepped);
+    EXPECT_EQ(s.geometry.size[2], 2.5e-6);
+    EXPECT_EQ(s.relax.ratio, 2e-4);
+    // Re-written floats reach the parser bit for bit.
+    EXPECT_EQ(s.corrosion->beta1, plain.corrosion->beta1);
+    EXPECT_EQ(s.bonds.tensileStrength, plain.bonds.tensileStrength);
+    EXPECT_EQ(s.geometry.particleRadius, plain.geometry.particleRadius);
+    EXPECT_EQ(s.clock.outputTimes, plain.clock.outputTimes);
+    EXPECT_EQ(toText(OverrideValue{25.0}), "25.0");
+    EXPECT_EQ(toText(OverrideValue{0.1}), "0.1");
+}
+
+TEST(Overrides, RejectedValuesNameTheContextTheFileAndTheKey) {
+    const SceneSource base = readSceneSource(kBase);
+    try {
+        sceneWithOverrides(base, {{"corrosion.beta3", 1.0}}, "SWEEP: variant v");
+        FAIL();
+    } catch (const ScenarioError& e) {
+        const std::string m = e.what();
+        EXPECT_NE(m.find("SWEEP: variant v: "), std::string::npos) << m;
+        EXPECT_NE(m.find("sweep-block.toml: corrosion.beta3: unknown key"), std::string::npos) << m;
+    }
+    EXPECT_THROW(sceneWithOverrides(base, {{"geometry.count", 2.5}}, "t"), ScenarioError);
+    EXPECT_THROW(sceneWithOverrides(base, {{"seed.x", std::int64_t{1}}}, "t"), ScenarioError);
+    EXPECT_THROW(sceneWithOverrides(base, {{"corrosion..beta2", 1.0}}, "t"), ScenarioError);
+}
+
+TEST(Sweep, VariantsAndGridAreParsedInOrderWithTheirOverrides) {
+    const fs::path dir = scratch("parse");
+    const SweepSpec s = parse(R"(
+[[variant]]
+name = "a"
+set = { seed = 4, corrosion = { beta2 = 22.0 } }
+[[variant]]
+name = "b"
+[grid]
+"corrosion.beta2" = [18.0, 24.0]
+seed = [1, 2, 3]
+)",
+                              dir);
+    ASSERT_EQ(s.variants.size(), 2u + 6u);
+    EXPECT_EQ(s.variants[0].name, "a");
+    EXPECT_EQ(s.scenes[0].seed, 4u);
+    EXPECT_EQ(s.scenes[0].corrosion->beta2, 22.0);
+    EXPECT_EQ(s.scenes[1].seed, 3u);  // the base scene's
+    EXPECT_EQ(s.variants[2].name, "grid-000");
+    // Cartesian product, the last key (sorted) fastest.
+    EXPECT_EQ(s.scenes[2].corrosion->beta2, 18.0);
+    EXPECT_EQ(s.scenes[2].seed, 1u);
+    EXPECT_EQ(s.scenes[4].seed, 3u);
+    EXPECT_EQ(s.scenes[5].corrosion->beta2, 24.0);
+    EXPECT_EQ(s.scenes[5].seed, 1u);
+    EXPECT_EQ(s.scenes[7].output.dir, dir / "out" / "grid-005");
+    EXPECT_EQ(describe(s.variants[2].set), "corrosion.beta2=18.0; seed=1");
+    EXPECT_FALSE(fs::exists(dir / "out"));  // parsing writes nothing
+}
+
+TEST(Sweep, BadSweepFilesAreOneLineErrorsAndWriteNothing) {
+    const fs::path dir = scratch("bad");
+    auto expectError = [&](const std::string& body, const std::string& part) {
+        const std::string m = errorOf(body, dir);
+        EXPECT_NE(m.find(part), std::string::npos) << "got: " << m;
+        EXPECT_EQ(m.find('\n'), std::string::npos) << m;
+    };
+    expectError("[[variant]]\nname = \"x\"\nset = { \"corrosion.beta2\" = -1.0 }\n",
+                "sweep.toml: variant x: ");
+    expectError("[[variant]]\nname = \"x\"\nset = { \"corrosion.beta2\" = -1.0 }\n",
+                "corrosion.beta2: must be >= 0");
+    expectError("[[variant]]\nname = \"x\"\nset = { \"bonds.strength\" = 1.0 }\n",
+                "bonds.strength: unknown key");
+    expectError("[[variant]]\nname = \"x\"\n[[variant]]\nname = \"x\"\n", "duplicate name");
+    expectError("[[variant]]\nname = \"a/b\"\n", "names a directory");
+    expectError("[[variant]]\nname = \"x\"\nset = { \"output.dir\" = \"elsewhere\" }\n",
+                "the sweep owns the output directories");
+    expectError("[[variant]]\nname = \"x\"\nfoo = 1\n", "variant[0].foo: unknown key");
+    expectError("[grid]\nseed = []\n", "grid.seed: must be a non-empty array");
+    expectError("", "no variants");
+    expectError("concurrent = -1\n[[variant]]\nname = \"x\"\n", "concurrent: must be in");
+    EXPECT_THROW(parseSweepText("schema_version = 1\nscene = \"missing.toml\"\n[[variant]]\n"
+                                "name = \"x\"\n",
+                                dir / "sweep.toml"),
+                 ScenarioError);
+    EXPECT_THROW(parseSweepText("scene = \"sweep-block.toml\"\n", dir / "sweep.toml"),
+                 ScenarioError);
+    EXPECT_THROW(parseSweepText("schema_version = 1\nscene = \"sweep-block.toml\"\n[[variant\n",
+                                dir / "sweep.toml"),
+                 ScenarioError);
+    EXPECT_FALSE(fs::exists(dir / "out"));
+}
+
+TEST(Sweep, TheTableIsTheVariantsRunOneByOne) {
+    const fs::path dir = scratch("table");
+    const SweepSpec s = parse(R"(
+[[variant]]
+name = "seed3"
+[[variant]]
+name = "seed4-beta2-24"
+set = { seed = 4, "corrosion.beta2" = 24.0 }
+)",
+                              dir);
+    // Two at once, one engine thread each.
+    const std::vector<SweepRow> rows = runSweepVariants(s, {0, 1}, 2, 1);
+    ASSERT_EQ(rows.size(), 2u);
+    for (std::size_t k = 0; k < rows.size(); ++k) {
+        SCOPED_TRACE(rows[k].name);
+        ASSERT_TRUE(rows[k].completed) << rows[k].message;
+        // The same scene parsed by hand and run alone.
+        ScenarioSpec alone = parseScenarioFile(kBase);
+        if (k == 1) {
+            alone.seed = 4;
+            alone.corrosion->beta2 = 24.0;
+        }
+        const RunResult run = runScene(alone);
+        EXPECT_EQ(rows[k].stateHash, run.stateHash);
+        EXPECT_EQ(rows[k].finalConvergence, run.clock.samples.back().convergence);
+        EXPECT_EQ(rows[k].failures, run.failures.size());
+        EXPECT_EQ(rows[k].relaxations, run.clock.relaxations);
+        // Its outputs in its own directory.
+        std::ifstream in(dir / "out" / rows[k].name / "summary.json");
+        ASSERT_TRUE(in) << "no summary.json";
+        const nlohmann::json j = nlohmann::json::parse(in);
+        char hash[32];
+        std::snprintf(hash, sizeof hash, "%016llx", static_cast<unsigned long long>(run.stateHash));
+        EXPECT_EQ(j["state_hash"].get<std::string>(), hash);
+        // A row survives the record used to gather rows over MPI.
+        const SweepRow back = decodeRow(encodeRow(rows[k]));
+        EXPECT_EQ(sweepTable({back}), sweepTable({rows[k]}));
+    }
+    EXPECT_NE(rows[0].stateHash, rows[1].stateHash);
+    const std::string table = sweepTable({rows[1], rows[0]});  // sorted by index
+    EXPECT_EQ(table.rfind("name,overrides,completed,", 0), 0u);
+    EXPECT_LT(table.find("\nseed3,"), table.find("\nseed4-beta2-24,"));
+    EXPECT_NE(table.find("seed=4; corrosion.beta2=24.0"), std::string::npos);
+}
+
+TEST(Sweep, RanksShareTheVariantsRoundRobin) {
+    EXPECT_EQ(variantsOfRank(5, 0, 2), (std::vector<std::size_t>{0, 2, 4}));
+    EXPECT_EQ(variantsOfRank(5, 1, 2), (std::vector<std::size_t>{1, 3}));
+    EXPECT_EQ(variantsOfRank(1, 1, 2), std::vector<std::size_t>{});
+    EXPECT_EQ(variantsOfRank(3, 0, 1), (std::vector<std::size_t>{0, 1, 2}));
+}
