@@ -36,7 +36,7 @@ find_package(CLI11 REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(NLopt REQUIRED)  # calibration optimiser (BOBYQA, Nelder-Mead): libnlopt-dev
 if(AGEDEM_MPI)
-  find_package(MPI COMPONENTS C)
+  find_package(MPI COMPONENTS CXX)  # the C API, called from C++
 endif()
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(FFTW3 REQUIRED IMPORTED_TARGET fftw3)

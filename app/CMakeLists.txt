@@ -7,9 +7,10 @@ add_library(agedem_app ${AGEDEM_APP_SOURCES})
 target_include_directories(agedem_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(agedem_app PUBLIC agedem_scene agedem_surface
   PRIVATE nlohmann_json::nlohmann_json agedem_warnings)
-if(MPI_C_FOUND)
-  target_link_libraries(agedem_app PRIVATE MPI::MPI_C)
-  target_compile_definitions(agedem_app PRIVATE AGEDEM_HAVE_MPI=1)
+if(MPI_CXX_FOUND)
+  target_link_libraries(agedem_app PRIVATE MPI::MPI_CXX)
+  # The C API only (no deprecated C++ bindings).
+  target_compile_definitions(agedem_app PRIVATE AGEDEM_HAVE_MPI=1 OMPI_SKIP_MPICXX=1 MPICH_SKIP_MPICXX=1)
 endif()
 
 add_executable(agedem ${CMAKE_CURRENT_SOURCE_DIR}/main.cpp)

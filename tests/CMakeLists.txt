@@ -41,6 +41,6 @@ add_dependencies(agedem_app_tests agedem)
 target_compile_definitions(agedem_app_tests PRIVATE
   AGEDEM_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/app/data")
 # SweepCommandTest runs `mpirun -n 2 agedem sweep` when the build has MPI.
-if(MPI_C_FOUND)
+if(MPI_CXX_FOUND)
   target_compile_definitions(agedem_app_tests PRIVATE AGEDEM_MPIEXEC="${MPIEXEC_EXECUTABLE}")
 endif()

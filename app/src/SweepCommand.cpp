@@ -8,6 +8,7 @@
 #include <agedem/scene/Output.hpp>
 #include <agedem/scene/Sweep.hpp>
 
+#include <algorithm>
 #include <iostream>
 
 namespace agedem::app {
@@ -33,6 +34,8 @@ int sweepCommand(const std::filesystem::path& sweepFile, const std::string& outO
         }
         std::vector<scene::SweepRow> rows;
         for (const std::string& r : all) rows.push_back(scene::decodeRow(r));
+        std::sort(rows.begin(), rows.end(),
+                  [](const scene::SweepRow& a, const scene::SweepRow& b) { return a.index < b.index; });
         std::filesystem::create_directories(sweep.outDir);
         scene::writeAtomically(sweep.outDir / "sweep.csv", scene::sweepTable(rows));
         int failed = 0;

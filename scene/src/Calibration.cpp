@@ -4,6 +4,7 @@
 
 #include <agedem/scene/Calibration.hpp>
 #include <agedem/scene/Output.hpp>
+#include <agedem/scene/ScenarioParser.hpp>
 #include <agedem/scene/ScenarioRunner.hpp>
 
 #include <nlohmann/json.hpp>

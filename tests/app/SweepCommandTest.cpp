@@ -92,7 +92,8 @@ TEST(SweepCommand, TheTableMatchesEachVariantsOwnOutputs) {
         EXPECT_EQ(std::stoul(row[5]), j["failures_total"].get<std::size_t>());
         EXPECT_EQ(std::stoul(row[7]), j["relaxations"].get<std::size_t>());
     }
-    EXPECT_EQ(rows[2][1], "seed=4; clock.kind=\"stepped\"; corrosion.beta2=22.0");
+    EXPECT_EQ(rows[2][1], "\"clock.kind=\"\"stepped\"\"; clock.relax_block=0; clock.step=250.0; "
+                          "corrosion.beta2=22.0; seed=4\"");
 }
 
 #ifdef AGEDEM_MPIEXEC
