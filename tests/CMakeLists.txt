@@ -31,8 +31,12 @@ agedem_module_tests(scene agedem_scene)
 target_compile_definitions(agedem_scene_tests PRIVATE
   AGEDEM_SHIPPED_SCENES_DIR="${PROJECT_SOURCE_DIR}/scenarios")
 # tests/data: scenes, sweeps and calibrations shared by the scene and app tests.
-target_compile_definitions(agedem_scene_tests PRIVATE
-  AGEDEM_SHARED_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
+foreach(t agedem_scene_tests agedem_scene_validation)
+  if(TARGET ${t})
+    target_compile_definitions(${t} PRIVATE
+      AGEDEM_SHARED_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
+  endif()
+endforeach()
 agedem_module_tests(app agedem_app nlohmann_json::nlohmann_json)
 target_compile_definitions(agedem_app_tests PRIVATE
   AGEDEM_SHARED_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")

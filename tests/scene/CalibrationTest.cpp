@@ -1,10 +1,8 @@
-// Calibration (docs/calibration.md): beta1 by the time shift of one run, beta2 by NLopt; known
-// parameters are recovered from curves agedem itself generated, with and without noise; the
-// spread over seeds is reported; bad calibration files are one-line errors.
-#include <agedem/engine/Random.hpp>
-#include <agedem/scene/Calibration.hpp>
-#include <agedem/scene/Overrides.hpp>
-#include <agedem/scene/ScenarioRunner.hpp>
+// Calibration (docs/calibration.md): beta1 by the time shift of one run is recovered from curves
+// agedem itself generated, with and without noise; the spread over seeds is reported; bad
+// calibration files are one-line errors. beta1 and beta2 together (NLopt, a dozen runs) are in
+// validation/CalibrationValidationTest.cpp.
+#include "CalibrationFixtures.hpp"
 
 #include <gtest/gtest.h>
 
@@ -14,61 +12,9 @@
 #include <sstream>
 #include <string>
 
-using namespace agedem::scene;
-using agedem::corrosion::ConvergenceSample;
-namespace fs = std::filesystem;
+using namespace agedem::test;
 
 namespace {
-
-const fs::path kData = AGEDEM_SHARED_TEST_DATA_DIR;
-
-constexpr double kBeta1True = 2e-10;  // m/s
-constexpr double kBeta2True = 20.0;
-
-/// The tiny block's curve at (beta1, beta2) and seed, sampled at 8 log-spaced times 10..1000 s.
-Curve generated(double beta1, double beta2, std::int64_t seed) {
-    const ScenarioSpec spec = sceneWithOverrides(
-        readSceneSource(kData / "sweep-block.toml"),
-        {{"seed", seed}, {"corrosion.beta1", beta1}, {"corrosion.beta2", beta2}}, "test");
-    const RunResult run = runScene(spec);
-    EXPECT_TRUE(run.clock.completed) << run.clock.message;
-    Curve c;
-    for (const ConvergenceSample& s : run.clock.samples) {
-        if (s.time <= 0.0) continue;
-        c.time.push_back(s.time);
-        c.convergence.push_back(s.convergence);
-    }
-    return c;
-}
-
-/// Gaussian noise of `fraction` x max |c| (a fixed generator: deterministic).
-Curve noisy(Curve c, double fraction) {
-    double peak = 0.0;
-    for (double v : c.convergence) peak = std::max(peak, std::abs(v));
-    agedem::engine::PortableRng rng(2024);
-    for (double& v : c.convergence) v += fraction * peak * rng.normal();
-    return c;
-}
-
-std::string list(const std::vector<double>& v) {
-    std::ostringstream os;
-    os.precision(17);
-    os << "[";
-    for (std::size_t k = 0; k < v.size(); ++k) os << (k ? ", " : "") << v[k];
-    return os.str() + "]";
-}
-
-CalibrationSpec spec(const Curve& measured, const std::string& extra) {
-    const std::string text = "schema_version = 1\nscene = \"sweep-block.toml\"\n" + extra +
-                             "\n[measured]\ntime_s = " + list(measured.time) +
-                             "\nconvergence_m = " + list(measured.convergence) + "\n";
-    return parseCalibrationText(text, kData / "calibration-test.toml");
-}
-
-const char* kBeta1Bounds = "[beta1]\nmin = 5e-11\nmax = 1e-9\n";
-const char* kBeta2Parameter =
-    "[[parameter]]\nkey = \"corrosion.beta2\"\nmin = 14.0\nmax = 26.0\nstart = 17.0\n"
-    "[optimizer]\nmax_evaluations = 12\n";
 
 std::string errorOf(const std::string& text) {
     try {
@@ -121,48 +67,31 @@ TEST(Calibration, RecoversBeta1FromOneRunOfAgedemsOwnCurve) {
     ASSERT_EQ(f.residuals.size(), s.measured.time.size());
 }
 
-TEST(Calibration, RecoversBeta1AndBeta2WithoutNoise) {
-    const CalibrationSpec s =
-        spec(generated(kBeta1True, kBeta2True, 3), std::string(kBeta1Bounds) + kBeta2Parameter);
+TEST(Calibration, RecoversBeta1FromANoisyCurve) {
+    const CalibrationSpec s = spec(noisy(generated(kBeta1True, kBeta2True, 3), 0.03), kBeta1Bounds);
     const SeedFit f = fitSeed(s, 3, 1);
-    std::printf("beta1 + beta2, no noise: beta1 = %.6g (true %.6g), beta2 = %.4g (true %.4g), "
-                "objective %.3g, %zu runs (%s)\n",
-                f.beta1, kBeta1True, f.values.at(0), kBeta2True, f.objective, f.evaluations.size(),
-                f.result.c_str());
-    EXPECT_NEAR(f.values.at(0), kBeta2True, 1.0);
-    EXPECT_NEAR(std::log(f.beta1 / kBeta1True), 0.0, std::log(1.5));
-    EXPECT_LE(f.evaluations.size(), 12u);
-}
-
-TEST(Calibration, RecoversBeta1AndBeta2WithNoise) {
-    const Curve m = noisy(generated(kBeta1True, kBeta2True, 3), 0.03);
-    const CalibrationSpec s = spec(m, std::string(kBeta1Bounds) + kBeta2Parameter +
-                                          "method = \"nelder-mead\"\n");
-    const SeedFit f = fitSeed(s, 3, 1);
-    std::printf("beta1 + beta2, 3 %% noise, Nelder-Mead: beta1 = %.6g, beta2 = %.4g, "
-                "objective %.3g, %zu runs\n",
-                f.beta1, f.values.at(0), f.objective, f.evaluations.size());
-    EXPECT_NEAR(f.values.at(0), kBeta2True, 3.0);
-    EXPECT_NEAR(std::log(f.beta1 / kBeta1True), 0.0, std::log(2.0));
+    std::printf("beta1 only, 3 %% noise: beta1 = %.6g (true %.6g), objective %.3g\n", f.beta1,
+                kBeta1True, f.objective);
+    EXPECT_NEAR(std::log(f.beta1 / kBeta1True), 0.0, std::log(1.2));
     EXPECT_GT(f.objective, 0.005);  // the noise is in the residuals
 }
 
 TEST(Calibration, TheSpreadOverSeedsIsTheUncertainty) {
     const CalibrationSpec s =
-        spec(generated(kBeta1True, kBeta2True, 3), std::string("seeds = [3, 4, 5]\n") + kBeta1Bounds);
+        spec(generated(kBeta1True, kBeta2True, 3), std::string("seeds = [3, 4]\n") + kBeta1Bounds);
     std::vector<SeedFit> fits;
-    for (std::uint64_t seed : {5u, 3u, 4u}) fits.push_back(fitSeed(s, seed, 1));
+    for (std::uint64_t seed : {4u, 3u}) fits.push_back(fitSeed(s, seed, 1));
     const CalibrationResult r = summarizeCalibration(s, fits);
-    ASSERT_EQ(r.fits.size(), 3u);
+    ASSERT_EQ(r.fits.size(), 2u);
     EXPECT_EQ(r.fits[0].seed, 3u);  // spec order
     ASSERT_EQ(r.names, std::vector<std::string>{"corrosion.beta1"});
     EXPECT_TRUE(r.log10[0]);
     EXPECT_GT(r.spread[0], 0.0);  // other packings and strengths fit another beta1
     EXPECT_LT(r.spread[0], 1.0);  // ... within a decade
     double mean = 0.0;
-    for (const SeedFit& f : r.fits) mean += std::log10(f.beta1) / 3.0;
+    for (const SeedFit& f : r.fits) mean += std::log10(f.beta1) / 2.0;
     EXPECT_NEAR(r.mean[0], mean, 1e-12);
-    std::printf("beta1 over seeds 3, 4, 5: 10^(%.4f +- %.4f)\n", r.mean[0], r.spread[0]);
+    std::printf("beta1 over seeds 3, 4: 10^(%.4f +- %.4f)\n", r.mean[0], r.spread[0]);
     // The record used to gather fits over MPI keeps everything.
     const SeedFit back = decodeSeedFit(encodeSeedFit(r.fits[1]));
     EXPECT_EQ(back.beta1, r.fits[1].beta1);

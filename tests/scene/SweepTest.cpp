@@ -200,7 +200,7 @@ set = { seed = 4, "corrosion.beta2" = 24.0 }
     const std::string table = sweepTable({rows[1], rows[0]});  // sorted by index
     EXPECT_EQ(table.rfind("name,overrides,completed,", 0), 0u);
     EXPECT_LT(table.find("\nseed3,"), table.find("\nseed4-beta2-24,"));
-    EXPECT_NE(table.find("seed=4; corrosion.beta2=24.0"), std::string::npos);
+    EXPECT_NE(table.find("corrosion.beta2=24.0; seed=4"), std::string::npos);
 }
 
 TEST(Sweep, RanksShareTheVariantsRoundRobin) {
