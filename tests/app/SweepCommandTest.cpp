@@ -7,6 +7,7 @@
 
 #include <sys/wait.h>
 
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -88,7 +89,8 @@ TEST(SweepCommand, TheTableMatchesEachVariantsOwnOutputs) {
         EXPECT_EQ(row[2], "1");  // completed
         const nlohmann::json j = nlohmann::json::parse(slurp(out / names[k] / "summary.json"));
         EXPECT_EQ(row[11], j["state_hash"].get<std::string>());
-        EXPECT_DOUBLE_EQ(std::stod(row[4]), j["final_convergence_m"].get<double>());
+        const double conv = j["final_convergence_m"].get<double>();  // the table: 10 digits
+        EXPECT_NEAR(std::stod(row[4]), conv, 1e-9 * std::abs(conv));
         EXPECT_EQ(std::stoul(row[5]), j["failures_total"].get<std::size_t>());
         EXPECT_EQ(std::stoul(row[7]), j["relaxations"].get<std::size_t>());
     }
