@@ -27,7 +27,7 @@ constexpr double kDay = 86400.0;  // s
 
 std::string readText(const fs::path& path) {
     std::ifstream in(path, std::ios::binary);
-    if (!in) throw ScenarioError(path.string() + ": cannot open file");
+    if (!in) throw ScenarioError(path.string() + ": cannot open scenario file");
     std::ostringstream ss;
     ss << in.rdbuf();
     return ss.str();
