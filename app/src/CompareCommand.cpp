@@ -3,6 +3,7 @@
 #include <agedem/app/Commands.hpp>
 #include <agedem/app/Plot.hpp>
 #include <agedem/scene/Compare.hpp>
+#include <agedem/scene/GrainTest.hpp>
 #include <agedem/scene/ScenarioParser.hpp>
 
 #include <iomanip>
@@ -43,6 +44,23 @@ void printRatios(const scene::Comparison& c) {
 int compareCommand(const std::filesystem::path& sceneFile, const std::filesystem::path& outDir,
                    bool quick) {
     return exitCodeOf(sceneFile.string(), [&] {
+        if (scene::isGrainTestFile(sceneFile)) {
+            // A grain test: its components are independent models, compared one by one with the
+            // test's output times (outDir/halfgrain, outDir/contact).
+            const scene::GrainTestSpec test = scene::parseGrainTestFile(sceneFile);
+            for (const auto& [name, spec] :
+                 {std::pair<const char*, const scene::ScenarioSpec*>{"halfgrain", &test.halfGrain},
+                  {"contact", &test.contact}}) {
+                const std::filesystem::path dir = outDir / name;
+                std::cout << "agedem compare: " << test.name << ", component " << name << " ("
+                          << spec->file.string() << ")\n";
+                const scene::Comparison c = scene::runComparison(*spec, quick, dir);
+                printTable(c);
+                printRatios(c);
+                plotComparison(dir);
+            }
+            return 0;
+        }
         const scene::ScenarioSpec spec = scene::parseScenarioFile(sceneFile);
         const scene::Comparison c = scene::runComparison(spec, quick, outDir);
         printTable(c);
