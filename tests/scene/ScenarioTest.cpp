@@ -169,6 +169,24 @@ TEST(ScenarioCli, BadInputExitsWithTwoAndDestroysNothing) {
                                 (dir / "none.toml").string() + " > /dev/null 2>&1";
     const int st2 = std::system(missing.c_str());
     EXPECT_EQ(WEXITSTATUS(st2), 2);
+    // An output directory that cannot be created (under a regular file: even root cannot) is
+    // bad input, reported before any work (a scene and a grain test alike).
+    std::ofstream(dir / "good.toml") << kSmallScene;
+    for (const fs::path& scene :
+         {dir / "good.toml", fs::path(AGEDEM_SHIPPED_SCENES_DIR) / "quick" / "testB.toml"}) {
+        const std::string unwritable = std::string(AGEDEM_BINARY_DIR) + "/agedem run " +
+                                       scene.string() + " --out " +
+                                       (dir / "log.txt" / "sub").string() + " > " +
+                                       (dir / "log2.txt").string() + " 2>&1";
+        const int st3 = std::system(unwritable.c_str());
+        EXPECT_EQ(WEXITSTATUS(st3), 2) << scene;
+        std::ifstream log2(dir / "log2.txt");
+        std::stringstream s2;
+        s2 << log2.rdbuf();
+        const std::string msg = s2.str();
+        EXPECT_NE(msg.find("output directory is not writable"), std::string::npos) << msg;
+        EXPECT_EQ(std::count(msg.begin(), msg.end(), '\n'), 1) << msg;
+    }
 }
 
 TEST(ScenarioRun, SmallSceneRunsAndWritesOutputs) {
