@@ -61,6 +61,18 @@ void print(const BenchOptions& o, const scene::BenchReport& b) {
                           << " of the failure's platen move; against a tight reference: implicit "
                           << f->implicitErrorOfMove << ", damped global "
                           << f->globalErrorOfMove << std::endl;
+            if (const auto& d = b.disturbance) {
+                std::cout << "  reach of that failure at max ratio " << d->tolerance << ": "
+                          << d->extent << " of " << d->particles
+                          << " particles move by more than the tolerance (" << d->extentLocal
+                          << " without the platen mode), out to " << d->extentRadius
+                          << " mean diameters (disk radius " << d->diskRadius << ")\n";
+                for (const scene::BenchLocalRegion& r : d->ladder)
+                    std::cout << "    local relaxation of a ball of " << r.radius
+                              << " diameters (" << r.active << " particles, " << r.cycles
+                              << " cycles): whole-disk max ratio " << r.wholeRatio << ", "
+                              << r.over << " particles over the tolerance\n";
+            }
         }
     }
 }
@@ -113,6 +125,25 @@ int runBench(const BenchOptions& o) {
             out["frictionless_relax_after_failure_implicit_error_vs_tight"] =
                 f->implicitErrorOfMove;
             out["frictionless_relax_after_failure_global_error_vs_tight"] = f->globalErrorOfMove;
+        }
+        if (const auto& d = b.disturbance) {
+            out["disturbance_extent_particles"] = d->extent;
+            out["disturbance_extent_without_platen_mode_particles"] = d->extentLocal;
+            out["disturbance_extent_radius_diameters"] = d->extentRadius;
+            out["disturbance_disk_radius_diameters"] = d->diskRadius;
+            nlohmann::json ladder = nlohmann::json::array();
+            std::size_t needed = 0;
+            for (const scene::BenchLocalRegion& r : d->ladder) {
+                ladder.push_back({{"radius_diameters", r.radius},
+                                  {"active_particles", r.active},
+                                  {"cycles", r.cycles},
+                                  {"whole_disk_max_ratio", r.wholeRatio},
+                                  {"particles_over_tolerance", r.over}});
+                if (needed == 0 && r.wholeRatio <= d->tolerance) needed = r.active;
+            }
+            out["local_relaxation_ladder"] = ladder;
+            // The smallest ball whose local relaxation met the criterion on the whole disk.
+            out["local_relaxation_needed_particles"] = needed;
         }
         out["bond_evals_per_s"] = evals1;
         out["bond_evals_per_s_2threads"] = evals2;

@@ -7,6 +7,8 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstddef>
+#include <cstdint>
 #include <numbers>
 #include <vector>
 
@@ -143,7 +145,236 @@ BenchAfterFailure compareAfterFailure(const Simulation& loaded, BondIndex worst,
     return out;
 }
 
+/// Relaxes far below `ratio` with a tight servo: an equilibrium to measure others against.
+void relaxTight(Simulation& sim, double ratio) {
+    ServoSettings servo = sim.servo();
+    servo.tolerance = 1e-9;
+    sim.enableServo(servo);
+    RelaxSettings tight;
+    tight.maxCycles = 400000;
+    tight.kind = RatioKind::Max;
+    tight.ratio = 1e-3 * ratio;
+    tight.checkInterval = 25;
+    const RelaxResult r = sim.relax(tight);
+    if (!r.converged) throw ParameterError("bench: tight equilibrium: " + r.message);
+}
+
+/// Translational diagonal stiffness of every particle (bonds, touching contacts and wall
+/// contacts; tangential terms only with friction, where contacts can stick).
+std::vector<Eigen::Matrix3d> diagonalStiffness(const Simulation& sim, const ContactMaterial& cm) {
+    const ParticleStore& ps = sim.particles();
+    const auto& pos = ps.position();
+    const auto& rad = ps.radius();
+    std::vector<Eigen::Matrix3d> k(ps.size(), Eigen::Matrix3d::Zero());
+    auto add = [&](std::size_t p, const Vec3& n, double kn, double ks) {
+        const Eigen::Matrix3d nn = n * n.transpose();
+        k[p] += kn * nn + ks * (Eigen::Matrix3d::Identity() - nn);
+    };
+    const BondStore& bs = *sim.bonds();
+    for (std::size_t b = 0; b < bs.size(); ++b) {
+        if (!bs.isActive(static_cast<BondIndex>(b))) continue;
+        const double area = std::numbers::pi * bs.radius[b] * bs.radius[b];
+        const Vec3 n = (pos[bs.j[b]] - pos[bs.i[b]]).normalized();
+        add(bs.i[b], n, bs.knBar[b] * area, bs.ksBar[b] * area);
+        add(bs.j[b], n, bs.knBar[b] * area, bs.ksBar[b] * area);
+    }
+    const double shear = cm.friction > 0.0 ? 1.0 / cm.stiffnessRatio : 0.0;
+    for (const ContactRecord& c : sim.contactRecords()) {
+        if (c.wall >= 0) {
+            const double kn = cm.youngsModulus * std::numbers::pi * rad[c.i];
+            add(c.i, sim.wall(static_cast<std::size_t>(c.wall)).normal, kn, shear * kn);
+            continue;
+        }
+        const double rmin = std::min(rad[c.i], rad[c.j]);
+        const double kn = cm.youngsModulus * std::numbers::pi * rmin * rmin / (rad[c.i] + rad[c.j]);
+        const Vec3 n = (pos[c.j] - pos[c.i]).normalized();
+        add(c.i, n, kn, shear * kn);
+        add(c.j, n, kn, shear * kn);
+    }
+    return k;
+}
+
+/// x1 - x0 less an in-plane translation and rotation about the centroid, each the median over
+/// the bonded particles: a median is not pulled by the failure's own near field, which a
+/// least-squares fit would spread over the whole disk. Unbonded particles between frictionless
+/// contacts have no unique position and are left out.
+std::vector<Vec3> withoutRigidInPlaneMotion(const std::vector<Vec3>& x0,
+                                            const std::vector<Vec3>& x1,
+                                            const std::vector<std::uint8_t>& bonded) {
+    const std::size_t n = x0.size();
+    auto medianOf = [](std::vector<double> v) {
+        const auto mid = v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2);
+        std::nth_element(v.begin(), mid, v.end());
+        return *mid;
+    };
+    Vec3 c = Vec3::Zero();
+    double count = 0.0;
+    std::vector<double> tx, ty;
+    for (std::size_t p = 0; p < n; ++p) {
+        if (!bonded[p]) continue;
+        c += x0[p];
+        count += 1.0;
+        tx.push_back(x1[p].x() - x0[p].x());
+        ty.push_back(x1[p].y() - x0[p].y());
+    }
+    c /= count;
+    const Vec3 t(medianOf(tx), medianOf(ty), 0.0);
+    // Rotation from the particles far enough from the axis for it to be seen.
+    double rmax = 0.0;
+    for (std::size_t p = 0; p < n; ++p)
+        if (bonded[p]) rmax = std::max(rmax, std::hypot(x0[p].x() - c.x(), x0[p].y() - c.y()));
+    std::vector<double> w;
+    for (std::size_t p = 0; p < n; ++p) {
+        if (!bonded[p]) continue;
+        const Vec3 r = x0[p] - c, d = x1[p] - x0[p] - t;
+        const double r2 = r.x() * r.x() + r.y() * r.y();
+        if (r2 < 0.25 * rmax * rmax) continue;
+        w.push_back((r.x() * d.y() - r.y() * d.x()) / r2);
+    }
+    const double omega = w.empty() ? 0.0 : medianOf(w);
+    std::vector<Vec3> out(n);
+    for (std::size_t p = 0; p < n; ++p) {
+        const Vec3 r = x0[p] - c;
+        out[p] = x1[p] - x0[p] - t - omega * Vec3(-r.y(), r.x(), 0.0);
+    }
+    return out;
+}
+
+/// BenchDisturbance of the frictionless disk `loaded` (at a load-application equilibrium).
+BenchDisturbance disturbanceOf(const Simulation& loaded, double ratio) {
+    const auto t0 = Clock::now();
+    BenchDisturbance out;
+    out.tolerance = ratio;
+    Simulation pre = loaded.clone();
+    relaxTight(pre, ratio);
+    const BondIndex worst = mostLoadedBond(pre);
+    const ParticleStore& ps = pre.particles();
+    const std::size_t n = ps.size();
+    out.particles = n;
+    const std::vector<Vec3> x0 = ps.position();
+    const double z0 = pre.wall(1).point.z();
+    ContactMaterial cm;
+    cm.friction = 0.0;
+    const std::vector<Eigen::Matrix3d> k = diagonalStiffness(pre, cm);
+    const double meanForce = pre.diagnostics().meanInteractionForce;
+    const Vec3 centre = 0.5 * (x0[pre.bonds()->i[worst]] + x0[pre.bonds()->j[worst]]);
+
+    Simulation post = pre.clone();
+    post.breakBond(worst, FailureCause::StressCorrosion);
+    relaxTight(post, ratio);
+    const double z1 = post.wall(1).point.z();
+    out.platenMove = z1 - z0;
+    // The platen mode: the intact disk's response to a small change of the platen force.
+    Simulation mode = pre.clone();
+    mode.setServoTarget(pre.servo().targetForce * (1.0 + 1e-3));
+    relaxTight(mode, ratio);
+    const double z2 = mode.wall(1).point.z();
+    const double share = (z1 - z0) / (z2 - z0);
+
+    double rsum = 0.0, rmaxR = 0.0, xmin = 1e300, xmax = -1e300;
+    for (std::size_t p = 0; p < n; ++p) {
+        rsum += ps.radius()[p];
+        xmin = std::min(xmin, x0[p].x());
+        xmax = std::max(xmax, x0[p].x());
+    }
+    const double diameter = 2.0 * rsum / static_cast<double>(n);
+    out.diskRadius = 0.5 * (xmax - xmin) / diameter;
+    (void)rmaxR;
+    // Nothing holds the disk sideways (frictionless walls, free rim): its in-plane rigid
+    // motions cost no energy and unbalance nothing, so they are removed from both fields.
+    std::vector<std::uint8_t> bonded(n, 0);
+    const BondStore& bs = *post.bonds();
+    for (std::size_t b = 0; b < bs.size(); ++b)
+        if (bs.isActive(static_cast<BondIndex>(b))) bonded[bs.i[b]] = bonded[bs.j[b]] = 1;
+    const std::vector<Vec3> dx = withoutRigidInPlaneMotion(x0, post.particles().position(), bonded);
+    const std::vector<Vec3> dm = withoutRigidInPlaneMotion(x0, mode.particles().position(), bonded);
+    for (std::size_t p = 0; p < n; ++p) {
+        if (ps.fixed()[p] || !bonded[p]) continue;
+        const double total = (k[p] * dx[p]).norm() / meanForce;
+        const double local = (k[p] * (dx[p] - share * dm[p])).norm() / meanForce;
+        const double dist = (x0[p] - centre).norm() / diameter;
+        const auto shell = static_cast<std::size_t>(dist);
+        if (out.profile.size() <= shell) {
+            out.profile.resize(shell + 1, 0.0);
+            out.localProfile.resize(shell + 1, 0.0);
+        }
+        out.profile[shell] = std::max(out.profile[shell], total);
+        out.localProfile[shell] = std::max(out.localProfile[shell], local);
+        if (total > ratio) {
+            ++out.extent;
+            out.extentRadius = std::max(out.extentRadius, dist);
+        }
+        if (local > ratio) {
+            ++out.extentLocal;
+            out.extentLocalRadius = std::max(out.extentLocalRadius, dist);
+        }
+    }
+    // The direct test of a local relaxation: relax a ball around the break with everything
+    // outside it (platen included) held, then judge the whole disk. Holding uses the fixed
+    // flag, whose set-up rebuilds the contact lists; that loses no history without friction.
+    Simulation start = pre.clone();
+    ServoSettings servo = start.servo();
+    servo.tolerance = 1e-3;
+    start.enableServo(servo);
+    start.breakBond(worst, FailureCause::StressCorrosion);
+    RelaxSettings criterion;
+    criterion.kind = RatioKind::Max;
+    criterion.ratio = ratio;
+    criterion.checkInterval = 25;
+    criterion.maxCycles = 200000;
+    for (const double radius : {4.0, 8.0, 12.0, 16.0, 24.0, 32.0, 40.0, 48.0, 64.0}) {
+        Simulation s = start.clone();
+        BenchLocalRegion rung;
+        rung.radius = radius;
+        for (std::size_t p = 0; p < n; ++p) {
+            const bool held = (x0[p] - centre).norm() > radius * diameter;
+            s.particles().fixed()[p] = held;
+            if (!held) {
+                ++rung.active;
+                continue;
+            }
+            // A held particle moves with its velocity: it must be at rest to stay put.
+            s.particles().velocity()[p].setZero();
+            s.particles().angularVelocity()[p].setZero();
+        }
+        ServoSettings frozen = s.servo();
+        frozen.maxSpeed = 1e-300;
+        s.enableServo(frozen);
+        s.setup();
+        const RelaxResult r = s.relax(criterion);
+        if (!r.converged) throw ParameterError("bench: local relaxation: " + r.message);
+        rung.cycles = r.cycles;
+        std::fill(s.particles().fixed().begin(), s.particles().fixed().end(), 0);
+        s.setup();
+        s.computeForces();
+        const Diagnostics dg = s.diagnostics();
+        rung.wholeRatio = dg.maxUnbalancedForce / dg.meanInteractionForce;
+        for (std::size_t p = 0; p < n; ++p) {
+            const double u = s.particles().force()[p].norm() +
+                             s.particles().torque()[p].norm() / ps.radius()[p];
+            if (u > ratio * dg.meanInteractionForce) ++rung.over;
+        }
+        out.ladder.push_back(rung);
+        if (rung.wholeRatio <= ratio || rung.active == n) break;
+    }
+    out.seconds = secondsSince(t0);
+    return out;
+}
+
 }  // namespace
+
+BenchDisturbance measureDisturbance(std::size_t particles, std::uint64_t seed, double ratio) {
+    if (particles < 1000) throw ParameterError("bench: particles must be >= 1000");
+    Assembly a = buildAssembly(particles, seed, 1, 0.0);
+    a.sim.setup();
+    RelaxSettings rs;
+    rs.ratio = 1e-4;
+    rs.maxCycles = 200000;
+    const RelaxResult load = a.sim.relax(rs);
+    if (!load.converged)
+        throw ParameterError("bench: frictionless load application: " + load.message);
+    return disturbanceOf(a.sim, ratio);
+}
 
 BenchReport runBench(const BenchSettings& o) {
     if (o.particles < 1000 || o.repeats < 1)
@@ -210,6 +441,7 @@ BenchReport runBench(const BenchSettings& o) {
                     throw ParameterError("bench: frictionless load application: " + load.message);
                 out.frictionless = compareAfterFailure(b.sim, mostLoadedBond(b.sim),
                                                        out.equilibriumRatio, true);
+                out.disturbance = disturbanceOf(b.sim, out.equilibriumRatio);
             }
 
             sim.breakBond(worst, FailureCause::StressCorrosion);

@@ -38,6 +38,45 @@ struct BenchAfterFailure {
     double globalErrorOfMove = 0.0;
 };
 
+/// One rung of the frozen-exterior ladder of BenchDisturbance: only the particles within
+/// `radius` of the broken bond relax (the rest and the platen held), then the whole disk's
+/// max ratio is read.
+struct BenchLocalRegion {
+    double radius = 0.0;  ///< mean diameters
+    std::size_t active = 0;
+    long cycles = 0;            ///< of the local relaxation to the tolerance
+    double wholeRatio = 0.0;    ///< max ratio over every particle afterwards
+    std::size_t over = 0;       ///< particles over the tolerance afterwards
+};
+
+/// How far one failure disturbs the frictionless disk at a max-ratio tolerance
+/// (docs/physics.md, "Local relaxation"): the pre- and post-failure equilibria, both relaxed
+/// far below the tolerance, and for every particle the unbalanced load it would carry if it
+/// alone were left at its pre-failure position, |K_pp dx_p| (K_pp its translational diagonal
+/// stiffness), over the mean interaction force. A particle whose value exceeds the tolerance
+/// must move in any method that meets the criterion.
+struct BenchDisturbance {
+    double tolerance = 0.0;  ///< the max ratio the extent is counted at
+    std::size_t particles = 0;
+    /// Particles over the tolerance.
+    std::size_t extent = 0;
+    /// The same after removing the share of the platen mode (the response of the intact disk
+    /// to a platen shift, scaled to the failure's platen move): what a local solve would still
+    /// have to cover if the platen's global response were added to it by superposition.
+    std::size_t extentLocal = 0;
+    double extentRadius = 0.0;       ///< farthest counted particle from the break, mean diameters
+    double extentLocalRadius = 0.0;  ///< the same for extentLocal
+    double diskRadius = 0.0;         ///< the disk's radius, mean diameters
+    double platenMove = 0.0;         ///< platen travel of the failure, m
+    /// Largest ratio (platen mode removed) in shells one mean diameter wide around the break.
+    std::vector<double> localProfile;
+    std::vector<double> profile;  ///< the same with the platen mode
+    /// Growing balls around the break, until one meets the tolerance on the whole disk or
+    /// holds every particle.
+    std::vector<BenchLocalRegion> ladder;
+    double seconds = 0.0;
+};
+
 /// Medians at one thread count.
 struct BenchThroughput {
     int threads = 1;
@@ -71,10 +110,16 @@ struct BenchReport {
     double equilibriumErrorOfPosition = 0.0;
     /// The same comparison without friction (BenchSettings::frictionless).
     std::optional<BenchAfterFailure> frictionless;
+    /// The reach of that failure on the frictionless copy (BenchSettings::frictionless).
+    std::optional<BenchDisturbance> disturbance;
 };
 
 /// Builds the assembly once per thread count and times it. Throws engine::ParameterError
 /// when particles < 1000 or repeats < 1.
 BenchReport runBench(const BenchSettings& settings);
+
+/// Measures BenchDisturbance on a frictionless disk of ~particles (the bench's assembly)
+/// loaded to equilibrium, breaking its most loaded bond, at max ratio `ratio`.
+BenchDisturbance measureDisturbance(std::size_t particles, std::uint64_t seed, double ratio);
 
 }  // namespace agedem::scene
