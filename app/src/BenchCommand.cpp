@@ -68,10 +68,10 @@ void print(const BenchOptions& o, const scene::BenchReport& b) {
                           << " without the platen mode), out to " << d->extentRadius
                           << " mean diameters (disk radius " << d->diskRadius << ")\n";
                 for (const scene::BenchLocalRegion& r : d->ladder)
-                    std::cout << "    local relaxation of a ball of " << r.radius
-                              << " diameters (" << r.active << " particles, " << r.cycles
-                              << " cycles): whole-disk max ratio " << r.wholeRatio << ", "
-                              << r.over << " particles over the tolerance\n";
+                    std::cout << "    local relaxation of a ball of " << r.radius << " diameters ("
+                              << r.active << " particles, " << r.cycles
+                              << " cycles): whole-disk max ratio " << r.wholeRatio << ", " << r.over
+                              << " particles over the tolerance\n";
             }
         }
     }
@@ -112,8 +112,7 @@ int runBench(const BenchOptions& o) {
             b.afterFailureGlobalSeconds / b.afterFailureImplicitSeconds;
         out["relax_after_failure_equilibrium_error"] = b.equilibriumErrorOfMove;
         out["relax_after_failure_equilibrium_error_of_position"] = b.equilibriumErrorOfPosition;
-        out["relax_after_failure_implicit_factorizations"] =
-            b.afterFailureImplicit.factorizations;
+        out["relax_after_failure_implicit_factorizations"] = b.afterFailureImplicit.factorizations;
         if (const auto& f = b.frictionless) {
             out["frictionless_relax_implicit_setup_ms"] = f->implicitSetupSeconds * 1e3;
             out["frictionless_relax_after_failure_implicit_ms"] = f->implicitSeconds * 1e3;

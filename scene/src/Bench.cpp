@@ -240,7 +240,9 @@ std::vector<Vec3> withoutRigidInPlaneMotion(const std::vector<Vec3>& x0,
     return out;
 }
 
-/// BenchDisturbance of the frictionless disk `loaded` (at a load-application equilibrium).
+/// BenchDisturbance of the frictionless disk `loaded` (at a load-application equilibrium):
+/// whether a local relaxation could meet the max criterion (docs/physics.md, "Local
+/// relaxation").
 BenchDisturbance disturbanceOf(const Simulation& loaded, double ratio) {
     const auto t0 = Clock::now();
     BenchDisturbance out;
@@ -271,7 +273,7 @@ BenchDisturbance disturbanceOf(const Simulation& loaded, double ratio) {
     const double z2 = mode.wall(1).point.z();
     const double share = (z1 - z0) / (z2 - z0);
 
-    double rsum = 0.0, rmaxR = 0.0, xmin = 1e300, xmax = -1e300;
+    double rsum = 0.0, xmin = 1e300, xmax = -1e300;
     for (std::size_t p = 0; p < n; ++p) {
         rsum += ps.radius()[p];
         xmin = std::min(xmin, x0[p].x());
@@ -279,7 +281,6 @@ BenchDisturbance disturbanceOf(const Simulation& loaded, double ratio) {
     }
     const double diameter = 2.0 * rsum / static_cast<double>(n);
     out.diskRadius = 0.5 * (xmax - xmin) / diameter;
-    (void)rmaxR;
     // Nothing holds the disk sideways (frictionless walls, free rim): its in-plane rigid
     // motions cost no energy and unbalance nothing, so they are removed from both fields.
     std::vector<std::uint8_t> bonded(n, 0);
@@ -350,8 +351,8 @@ BenchDisturbance disturbanceOf(const Simulation& loaded, double ratio) {
         const Diagnostics dg = s.diagnostics();
         rung.wholeRatio = dg.maxUnbalancedForce / dg.meanInteractionForce;
         for (std::size_t p = 0; p < n; ++p) {
-            const double u = s.particles().force()[p].norm() +
-                             s.particles().torque()[p].norm() / ps.radius()[p];
+            const double u =
+                s.particles().force()[p].norm() + s.particles().torque()[p].norm() / ps.radius()[p];
             if (u > ratio * dg.meanInteractionForce) ++rung.over;
         }
         out.ladder.push_back(rung);
@@ -362,19 +363,6 @@ BenchDisturbance disturbanceOf(const Simulation& loaded, double ratio) {
 }
 
 }  // namespace
-
-BenchDisturbance measureDisturbance(std::size_t particles, std::uint64_t seed, double ratio) {
-    if (particles < 1000) throw ParameterError("bench: particles must be >= 1000");
-    Assembly a = buildAssembly(particles, seed, 1, 0.0);
-    a.sim.setup();
-    RelaxSettings rs;
-    rs.ratio = 1e-4;
-    rs.maxCycles = 200000;
-    const RelaxResult load = a.sim.relax(rs);
-    if (!load.converged)
-        throw ParameterError("bench: frictionless load application: " + load.message);
-    return disturbanceOf(a.sim, ratio);
-}
 
 BenchReport runBench(const BenchSettings& o) {
     if (o.particles < 1000 || o.repeats < 1)

@@ -44,9 +44,9 @@ struct BenchAfterFailure {
 struct BenchLocalRegion {
     double radius = 0.0;  ///< mean diameters
     std::size_t active = 0;
-    long cycles = 0;            ///< of the local relaxation to the tolerance
-    double wholeRatio = 0.0;    ///< max ratio over every particle afterwards
-    std::size_t over = 0;       ///< particles over the tolerance afterwards
+    long cycles = 0;          ///< of the local relaxation to the tolerance
+    double wholeRatio = 0.0;  ///< max ratio over every particle afterwards
+    std::size_t over = 0;     ///< particles over the tolerance afterwards
 };
 
 /// How far one failure disturbs the frictionless disk at a max-ratio tolerance
@@ -97,8 +97,8 @@ struct BenchReport {
     double afterFailureSeconds = 0.0;
     /// The same failure re-equilibrated to the size-independent criterion (max ratio) by the
     /// implicit solver and by damped global relaxation, from the same equilibrium.
-    double equilibriumRatio = 0.0;               ///< the max-ratio tolerance of both
-    engine::RelaxResult implicitSetup;           ///< first implicit solve (factorization)
+    double equilibriumRatio = 0.0;      ///< the max-ratio tolerance of both
+    engine::RelaxResult implicitSetup;  ///< first implicit solve (factorization)
     double implicitSetupSeconds = 0.0;
     engine::RelaxResult afterFailureImplicit;
     double afterFailureImplicitSeconds = 0.0;
@@ -117,9 +117,5 @@ struct BenchReport {
 /// Builds the assembly once per thread count and times it. Throws engine::ParameterError
 /// when particles < 1000 or repeats < 1.
 BenchReport runBench(const BenchSettings& settings);
-
-/// Measures BenchDisturbance on a frictionless disk of ~particles (the bench's assembly)
-/// loaded to equilibrium, breaking its most loaded bond, at max ratio `ratio`.
-BenchDisturbance measureDisturbance(std::size_t particles, std::uint64_t seed, double ratio);
 
 }  // namespace agedem::scene
