@@ -53,8 +53,8 @@ struct BenchLocalRegion {
 /// (docs/physics.md, "Local relaxation"): the pre- and post-failure equilibria, both relaxed
 /// far below the tolerance, and for every particle the unbalanced load it would carry if it
 /// alone were left at its pre-failure position, |K_pp dx_p| (K_pp its translational diagonal
-/// stiffness), over the mean interaction force. A particle whose value exceeds the tolerance
-/// must move in any method that meets the criterion.
+/// stiffness), over the mean interaction force: the reach of the displacement. The ladder is the
+/// direct test of a local relaxation (a held block unbalances only its boundary).
 struct BenchDisturbance {
     double tolerance = 0.0;  ///< the max ratio the extent is counted at
     std::size_t particles = 0;
