@@ -3,6 +3,7 @@
 #include <agedem/scene/ScenarioParser.hpp>
 #include <agedem/scene/Snapshots.hpp>
 
+#include "InputFile.hpp"
 #include "Log.hpp"
 #include "SummaryJson.hpp"
 
@@ -26,23 +27,10 @@ constexpr std::int64_t kSchemaVersion = 1;
 constexpr double kDay = 86400.0;  // s
 
 std::string readText(const fs::path& path) {
-    std::ifstream in(path, std::ios::binary);
-    if (!in) throw ScenarioError(path.string() + ": cannot open scenario file");
-    std::ostringstream ss;
-    ss << in.rdbuf();
-    return ss.str();
+    return detail::fileText(path, "scenario file");
 }
 
-toml::table parseToml(const std::string& text, const fs::path& file) {
-    try {
-        return toml::parse(text, file.string());
-    } catch (const toml::parse_error& e) {
-        std::ostringstream os;
-        os << file.string() << ":" << e.source().begin.line
-           << ": malformed TOML: " << e.description();
-        throw ScenarioError(os.str());
-    }
-}
+using detail::parseToml;
 
 /// What a test imposes on both components, so that their samples align.
 struct Overrides {
