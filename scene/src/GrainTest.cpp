@@ -60,43 +60,6 @@ void applyOverrides(ScenarioSpec& s, const Overrides& o, const fs::path& outDir)
     }
 }
 
-[[noreturn]] void fail(const fs::path& file, const std::string& key, const std::string& what) {
-    throw ScenarioError(file.string() + ": " + key + ": " + what);
-}
-
-double number(const toml::table& t, const std::string& key, const std::string& path,
-              const fs::path& file) {
-    const toml::node* n = t.get(key);
-    if (auto v = n->value_exact<double>()) return *v;
-    if (auto v = n->value_exact<std::int64_t>()) return static_cast<double>(*v);
-    fail(file, path, "must be a number");
-}
-
-std::vector<double> numbers(const toml::table& t, const std::string& key, const std::string& path,
-                            const fs::path& file) {
-    std::vector<double> out;
-    const toml::array* a = t.get_as<toml::array>(key);
-    if (!a) fail(file, path, "must be an array of numbers");
-    for (const auto& e : *a) {
-        if (auto v = e.value_exact<double>())
-            out.push_back(*v);
-        else if (auto w = e.value_exact<std::int64_t>())
-            out.push_back(static_cast<double>(*w));
-        else
-            fail(file, path, "must be an array of numbers");
-    }
-    return out;
-}
-
-void rejectUnknown(const toml::table& t, const std::vector<std::string>& known,
-                   const std::string& prefix, const fs::path& file) {
-    for (const auto& [k, v] : t) {
-        const std::string key(k.str());
-        if (std::find(known.begin(), known.end(), key) == known.end())
-            fail(file, prefix.empty() ? key : prefix + "." + key, "unknown key");
-    }
-}
-
 std::vector<corrosion::ConvergenceSample> readConvergenceCsv(const fs::path& path) {
     std::ifstream in(path);
     if (!in) throw ScenarioError(path.string() + ": cannot open component output");
@@ -165,95 +128,84 @@ GrainTestSpec parseGrainTestText(const std::string& text, const fs::path& file) 
     GrainTestSpec g;
     g.file = file;
     g.text = text;
-    rejectUnknown(root,
-                  {"schema_version", "name", "description", "test", "components", "clock",
-                   "output", "measured"},
-                  "", file);
-    const auto version = root["schema_version"].value<std::int64_t>();
-    if (!version) fail(file, "schema_version", "missing (this agedem reads schema_version = 1)");
-    if (*version != kSchemaVersion)
-        fail(file, "schema_version", "unsupported version " + std::to_string(*version));
-    g.name = root["name"].value_or(file.stem().string());
-    g.test = root["test"].value_or(std::string());
-    const toml::table* comp = root["components"].as_table();
-    if (!comp) fail(file, "components", "must be a table naming halfgrain and contact");
-    rejectUnknown(*comp, {"halfgrain", "contact", "concurrent"}, "components", file);
+    detail::Keys top(root, "", file);
+    const auto version = top.integer("schema_version", -1, -1, 1000);
+    if (version == -1) top.fail("schema_version", "missing (this agedem reads schema_version = 1)");
+    if (version != kSchemaVersion)
+        top.fail("schema_version", "unsupported version " + std::to_string(version));
+    g.name = top.text("name", file.stem().string());
+    top.text("description", "");
+    g.test = top.text("test", "");
+    const toml::table* comp = top.table("components");
+    if (!comp) top.fail("components", "must be a table naming halfgrain and contact");
+    detail::Keys c(*comp, "components", file);
     const fs::path base = file.parent_path();
     for (const char* key : {"halfgrain", "contact"}) {
-        const auto v = (*comp)[key].value<std::string>();
-        if (!v) fail(file, std::string("components.") + key, "missing (a scene file path)");
+        const auto v = c.text(key);
+        if (!v) c.fail(key, "missing (a scene file path)");
         const fs::path p = base / *v;
-        if (!fs::exists(p))
-            fail(file, std::string("components.") + key, "no such file " + p.string());
+        if (!fs::exists(p)) c.fail(key, "no such file " + p.string());
         (std::string(key) == "halfgrain" ? g.halfGrainFile : g.contactFile) = p;
     }
-    g.concurrent = (*comp)["concurrent"].value_or(true);
+    g.concurrent = c.boolean("concurrent", true);
+    c.rejectUnknown();
 
     Overrides o;
-    if (const toml::table* c = root["clock"].as_table()) {
-        rejectUnknown(*c, {"end_time", "kind"}, "clock", file);
-        if (c->contains("end_time")) {
-            o.endTime = number(*c, "end_time", "clock.end_time", file);
-            if (!(*o.endTime > 0.0)) fail(file, "clock.end_time", "must be > 0 s");
+    if (const toml::table* t = top.table("clock")) {
+        detail::Keys k(*t, "clock", file);
+        o.endTime = k.number("end_time");
+        if (o.endTime && !(*o.endTime > 0.0)) k.fail("end_time", "must be > 0 s");
+        if (const auto kind = k.text("kind")) {
+            if (*kind != "event" && *kind != "stepped")
+                k.fail("kind", "must be one of \"event\", \"stepped\"");
+            o.kind = *kind == "event" ? corrosion::ClockKind::Event : corrosion::ClockKind::Stepped;
         }
-        if (c->contains("kind")) {
-            const std::string k = (*c)["kind"].value_or(std::string());
-            if (k != "event" && k != "stepped")
-                fail(file, "clock.kind", "must be one of \"event\", \"stepped\"");
-            o.kind = k == "event" ? corrosion::ClockKind::Event : corrosion::ClockKind::Stepped;
-        }
+        k.rejectUnknown();
     }
     g.outDir = "out/" + file.stem().string();
-    if (const toml::table* out = root["output"].as_table()) {
-        rejectUnknown(*out, {"dir", "first_time", "count", "times", "paraview", "checkpoint_interval"},
-                      "output", file);
-        if (auto d = (*out)["dir"].value<std::string>()) g.outDir = *d;
-        if (out->contains("first_time")) {
-            o.firstTime = number(*out, "first_time", "output.first_time", file);
-            if (!(*o.firstTime > 0.0)) fail(file, "output.first_time", "must be > 0 s");
-        }
-        if (out->contains("count")) {
-            const double c = number(*out, "count", "output.count", file);
-            if (!(c >= 1.0 && c <= 100000.0)) fail(file, "output.count", "must be in [1, 100000]");
-            o.count = static_cast<int>(c);
-        }
-        if (out->contains("times")) {
-            o.times = numbers(*out, "times", "output.times", file);
-            for (std::size_t k = 0; k < o.times.size(); ++k)
-                if (!(o.times[k] > 0.0) || (k > 0 && !(o.times[k] > o.times[k - 1])))
-                    fail(file, "output.times", "must be > 0 s and strictly increasing");
-        }
-        if (out->contains("paraview")) o.paraview = (*out)["paraview"].value_or(false);
-        if (out->contains("checkpoint_interval")) {
-            o.checkpointInterval =
-                number(*out, "checkpoint_interval", "output.checkpoint_interval", file);
-            if (!(*o.checkpointInterval > 0.0))
-                fail(file, "output.checkpoint_interval", "must be > 0 s of wall time");
-        }
+    if (const toml::table* t = top.table("output")) {
+        detail::Keys k(*t, "output", file);
+        if (const auto d = k.text("dir")) g.outDir = *d;
+        o.firstTime = k.number("first_time");
+        if (o.firstTime && !(*o.firstTime > 0.0)) k.fail("first_time", "must be > 0 s");
+        if (k.has("count")) o.count = static_cast<int>(k.integer("count", 1, 1, 100000));
+        o.times = k.numbers("times");
+        for (std::size_t i = 0; i < o.times.size(); ++i)
+            if (!(o.times[i] > 0.0) || (i > 0 && !(o.times[i] > o.times[i - 1])))
+                k.fail("times", "must be > 0 s and strictly increasing");
+        if (k.has("paraview")) o.paraview = k.boolean("paraview", false);
+        o.checkpointInterval = k.number("checkpoint_interval");
+        if (o.checkpointInterval && !(*o.checkpointInterval > 0.0))
+            k.fail("checkpoint_interval", "must be > 0 s of wall time");
+        k.rejectUnknown();
     }
-    if (const toml::table* m = root["measured"].as_table()) {
-        rejectUnknown(*m, {"days", "convergence_nm", "source"}, "measured", file);
-        const std::vector<double> days = numbers(*m, "days", "measured.days", file);
-        const std::vector<double> nm = numbers(*m, "convergence_nm", "measured.convergence_nm", file);
+    if (const toml::table* t = top.table("measured")) {
+        detail::Keys k(*t, "measured", file);
+        k.text("source");
+        const std::vector<double> days = k.numbers("days");
+        const std::vector<double> nm = k.numbers("convergence_nm");
         if (days.size() != nm.size())
-            fail(file, "measured.convergence_nm", "needs one value per measured.days entry");
-        for (std::size_t k = 0; k < days.size(); ++k) {
-            if (!(days[k] > 0.0)) fail(file, "measured.days", "must be > 0");
-            g.measured.push_back({days[k] * kDay, nm[k] * 1e-9});
+            k.fail("convergence_nm", "needs one value per measured.days entry");
+        for (std::size_t i = 0; i < days.size(); ++i) {
+            if (!(days[i] > 0.0)) k.fail("days", "must be > 0");
+            g.measured.push_back({days[i] * kDay, nm[i] * 1e-9});
         }
+        k.rejectUnknown();
     }
+    top.rejectUnknown();
     g.halfGrain = parseScenarioFile(g.halfGrainFile);
     g.contact = parseScenarioFile(g.contactFile);
-    for (ScenarioSpec* s : {&g.halfGrain, &g.contact})
+    for (const ScenarioSpec* s : {&g.halfGrain, &g.contact})
         if (!s->corrosion)
-            fail(s->file, "corrosion", "a grain-test component needs [corrosion] (its creep)");
+            throw ScenarioError(s->file.string() +
+                                ": corrosion: a grain-test component needs [corrosion] (its creep)");
     applyOverrides(g.halfGrain, o, g.outDir / "halfgrain");
     applyOverrides(g.contact, o, g.outDir / "contact");
     if (g.halfGrain.clock.outputTimes != g.contact.clock.outputTimes ||
         g.halfGrain.clock.endTime != g.contact.clock.endTime)
-        fail(file, "output",
-             "the components must sample the same times: set clock.end_time and the output "
-             "times in the test file");
+        top.fail("output",
+                 "the components must sample the same times: set clock.end_time and the output "
+                 "times in the test file");
     return g;
 }
 
