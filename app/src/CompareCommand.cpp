@@ -14,15 +14,21 @@ namespace agedem::app {
 namespace {
 
 void printTable(const scene::Comparison& c) {
-    std::cout << std::left << std::setw(10) << "clock" << std::setw(42) << "setting"
+    // The error of every run is against the reference converged in both knobs, and splits
+    // into the part the equilibrium tolerance causes and the part the clock causes.
+    std::cout << "reference: " << c.ladder.front().setting << "; clock ladders at the scene's "
+              << "tolerance (" << c.ladder.back().tolerance.label() << ")\n";
+    std::cout << std::left << std::setw(10) << "clock" << std::setw(66) << "setting"
               << std::setw(10) << "wall_s" << std::setw(13) << "relaxations" << std::setw(10)
-              << "failures" << std::setw(14) << "max_conv_err"
+              << "failures" << std::setw(14) << "max_conv_err" << std::setw(12) << "relax_err"
+              << std::setw(12) << "clock_err"
               << "fail_time_err\n";
     for (const auto& r : c.ladder) {
-        std::cout << std::left << std::setw(10) << r.clock << std::setw(42) << r.setting
+        std::cout << std::left << std::setw(10) << r.clock << std::setw(66) << r.setting
                   << std::setw(10) << std::setprecision(4) << r.clockSeconds() << std::setw(13)
                   << r.result.clock.relaxations << std::setw(10) << r.result.failures.size()
-                  << std::setw(14) << r.maxConvergenceError << r.failureTimeError << "\n";
+                  << std::setw(14) << r.maxConvergenceError << std::setw(12) << r.relaxError
+                  << std::setw(12) << r.clockError << r.failureTimeError << "\n";
     }
 }
 
@@ -32,8 +38,8 @@ void printRatios(const scene::Comparison& c) {
             std::cout << e.key << ": no run of one clock reached 1 % of the reference\n";
             continue;
         }
-        std::cout << "at max_convergence_error <= 1 %: event (" << c.ladder[*e.event].setting
-                  << ") vs "
+        std::cout << "at clock_error <= 1 % (equal tolerance): event ("
+                  << c.ladder[*e.event].setting << ") vs "
                   << "stepped (" << c.ladder[*e.stepped].setting << "): " << e.relaxationRatio
                   << "x fewer relaxations, " << e.wallRatio << "x less wall time\n";
     }

@@ -246,7 +246,9 @@ void plotComparison(const fs::path& outDir) {
           "strstrt(strcol(2), 'psc.fis') > 0) ? $3 : 1/0):6 with points pt 5 ps 1.5 title "
           "'stepped clock, PSC (psc.fis)', '' using ((strcol(1) eq 'stepped' && "
           "strstrt(strcol(2), 'psc.fis') == 0) ? $3 : 1/0):6 with points pt 4 ps 1.5 title "
-          "'stepped clock, PSC step control + agedem relaxation'\n";
+          "'stepped clock, PSC step control + agedem relaxation', '' using (strcol(1) eq 'relax' ? "
+          "$3 : 1/0):($6 > 0 ? $6 : 1e-6) with points pt 13 ps 1.5 title 'reference clock at "
+          "looser equilibrium tolerances (relaxation ladder)'\n";
     scene::writeAtomically(outDir / "comparison.gp", gp.str());
     if (gnuplotAvailable()) {
         const std::string cmd = "gnuplot '" + (outDir / "comparison.gp").string() + "' 2>/dev/null";

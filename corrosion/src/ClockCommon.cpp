@@ -31,6 +31,8 @@ void ClockSettings::validate() const {
             fail("outputTimes", "must be strictly increasing, got " + str(outputTimes[k - 1]) +
                                     " then " + str(t) + " at index " + std::to_string(k));
     }
+    if (!(stopConvergence >= 0.0))
+        fail("stopConvergence", "must be >= 0 m (0 = never), got " + str(stopConvergence));
     engine::requirePositive("clock.relax.ratio", relax.ratio);
     if (relax.checkInterval <= 0)
         fail("relax.checkInterval", "must be > 0, got " + std::to_string(relax.checkInterval));
@@ -108,6 +110,18 @@ bool ClockRun::relax(const engine::RelaxSettings& criterion) {
         return false;
     }
     report.worstServoError = std::max(report.worstServoError, sim.servoError());
+    if (settings.stopConvergence > 0.0 && convergenceNow() > settings.stopConvergence) {
+        // The run has gone past what its caller asked for: end it here, at an equilibrium,
+        // with that equilibrium as the last sample (docs/calibration.md, "Stopping a trial").
+        report.samples.push_back(sample(sim.time()));
+        if (settings.sampleObserver) settings.sampleObserver(sim, report.samples.back());
+        report.completed = true;
+        report.stoppedAtConvergence = true;
+        report.message = "stopped at t = " + str(sim.time()) + " s: convergence " +
+                         str(convergenceNow()) + " m passed the stop at " +
+                         str(settings.stopConvergence) + " m";
+        return false;
+    }
     return true;
 }
 

@@ -8,6 +8,7 @@
 #include <sunnonlinsol/sunnonlinsol_fixedpoint.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdlib>
 #include <exception>
 #include <mutex>
@@ -82,6 +83,7 @@ struct CvodeSession::Impl {
     SUNContext ctx = nullptr;
     N_Vector y = nullptr;
     N_Vector absTol = nullptr;
+    double relTol = 1e-6;
     SUNNonlinearSolver nls = nullptr;
     void* mem = nullptr;
     std::exception_ptr pending;
@@ -112,6 +114,23 @@ struct CvodeSession::Impl {
             self->pending = std::current_exception();
             return -1;  // unrecoverable: CVODE returns CV_RHSFUNC_FAIL
         }
+    }
+
+    /// Error weights 1 / (rtol |y_i| + atol_i), the same operations as CVODE's own vector
+    /// tolerances, but read from this session's values at every call: CVODE's tolerance
+    /// setters re-arm its weight function only at the next (re)initialisation, so changing a
+    /// tolerance between steps needs the weights owned here.
+    static int weights(N_Vector yv, N_Vector w, void* data) {
+        auto* self = static_cast<Impl*>(data);
+        const double* yp = N_VGetArrayPointer(yv);
+        const double* atol = N_VGetArrayPointer(self->absTol);
+        double* wp = N_VGetArrayPointer(w);
+        for (std::size_t i = 0; i < self->n; ++i) {
+            const double scale = self->relTol * std::abs(yp[i]) + atol[i];
+            if (!(scale > 0.0)) return -1;
+            wp[i] = 1.0 / scale;
+        }
+        return 0;
     }
 
     static int roots(sunrealtype t, N_Vector yv, sunrealtype* gout, void* data) {
@@ -159,7 +178,7 @@ CvodeSession::CvodeSession(std::size_t n, std::size_t nRoots, CvodeProblem& prob
 #endif
     check(CVodeInit(s.mem, &Impl::rhs, t0, s.y), "CVodeInit");
     check(CVodeSetUserData(s.mem, &s), "CVodeSetUserData");
-    check(CVodeSVtolerances(s.mem, 1e-6, s.absTol), "CVodeSVtolerances");
+    check(CVodeWFtolerances(s.mem, &Impl::weights), "CVodeWFtolerances");
     check(CVodeSetMaxNumSteps(s.mem, options.maxStepsPerCall), "CVodeSetMaxNumSteps");
     if (options.initialStep > 0.0)
         check(CVodeSetInitStep(s.mem, options.initialStep), "CVodeSetInitStep");
@@ -190,7 +209,7 @@ std::size_t CvodeSession::rootCount() const {
 void CvodeSession::setTolerances(double relTol, std::span<const double> absTol) {
     if (absTol.size() != m_impl->n) throw SolverError("CvodeSession: absTol size mismatch");
     std::copy(absTol.begin(), absTol.end(), N_VGetArrayPointer(m_impl->absTol));
-    check(CVodeSVtolerances(m_impl->mem, relTol, m_impl->absTol), "CVodeSVtolerances");
+    m_impl->relTol = relTol;  // Impl::weights reads both at the next step
 }
 
 void CvodeSession::setRootDirection(std::span<const int> direction) {

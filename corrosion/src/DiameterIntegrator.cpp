@@ -376,6 +376,16 @@ AdvanceResult DiameterIntegrator::advance(double tStop) {
                 deactivated = true;
             }
         }
+        if (!result.failures.empty()) {
+            // A spent bond's entry is a dummy from now on (m_d keeps its diameter at failure):
+            // its error must not steer the step. Left at absTolFraction x D0 next to a
+            // diameter that was just imploded to lambda_imp D0, its weight is so small that the
+            // kink in its history at the failure fails CVODE's error test at tight rtol.
+            for (std::size_t k = 0; k < m_system.size(); ++k)
+                if (m_state[m_system[k]] == SlotState::Spent)
+                    m_absTol[k] = m_bonds->diameter0[m_system[k]];
+            m_session->setTolerances(m_settings.relTol, m_absTol);
+        }
         // A deactivated bond's rate jumps to 0 (below sigma_a the law is off) and an activated
         // one's from 0: the right-hand side is discontinuous, so restart from this instant.
         // Failures and triggers change no rate: CVODE keeps its history.

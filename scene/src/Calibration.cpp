@@ -1,14 +1,15 @@
 // `agedem calibrate` (Calibration.hpp; docs/calibration.md): beta1 by the time shift of one run,
 // the other parameters by NLopt, one fit per seed, the spread over seeds as the uncertainty.
 #include "InputFile.hpp"
+#include "Log.hpp"
 
 #include <agedem/scene/Calibration.hpp>
 #include <agedem/scene/Output.hpp>
 #include <agedem/scene/ScenarioParser.hpp>
 #include <agedem/scene/ScenarioRunner.hpp>
 
-#include <nlohmann/json.hpp>
 #include <nlopt.h>
+#include <nlohmann/json.hpp>
 
 #include <algorithm>
 #include <chrono>
@@ -27,8 +28,9 @@ namespace {
 constexpr std::int64_t kCalibrationSchemaVersion = 1;
 /// Keys the fit runs own: the seed and beta1 (the fit sets them), the clock's span and the
 /// output times (chosen to cover every beta1 in the bounds) and the output directory.
-const std::set<std::string> kOwnedKeys = {"seed",       "corrosion.beta1",   "clock.end_time",
-                                          "output.dir", "output.first_time", "output.count"};
+const std::set<std::string> kOwnedKeys = {
+    "seed",       "corrosion.beta1",   "clock.end_time", "clock.stop_convergence",
+    "output.dir", "output.first_time", "output.count",   "output.times"};
 
 /// Points of the beta1 scan in log beta1 before refinement: fine enough that a step of the
 /// curve (a failure) spans several points over the shift range of a few decades.
@@ -48,18 +50,30 @@ double fromUnit(const CalibrationParameter& p, double x) {
 
 std::string resultText(nlopt_result r) {
     switch (r) {
-        case NLOPT_SUCCESS: return "success";
-        case NLOPT_STOPVAL_REACHED: return "objective reached 0";
-        case NLOPT_FTOL_REACHED: return "objective tolerance reached";
-        case NLOPT_XTOL_REACHED: return "parameter tolerance reached";
-        case NLOPT_MAXEVAL_REACHED: return "evaluation budget used";
-        case NLOPT_MAXTIME_REACHED: return "time budget used";
-        case NLOPT_FAILURE: return "NLopt failure";
-        case NLOPT_INVALID_ARGS: return "NLopt: invalid arguments";
-        case NLOPT_OUT_OF_MEMORY: return "NLopt: out of memory";
-        case NLOPT_ROUNDOFF_LIMITED: return "round-off limited";
-        case NLOPT_FORCED_STOP: return "stopped";
-        default: return "NLopt result " + std::to_string(static_cast<int>(r));
+        case NLOPT_SUCCESS:
+            return "success";
+        case NLOPT_STOPVAL_REACHED:
+            return "objective reached 0";
+        case NLOPT_FTOL_REACHED:
+            return "objective tolerance reached";
+        case NLOPT_XTOL_REACHED:
+            return "parameter tolerance reached";
+        case NLOPT_MAXEVAL_REACHED:
+            return "evaluation budget used";
+        case NLOPT_MAXTIME_REACHED:
+            return "time budget used";
+        case NLOPT_FAILURE:
+            return "NLopt failure";
+        case NLOPT_INVALID_ARGS:
+            return "NLopt: invalid arguments";
+        case NLOPT_OUT_OF_MEMORY:
+            return "NLopt: out of memory";
+        case NLOPT_ROUNDOFF_LIMITED:
+            return "round-off limited";
+        case NLOPT_FORCED_STOP:
+            return "stopped";
+        default:
+            return "NLopt result " + std::to_string(static_cast<int>(r));
     }
 }
 
@@ -79,10 +93,12 @@ void checkCurve(detail::Keys& r, const Curve& c) {
 
 }  // namespace
 
-ScenarioSpec CalibrationSpec::trialScene(std::uint64_t seed, const std::vector<double>& values) const {
+ScenarioSpec CalibrationSpec::trialScene(std::uint64_t seed,
+                                         const std::vector<double>& values) const {
     std::vector<Override> o = set;
     o.push_back({"seed", static_cast<std::int64_t>(seed)});
-    for (std::size_t k = 0; k < parameters.size(); ++k) o.push_back({parameters[k].key, values.at(k)});
+    for (std::size_t k = 0; k < parameters.size(); ++k)
+        o.push_back({parameters[k].key, values.at(k)});
     // The run at beta1Reference must cover every measured time for every beta1 in the bounds:
     // c(t; beta1) = c_ref(t beta1 / beta1Reference).
     const double end = measured.time.back() * beta1Max / beta1Reference;
@@ -93,6 +109,16 @@ ScenarioSpec CalibrationSpec::trialScene(std::uint64_t seed, const std::vector<d
     o.push_back({"clock.end_time", end});
     o.push_back({"output.first_time", first});
     o.push_back({"output.count", std::max<std::int64_t>(count, 2)});
+    // The scene's own exact output times (a component's paper days) would lie outside a
+    // shifted run: the trial's log-spaced samples are what the objective interpolates.
+    o.push_back({"output.times", std::vector<double>{}});
+    // Creep is monotone, so once a trial has passed stopFactor x the largest measured value,
+    // every beta1 that maps a measured time beyond that point misses it by more than
+    // (stopFactor - 1) x that value: the rest of the run cannot give the best fit
+    // (docs/calibration.md, "Stopping a trial").
+    double peak = 0.0;
+    for (double c : measured.convergence) peak = std::max(peak, std::abs(c));
+    if (stopFactor > 0.0) o.push_back({"clock.stop_convergence", stopFactor * peak});
     return sceneWithOverrides(base, o, file.string() + ": seed " + std::to_string(seed));
 }
 
@@ -115,6 +141,9 @@ CalibrationSpec parseCalibrationText(const std::string& text, const fs::path& fi
         top.fail("scene", s.base.file.string() + " has no [corrosion] table: nothing to calibrate");
     s.outDir = top.text("out", "out/" + file.stem().string());
     s.samplesPerDecade = static_cast<int>(top.integer("samples_per_decade", 10, 1, 1000));
+    s.stopFactor = top.number("stop_factor", s.stopFactor);
+    if (!(s.stopFactor == 0.0 || s.stopFactor >= 2.0))
+        top.fail("stop_factor", "must be 0 (never stop a trial) or >= 2");
     s.concurrent = static_cast<int>(top.integer("concurrent", 0, 0, 4096));
     s.threadsPerRun = static_cast<int>(top.integer("threads_per_run", 0, 0, 256));
     if (const toml::array* seeds = top.array("seeds")) {
@@ -199,7 +228,8 @@ CalibrationSpec parseCalibrationText(const std::string& text, const fs::path& fi
         s.method = r.text("method", "bobyqa", {"bobyqa", "nelder-mead"}) == "nelder-mead"
                        ? OptimizerMethod::NelderMead
                        : OptimizerMethod::Bobyqa;
-        s.maxEvaluations = static_cast<int>(r.integer("max_evaluations", s.maxEvaluations, 1, 100000));
+        s.maxEvaluations =
+            static_cast<int>(r.integer("max_evaluations", s.maxEvaluations, 1, 100000));
         s.tolerance = r.number("tolerance", s.tolerance);
         if (!(s.tolerance > 0.0 && s.tolerance < 1.0)) r.fail("tolerance", "must be in (0, 1)");
         r.rejectUnknown();
@@ -238,8 +268,8 @@ double curveObjective(const std::vector<corrosion::ConvergenceSample>& samples, 
                       const Curve& measured) {
     double sum = 0.0, peak = 0.0;
     for (std::size_t i = 0; i < measured.time.size(); ++i) {
-        const double d = interpolateCurve(samples, measured.time[i] * timeScale) -
-                         measured.convergence[i];
+        const double d =
+            interpolateCurve(samples, measured.time[i] * timeScale) - measured.convergence[i];
         sum += d * d;
         peak = std::max(peak, std::abs(measured.convergence[i]));
     }
@@ -341,6 +371,16 @@ struct FitState {
             fit.objective = e.objective;
             bestSamples = std::move(samples);
         }
+        {
+            // One line per run: a paper-scale fit takes hours, and its user must see it move.
+            std::string trial;
+            for (std::size_t k = 0; k < e.values.size(); ++k)
+                trial += spec->parameters[k].key + " = " + formatNumber(e.values[k]) + ", ";
+            logger()->info(
+                "calibrate: seed {} run {}: {}beta1 {} m/s, objective {:.4g}, {:.0f} s{}", seed,
+                e.index, trial, formatNumber(e.beta1), e.objective, e.wallSeconds,
+                e.completed ? "" : " (" + e.message + ")");
+        }
         fit.evaluations.push_back(e);
         return e.objective;
     }
@@ -432,10 +472,12 @@ CalibrationResult summarizeCalibration(const CalibrationSpec& spec, std::vector<
         }
         double mean = 0.0, ss = 0.0;
         for (double x : v) mean += x;
-        mean = v.empty() ? std::numeric_limits<double>::quiet_NaN() : mean / static_cast<double>(v.size());
+        mean = v.empty() ? std::numeric_limits<double>::quiet_NaN()
+                         : mean / static_cast<double>(v.size());
         for (double x : v) ss += (x - mean) * (x - mean);
         out.mean.push_back(mean);
-        out.spread.push_back(v.size() > 1 ? std::sqrt(ss / static_cast<double>(v.size() - 1)) : 0.0);
+        out.spread.push_back(v.size() > 1 ? std::sqrt(ss / static_cast<double>(v.size() - 1))
+                                          : 0.0);
     }
     return out;
 }
@@ -582,8 +624,8 @@ void writeCalibrationOutputs(const CalibrationSpec& spec, const CalibrationResul
     std::ostringstream m;
     m << "time_s,convergence_m\n";
     for (std::size_t i = 0; i < spec.measured.time.size(); ++i)
-        m << formatNumber(spec.measured.time[i]) << "," << formatNumber(spec.measured.convergence[i])
-          << "\n";
+        m << formatNumber(spec.measured.time[i]) << ","
+          << formatNumber(spec.measured.convergence[i]) << "\n";
     writeAtomically(dir / "measured.csv", m.str());
 
     // gnuplot data blocks (two blank lines apart: `index k`), one per seed.

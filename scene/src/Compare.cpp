@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cctype>
 #include <cmath>
+#include <deque>
 #include <limits>
 #include <map>
 #include <sstream>
@@ -62,14 +63,17 @@ std::string comparisonCsv(const std::vector<LadderRun>& ladder) {
     std::ostringstream csv;
     csv << "clock,setting,wall_s,relaxations,failures,max_convergence_error,failure_time_error,"
            "relax_cycles,relax_wall_s,corrosion_wall_s,cvode_steps,cvode_rhs_evals,"
-           "cvode_root_evals\n";
+           "cvode_root_evals,relax_error,clock_error,relax_kind,relax_ratio,servo_tolerance\n";
     for (const auto& r : ladder) {
         const auto& c = r.result.clock;
         csv << r.clock << ",\"" << r.setting << "\"," << fmt(r.clockSeconds()) << ","
             << c.relaxations << "," << r.result.failures.size() << "," << fmt(r.maxConvergenceError)
             << "," << fmt(r.failureTimeError) << "," << c.relaxCycles << "," << fmt(c.relaxSeconds)
             << "," << fmt(c.corrosionSeconds) << "," << c.integrator.steps << ","
-            << c.integrator.rhsEvals << "," << c.integrator.rootEvals << "\n";
+            << c.integrator.rhsEvals << "," << c.integrator.rootEvals << "," << fmt(r.relaxError)
+            << "," << fmt(r.clockError) << ","
+            << (r.tolerance.relax.kind == RatioKind::Max ? "max" : "mean") << ","
+            << fmt(r.tolerance.relax.ratio) << "," << fmt(r.tolerance.servoTolerance) << "\n";
     }
     return csv.str();
 }
@@ -85,7 +89,7 @@ std::vector<EqualAccuracy> equalAccuracyRatios(const std::vector<LadderRun>& lad
     };
     for (std::size_t k = 0; k < ladder.size(); ++k) {
         const LadderRun& r = ladder[k];
-        if (r.maxConvergenceError > target) continue;
+        if (r.clockError > target) continue;
         if (r.clock == "event" && cheaper(k, bestEvent)) bestEvent = k;
         if (r.clock != "stepped" || !r.settings.stepped.automatic) continue;
         if (r.settings.stepped.relaxBlock > 0)
@@ -117,7 +121,17 @@ std::vector<EqualAccuracy> equalAccuracyRatios(const std::vector<LadderRun>& lad
 std::string summaryJson(const Comparison& c) {
     nlohmann::json summary;
     summary["reference"] = c.ladder.front().setting;
+    summary["reference_tolerance"] = c.ladder.front().tolerance.label();
     summary["accuracy_target"] = c.accuracyTarget;
+    summary["accuracy_measure"] = "clock_error (both clocks at the scene's equilibrium tolerance)";
+    for (const LadderRun& r : c.ladder)
+        if (r.clock == "relax" || r.clock == "reference")
+            summary["relaxation_ladder"].push_back(
+                {{"tolerance", r.tolerance.label()},
+                 {"max_convergence_error", r.maxConvergenceError},
+                 {"relaxations", r.result.clock.relaxations},
+                 {"relax_cycles", r.result.clock.relaxCycles},
+                 {"wall_s", r.clockSeconds()}});
     for (const EqualAccuracy& e : c.ratios) {
         if (!e.found()) {
             summary[e.key] = "no run of one clock reached 1 % of the reference";
@@ -137,27 +151,61 @@ double LadderRun::clockSeconds() const {
     return result.clock.wallSeconds - result.clock.loadApplicationSeconds;
 }
 
-std::vector<LadderRun> compareLadder(const corrosion::ClockSettings& base, bool quick) {
+std::string EquilibriumTolerance::label() const {
+    return std::string(relax.kind == RatioKind::Max ? "max " : "mean ") + fmt(relax.ratio) +
+           ", servo " + fmt(servoTolerance);
+}
+
+std::vector<LadderRun> compareLadder(const corrosion::ClockSettings& base, double servoTolerance,
+                                     bool quick) {
     std::vector<LadderRun> ladder;
-    auto add = [&](std::string clock, std::string setting, corrosion::ClockSettings cs) {
+    const EquilibriumTolerance sceneTolerance{base.relax, servoTolerance};
+    auto add = [&](std::string clock, std::string setting, corrosion::ClockSettings cs,
+                   const EquilibriumTolerance& tol = {}) {
         LadderRun r;
         r.clock = std::move(clock);
         r.setting = std::move(setting);
+        r.tolerance = r.clock == "reference" || r.clock == "relax" ? tol : sceneTolerance;
         r.settings = std::move(cs);
+        r.settings.relax = r.tolerance.relax;
         ladder.push_back(std::move(r));
     };
     // Reference: the event clock with the model-free limit (frozen deformation at a tight
-    // re-equilibration trigger, relaxed at every output time) and a tight CVODE tolerance.
-    {
-        auto cs = base;
-        cs.kind = corrosion::ClockKind::Event;
-        cs.event.loadModel = corrosion::LoadModelKind::FrozenDeformation;
-        cs.event.integrator.reequilibrationFraction = quick ? 0.01 : 0.005;
-        cs.event.integrator.relTol = 1e-10;
-        add("reference",
-            "frozen-deformation eps=" + fmt(cs.event.integrator.reequilibrationFraction) +
-                " rtol=1e-10",
-            cs);
+    // re-equilibration trigger, relaxed at every output time) and a tight CVODE tolerance,
+    // relaxed to the size-independent criterion at 1/100 of the scene's ratio and servo
+    // tolerance: converged in the clock knob and in the equilibrium knob (the relaxation ladder
+    // below shows the second).
+    auto referenceClock = base;
+    referenceClock.kind = corrosion::ClockKind::Event;
+    referenceClock.event.loadModel = corrosion::LoadModelKind::FrozenDeformation;
+    referenceClock.event.integrator.reequilibrationFraction = quick ? 0.01 : 0.005;
+    referenceClock.event.integrator.relTol = 1e-10;
+    const std::string referenceLabel =
+        "frozen-deformation eps=" + fmt(referenceClock.event.integrator.reequilibrationFraction) +
+        " rtol=1e-10";
+    auto scaled = [&](double f, RatioKind kind) {
+        EquilibriumTolerance t = sceneTolerance;
+        t.relax.kind = kind;
+        t.relax.ratio = f * base.relax.ratio;
+        t.servoTolerance = f * servoTolerance;
+        return t;
+    };
+    const EquilibriumTolerance tight = scaled(0.01, RatioKind::Max);
+    add("reference", referenceLabel + ", " + tight.label(), referenceClock, tight);
+    // The relaxation ladder: the reference clock at looser tolerances, the scene's own among
+    // them (its error is the relaxation part of every clock-ladder run's error).
+    std::vector<EquilibriumTolerance> tolerances =
+        quick ? std::vector<EquilibriumTolerance>{scaled(10.0, RatioKind::Max), sceneTolerance}
+              : std::vector<EquilibriumTolerance>{
+                    scaled(10.0, RatioKind::Max), scaled(1.0, RatioKind::Max),
+                    scaled(0.1, RatioKind::Max), scaled(1.0, RatioKind::Mean), sceneTolerance};
+    for (std::size_t k = 0; k < tolerances.size(); ++k) {
+        const bool seen = tolerances[k] == tight ||
+                          std::find(tolerances.begin(), tolerances.begin() + static_cast<long>(k),
+                                    tolerances[k]) != tolerances.begin() + static_cast<long>(k);
+        if (!seen)
+            add("relax", referenceLabel + ", " + tolerances[k].label(), referenceClock,
+                tolerances[k]);
     }
     const auto eventLadder = [&](corrosion::LoadModelKind model, const std::string& name,
                                  const std::vector<double>& epsLadder) {
@@ -213,28 +261,51 @@ Comparison runComparison(const ScenarioSpec& spec, bool quick, const fs::path& o
     if (!spec.corrosion)
         throw ScenarioError(spec.file.string() + ": corrosion: compare needs a [corrosion] table");
     Comparison out;
-    out.ladder = compareLadder(spec.clock, quick);
+    out.ladder = compareLadder(spec.clock, spec.platen.tolerance, quick);
     fs::create_directories(outDir);
-    // One build and one load application for the whole ladder: every run starts from a copy
-    // of the same t = 0 equilibrium (bit for bit what a separate run would do).
-    const LoadedScene loaded = applyLoad(spec);
-    if (!loaded.converged) throw RunFailed("load application: " + loaded.message);
-    out.loadSeconds = loaded.seconds;
-    out.loadFailures = loaded.failures;
-    logger()->info("compare: load application shared by all runs: {:.1f} s, {} failures",
-                   loaded.seconds, loaded.failures);
+    // One build and one load application per equilibrium tolerance: every run of a tolerance
+    // starts from a copy of the same t = 0 equilibrium (bit for bit what a separate run of
+    // the scene at that tolerance would do).
+    std::deque<std::pair<EquilibriumTolerance, LoadedScene>> loads;  // stable references
+    auto loadedFor = [&](const EquilibriumTolerance& tol) -> const LoadedScene& {
+        for (const auto& [t, l] : loads)
+            if (t == tol) return l;
+        ScenarioSpec s = spec;
+        s.clock.relax = tol.relax;
+        s.platen.tolerance = tol.servoTolerance;
+        LoadedScene l = applyLoad(s);
+        if (!l.converged) throw RunFailed("load application at " + tol.label() + ": " + l.message);
+        logger()->info("compare: load application at {}: {:.1f} s, {} failures", tol.label(),
+                       l.seconds, l.failures);
+        loads.emplace_back(tol, std::move(l));
+        return loads.back().second;
+    };
+    const EquilibriumTolerance sceneTolerance{spec.clock.relax, spec.platen.tolerance};
+    out.loadSeconds = loadedFor(sceneTolerance).seconds;
+    out.loadFailures = loadedFor(sceneTolerance).failures;
     for (auto& r : out.ladder) {
         logger()->info("compare: {} {}", r.clock, r.setting);
-        r.result = runFromLoaded(loaded, *spec.corrosion, r.settings);
+        r.result = runFromLoaded(loadedFor(r.tolerance), *spec.corrosion, r.settings);
         std::string tag = r.clock + "_" + r.setting;
         for (char& ch : tag)
             if (!std::isalnum(static_cast<unsigned char>(ch)) && ch != '.') ch = '_';
         writeAtomically(outDir / ("curve_" + tag + ".csv"), curveCsv(r.result));
     }
     const RunResult& ref = out.ladder.front().result;
+    // The reference clock at each tolerance: the row whose error is that tolerance's part.
+    auto referenceClockAt = [&](const EquilibriumTolerance& tol) -> const LadderRun* {
+        for (const LadderRun& r : out.ladder)
+            if ((r.clock == "reference" || r.clock == "relax") && r.tolerance == tol) return &r;
+        return nullptr;
+    };
     for (auto& r : out.ladder) {
         r.maxConvergenceError = maxConvergenceError(r.result, ref);
         r.failureTimeError = failureTimeError(r.result, ref);
+        const LadderRun* atTolerance = referenceClockAt(r.tolerance);
+        r.relaxError = atTolerance ? maxConvergenceError(atTolerance->result, ref)
+                                   : std::numeric_limits<double>::quiet_NaN();
+        r.clockError = atTolerance ? maxConvergenceError(r.result, atTolerance->result)
+                                   : std::numeric_limits<double>::quiet_NaN();
     }
     writeAtomically(outDir / "comparison.csv", comparisonCsv(out.ladder));
     out.ratios = equalAccuracyRatios(out.ladder, out.accuracyTarget);

@@ -275,6 +275,7 @@ void parseClock(TableReader& r, corrosion::ClockSettings& c) {
                  ? corrosion::ClockKind::Stepped
                  : corrosion::ClockKind::Event;
     c.endTime = r.positive("end_time", 86400.0);
+    c.stopConvergence = r.optionalPositive("stop_convergence").value_or(0.0);
     auto& ev = c.event;
     // 1e-6: the CVODE error is then far below the load model's (measured on the quick contact
     // disk: 1e-8 -> 1e-6 halves the CVODE steps and leaves the max convergence error at 0.5 %).

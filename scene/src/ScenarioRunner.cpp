@@ -172,6 +172,7 @@ void writeRunOutputs(const ScenarioSpec& spec, const RunResult& run, const fs::p
     j["end_time_s"] = spec.corrosion ? spec.clock.endTime : 0.0;
     j["completed"] = run.clock.completed;
     j["message"] = run.clock.message;
+    j["stopped_at_convergence"] = run.clock.stoppedAtConvergence;
     j["failures_total"] = run.failures.size();
     j["failures_load_application"] = run.clock.loadApplicationFailures;
     j["failures_by_cause"] = causes;

@@ -6,6 +6,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -67,6 +68,40 @@ TEST(Calibration, RecoversBeta1FromOneRunOfAgedemsOwnCurve) {
     ASSERT_EQ(f.residuals.size(), s.measured.time.size());
 }
 
+TEST(Calibration, AStoppedTrialFitsTheSameBeta1AsTheWholeRun) {
+    // A beta1 range wide enough that the trial at the reference runs far past the measured
+    // curve: with a stop at 2 x the largest measured value it ends there, without it
+    // (stop_factor = 0) it runs the whole shift range. The fit must not see the difference.
+    // The early half of the block's curve: the whole block creeps to a few times that before
+    // it goes quiescent, so a trial does pass the stop.
+    Curve measured = generated(kBeta1True, kBeta2True, 3);
+    measured.time.resize(measured.time.size() / 2);
+    measured.convergence.resize(measured.time.size());
+    const std::string wide = "[beta1]\nmin = 5e-11\nmax = 2e-8\n";
+    const CalibrationSpec stopped = spec(measured, std::string("stop_factor = 2\n") + wide);
+    const CalibrationSpec whole = spec(measured, std::string("stop_factor = 0\n") + wide);
+    double peak = 0.0;
+    for (double c : measured.convergence) peak = std::max(peak, c);
+    const ScenarioSpec trial = stopped.trialScene(3, {});
+    EXPECT_DOUBLE_EQ(trial.clock.stopConvergence, 2.0 * peak);
+    EXPECT_DOUBLE_EQ(spec(measured, wide).trialScene(3, {}).clock.stopConvergence, 3.0 * peak);
+    EXPECT_EQ(whole.trialScene(3, {}).clock.stopConvergence, 0.0);
+
+    const SeedFit a = fitSeed(stopped, 3, 1);
+    const SeedFit b = fitSeed(whole, 3, 1);
+    ASSERT_EQ(a.evaluations.size(), 1u);
+    ASSERT_EQ(b.evaluations.size(), 1u);
+    ASSERT_TRUE(a.evaluations[0].completed) << a.evaluations[0].message;
+    EXPECT_NE(a.evaluations[0].message.find("passed the stop"), std::string::npos)
+        << "the trial must actually stop for this test to test anything: "
+        << a.evaluations[0].message;
+    EXPECT_EQ(b.evaluations[0].message.find("passed the stop"), std::string::npos);
+    std::printf("stopped trial %.3g s of wall, whole run %.3g s; beta1 %.9g and %.9g\n",
+                a.evaluations[0].wallSeconds, b.evaluations[0].wallSeconds, a.beta1, b.beta1);
+    EXPECT_EQ(a.beta1, b.beta1);
+    EXPECT_EQ(a.objective, b.objective);
+}
+
 TEST(Calibration, RecoversBeta1FromANoisyCurve) {
     const CalibrationSpec s = spec(noisy(generated(kBeta1True, kBeta2True, 3), 0.03), kBeta1Bounds);
     const SeedFit f = fitSeed(s, 3, 1);
@@ -101,32 +136,43 @@ TEST(Calibration, TheSpreadOverSeedsIsTheUncertainty) {
 
 TEST(Calibration, BadCalibrationFilesAreOneLineErrors) {
     const std::string head = "schema_version = 1\nscene = \"sweep-block.toml\"\n";
-    const std::string measured = "[measured]\ntime_s = [10.0, 100.0]\nconvergence_m = [1e-12, 1e-11]\n";
+    const std::string measured =
+        "[measured]\ntime_s = [10.0, 100.0]\nconvergence_m = [1e-12, 1e-11]\n";
     auto expectError = [&](const std::string& text, const std::string& part) {
         const std::string m = errorOf(text);
         EXPECT_NE(m.find(part), std::string::npos) << "got: " << m;
         EXPECT_EQ(m.find('\n'), std::string::npos) << m;
     };
     expectError(head + "[beta1]\nmin = 1e-11\nmax = 1e-9\n", "measured: missing table");
-    expectError(head + kBeta1Bounds + "[measured]\ntime_s = [10.0, 100.0]\nconvergence_m = [1e-12]\n",
-                "measured.convergence_m: must have as many values as time_s");
-    expectError(head + kBeta1Bounds + "[measured]\ntime_s = [100.0, 10.0]\nconvergence_m = [1e-12, 1e-11]\n",
+    expectError(
+        head + kBeta1Bounds + "[measured]\ntime_s = [10.0, 100.0]\nconvergence_m = [1e-12]\n",
+        "measured.convergence_m: must have as many values as time_s");
+    expectError(head + kBeta1Bounds +
+                    "[measured]\ntime_s = [100.0, 10.0]\nconvergence_m = [1e-12, 1e-11]\n",
                 "measured.time_s: must be strictly increasing");
     expectError(head + measured, "nothing to fit");
     expectError(head + measured + "[beta1]\nmin = 1e-9\nmax = 1e-11\n", "beta1.max: must be >=");
-    expectError(head + measured + "[[parameter]]\nkey = \"corrosion.beta1\"\nmin = 1e-11\nmax = 1e-9\n",
-                "use a [beta1] table");
-    expectError(head + measured + "[[parameter]]\nkey = \"corrosion.beta3\"\nmin = 1.0\nmax = 2.0\n",
-                "corrosion.beta3: unknown key");
-    expectError(head + measured + "[[parameter]]\nkey = \"corrosion.beta2\"\nmin = -1.0\nmax = 2.0\n",
-                "corrosion.beta2: must be >= 0");
-    expectError(head + measured + "[[parameter]]\nkey = \"corrosion.beta2\"\nmin = 0.0\nmax = 2.0\nlog = true\n",
+    expectError(
+        head + measured + "[[parameter]]\nkey = \"corrosion.beta1\"\nmin = 1e-11\nmax = 1e-9\n",
+        "use a [beta1] table");
+    expectError(
+        head + measured + "[[parameter]]\nkey = \"corrosion.beta3\"\nmin = 1.0\nmax = 2.0\n",
+        "corrosion.beta3: unknown key");
+    expectError(
+        head + measured + "[[parameter]]\nkey = \"corrosion.beta2\"\nmin = -1.0\nmax = 2.0\n",
+        "corrosion.beta2: must be >= 0");
+    expectError(head + measured +
+                    "[[parameter]]\nkey = \"corrosion.beta2\"\nmin = 0.0\nmax = 2.0\nlog = true\n",
                 "parameter[0].min: must be > 0 with log = true");
     expectError(head + measured + kBeta1Bounds + "[optimizer]\nmethod = \"annealing\"\n",
                 "optimizer.method: must be one of");
     expectError(head + "set = { seed = 3 }\n" + measured + kBeta1Bounds,
                 "set.seed: is set by the calibration");
     expectError(head + "bogus = 1\n" + measured + kBeta1Bounds, "bogus: unknown key");
+    expectError(head + "stop_factor = 1.5\n" + measured + kBeta1Bounds,
+                "stop_factor: must be 0 (never stop a trial) or >= 2");
+    expectError(head + "set = { \"clock.stop_convergence\" = 1e-9 }\n" + measured + kBeta1Bounds,
+                "set.clock.stop_convergence: is set by the calibration");
     expectError(head + measured + "[beta1]\nmin = 1e-11\nmax = 1e-9\nbogus = 1\n",
                 "beta1.bogus: unknown key");
     expectError("schema_version = 1\nscene = \"nowhere.toml\"\n" + measured + kBeta1Bounds,

@@ -133,10 +133,10 @@ TEST(GrainTestFile, ErrorsNameTheFileAndTheKey) {
     EXPECT_NE(errorOf(with("convergence_nm = [10, 100, 310]", "convergence_nm = [10, 100]"), file)
                   .find("measured.convergence_nm"),
               std::string::npos);
-    EXPECT_NE(errorOf(with("times = [86400, 432000, 1728000, 2160000]", "times = [86400, 3e6]"),
-                      file)
-                  .find("output.times: every time must be <= clock.end_time"),
-              std::string::npos);
+    EXPECT_NE(
+        errorOf(with("times = [86400, 432000, 1728000, 2160000]", "times = [86400, 3e6]"), file)
+            .find("output.times: every time must be <= clock.end_time"),
+        std::string::npos);
     EXPECT_NE(errorOf(with("schema_version = 1", "schema_version = 3"), file)
                   .find("schema_version: unsupported version 3"),
               std::string::npos);
@@ -248,8 +248,8 @@ GrainTestResult runQuick(const std::string& test, corrosion::ClockKind kind, con
 void expectOutputsAgreeWithTheSummary(const fs::path& dir, const GrainTestResult& r) {
     const auto rows = csvRows(dir / "convergence.csv");
     ASSERT_GE(rows.size(), 2u);
-    const std::vector<std::string> header = {"time_s",    "grain_nm", "halfgrain_nm",
-                                             "contact_nm", "platen_force_error", "failures",
+    const std::vector<std::string> header = {"time_s",        "grain_nm",           "halfgrain_nm",
+                                             "contact_nm",    "platen_force_error", "failures",
                                              "contact_points"};
     EXPECT_EQ(rows[0], header);
     ASSERT_EQ(rows.size() - 1, r.samples.size());
@@ -293,11 +293,14 @@ void expectBothClocksRunTheTest(const std::string& test) {
         ASSERT_EQ(ev.samples.size(), st.samples.size());
         EXPECT_GT(ev.samples.back().grain, 0.0);
         EXPECT_GT(ev.samples.back().grain, ev.samples[1].grain);
-        // Same load application, so the same start; the two clocks agree on the curve to the
-        // accuracy of their default settings (the compare ladder quantifies it).
+        // Same load application, so the same start; the two clocks agree on the curve to within
+        // what the quick models themselves resolve. The quick Test E disk has 328 particles and a
+        // few cascades decide its late curve: its final contact convergence moves by about 20 %
+        // with the CVODE tolerance alone (rtol 1e-6, 1e-7, 1e-8 give 200-311 nm), so the bound
+        // is 30 %; the compare ladder measures the clocks' accuracy properly.
         EXPECT_EQ(ev.samples.front().grain, st.samples.front().grain);
         const double scale = std::abs(ev.samples.back().grain);
-        EXPECT_NEAR(st.samples.back().grain, ev.samples.back().grain, 0.15 * scale)
+        EXPECT_NEAR(st.samples.back().grain, ev.samples.back().grain, 0.3 * scale)
             << "event " << ev.samples.back().grain << " stepped " << st.samples.back().grain;
         std::printf("%s: grain(25 d) event %.4g nm, stepped %.4g nm; contact points %zu -> %zu\n",
                     test.c_str(), 1e9 * ev.samples.back().grain, 1e9 * st.samples.back().grain,

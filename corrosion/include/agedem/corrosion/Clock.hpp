@@ -94,6 +94,11 @@ struct ClockSettings {
     double endTime = 0.0;             ///< s (> 0)
     std::vector<double> outputTimes;  ///< s, strictly increasing, in (0, endTime]
     engine::RelaxSettings relax;      ///< equilibrium criterion used after every event/step
+    /// m: > 0 ends the run at the first equilibrium whose convergence exceeds it, with a last
+    /// sample at that time (ClockReport::stoppedAtConvergence). A calibration trial that has
+    /// left the measured range stops there instead of simulating the rest of the shift range
+    /// (docs/calibration.md, "Stopping a trial"). 0 = never.
+    double stopConvergence = 0.0;
     SteppedClockSettings stepped;     ///< validated when kind == Stepped
     EventClockSettings event;         ///< validated when kind == Event
     /// Called at every clean point of the loop (after each accepted equilibrium); the library
@@ -151,6 +156,9 @@ struct ClockReport {
     long steps = 0;              ///< stepped: corrosion steps; event: advance() calls
     IntegratorStats integrator;  ///< event clock only
     bool completed = false;      ///< reached endTime (or quiescent with all samples written)
+    /// Ended by ClockSettings::stopConvergence (then also completed, with the last sample at
+    /// the stop time rather than at an output time).
+    bool stoppedAtConvergence = false;
     std::string message;         ///< why it stopped
 };
 

@@ -86,7 +86,9 @@ class CvodeSession {
     std::size_t size() const;
     std::size_t rootCount() const;
 
-    /// CVodeSVtolerances: relative tolerance and one absolute tolerance per equation.
+    /// Relative tolerance and one absolute tolerance per equation (weights 1 / (rtol |y_i| +
+    /// atol_i), as CVodeSVtolerances). Takes effect at the next step, also in the middle of an
+    /// integration (the weights are computed by the session, not by CVODE's own setter).
     void setTolerances(double relTol, std::span<const double> absTol);
     /// CVodeSetRootDirection (-1 decreasing, +1 increasing, 0 both) per root function.
     void setRootDirection(std::span<const int> direction);

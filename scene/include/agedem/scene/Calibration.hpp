@@ -20,6 +20,7 @@
 ///     out = "out/calibration-example"        # optional (default out/<file stem>)
 ///     seeds = [1, 2, 3]                      # one fit each (default: the scene's seed)
 ///     samples_per_decade = 10                # output density of the fit runs (default 10)
+///     stop_factor = 3.0                      # a trial stops past 3 x max measured (0 = never)
 ///     concurrent = 0                         # fits at once per process (0 = cores)
 ///     threads_per_run = 0                    # engine threads per run (0 = cores / concurrent)
 ///     set = { "clock.eps" = 0.1 }            # optional overrides of every run
@@ -84,6 +85,9 @@ struct CalibrationSpec {
     int maxEvaluations = 40;  ///< runs per seed (>= 1)
     double tolerance = 1e-3;  ///< parameter tolerance, fraction of each (log) range
     int samplesPerDecade = 10;
+    /// A trial stops once its convergence passes stopFactor x max |measured| (0 = never):
+    /// the rest of its run could not improve the fit (docs/calibration.md, "Stopping a trial").
+    double stopFactor = 3.0;
     int concurrent = 0;
     int threadsPerRun = 0;
     /// The scene of one run: the overrides (set, seed, parameters) plus the fit-run clock: beta1
