@@ -330,6 +330,32 @@ Beta1Fit fitBeta1(const std::vector<corrosion::ConvergenceSample>& samples,
 
 namespace {
 
+std::string csvCell(const std::string& s) {
+    if (s.find_first_of(",\"\n\r") == std::string::npos) return s;
+    std::string out = "\"";
+    for (char c : s) {
+        if (c == '"') out += '"';
+        out += (c == '\n' || c == '\r') ? ' ' : c;
+    }
+    return out + "\"";
+}
+
+std::string evaluationsCsv(const CalibrationSpec& spec,
+                           const std::vector<Evaluation>& evaluations) {
+    std::ostringstream ev;
+    ev << "seed,evaluation";
+    for (const CalibrationParameter& p : spec.parameters) ev << "," << p.key;
+    ev << ",beta1_m_per_s,objective,completed,wall_s,message\n";
+    for (const Evaluation& e : evaluations) {
+        ev << e.seed << "," << e.index;
+        for (double v : e.values) ev << "," << formatNumber(v);
+        ev << "," << formatNumber(e.beta1) << "," << formatNumber(e.objective) << ","
+           << (e.completed ? 1 : 0) << "," << formatNumber(e.wallSeconds) << ","
+           << csvCell(e.message) << "\n";
+    }
+    return ev.str();
+}
+
 struct FitState {
     const CalibrationSpec* spec = nullptr;
     std::uint64_t seed = 0;
@@ -382,6 +408,13 @@ struct FitState {
                 e.completed ? "" : " (" + e.message + ")");
         }
         fit.evaluations.push_back(e);
+        // The seed's evaluations so far, rewritten atomically after every run: a killed fit of
+        // hours keeps every run it finished (the final evaluations.csv gathers all seeds).
+        if (!spec->outDir.empty()) {
+            std::filesystem::create_directories(spec->outDir);
+            writeAtomically(spec->outDir / ("seed-" + std::to_string(seed) + "-evaluations.csv"),
+                            evaluationsCsv(*spec, fit.evaluations));
+        }
         return e.objective;
     }
 };
@@ -515,16 +548,6 @@ double numberOf(const nlohmann::json& j) {
     return j.is_null() ? std::numeric_limits<double>::quiet_NaN() : j.get<double>();
 }
 
-std::string csvCell(const std::string& s) {
-    if (s.find_first_of(",\"\n\r") == std::string::npos) return s;
-    std::string out = "\"";
-    for (char c : s) {
-        if (c == '"') out += '"';
-        out += (c == '\n' || c == '\r') ? ' ' : c;
-    }
-    return out + "\"";
-}
-
 }  // namespace
 
 std::string encodeSeedFit(const SeedFit& fit) {
@@ -607,19 +630,10 @@ void writeCalibrationOutputs(const CalibrationSpec& spec, const CalibrationResul
     j["measured"] = {{"time_s", spec.measured.time}, {"convergence_m", spec.measured.convergence}};
     writeAtomically(dir / "calibration.json", j.dump(2) + "\n");
 
-    std::ostringstream ev;
-    ev << "seed,evaluation";
-    for (const CalibrationParameter& p : spec.parameters) ev << "," << p.key;
-    ev << ",beta1_m_per_s,objective,completed,wall_s,message\n";
+    std::vector<Evaluation> all;
     for (const SeedFit& f : result.fits)
-        for (const Evaluation& e : f.evaluations) {
-            ev << e.seed << "," << e.index;
-            for (double v : e.values) ev << "," << formatNumber(v);
-            ev << "," << formatNumber(e.beta1) << "," << formatNumber(e.objective) << ","
-               << (e.completed ? 1 : 0) << "," << formatNumber(e.wallSeconds) << ","
-               << csvCell(e.message) << "\n";
-        }
-    writeAtomically(dir / "evaluations.csv", ev.str());
+        all.insert(all.end(), f.evaluations.begin(), f.evaluations.end());
+    writeAtomically(dir / "evaluations.csv", evaluationsCsv(spec, all));
 
     std::ostringstream m;
     m << "time_s,convergence_m\n";

@@ -10,6 +10,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <sstream>
 #include <string>
 
@@ -100,6 +101,24 @@ TEST(Calibration, AStoppedTrialFitsTheSameBeta1AsTheWholeRun) {
                 a.evaluations[0].wallSeconds, b.evaluations[0].wallSeconds, a.beta1, b.beta1);
     EXPECT_EQ(a.beta1, b.beta1);
     EXPECT_EQ(a.objective, b.objective);
+}
+
+TEST(Calibration, EveryFinishedRunIsOnDiskBeforeTheFitEnds) {
+    // A paper-scale fit runs for hours: each seed's evaluations so far are rewritten after
+    // every run, so a killed calibration keeps what it finished.
+    const fs::path out = fs::path(AGEDEM_BINARY_DIR) / "test-output" / "calibration-partial";
+    fs::remove_all(out);
+    const CalibrationSpec s = spec(generated(kBeta1True, kBeta2True, 3),
+                                   "out = \"" + out.string() + "\"\n" + kBeta1Bounds);
+    const SeedFit f = fitSeed(s, 3, 1);
+    std::ifstream csv(out / "seed-3-evaluations.csv");
+    ASSERT_TRUE(csv.good()) << "no per-seed evaluations file in " << out;
+    std::string header, row;
+    std::getline(csv, header);
+    EXPECT_EQ(header.rfind("seed,evaluation,beta1_m_per_s,objective", 0), 0u) << header;
+    std::size_t rows = 0;
+    while (std::getline(csv, row)) rows += row.empty() ? 0 : 1;
+    EXPECT_EQ(rows, f.evaluations.size());
 }
 
 TEST(Calibration, RecoversBeta1FromANoisyCurve) {
