@@ -330,16 +330,6 @@ Beta1Fit fitBeta1(const std::vector<corrosion::ConvergenceSample>& samples,
 
 namespace {
 
-std::string csvCell(const std::string& s) {
-    if (s.find_first_of(",\"\n\r") == std::string::npos) return s;
-    std::string out = "\"";
-    for (char c : s) {
-        if (c == '"') out += '"';
-        out += (c == '\n' || c == '\r') ? ' ' : c;
-    }
-    return out + "\"";
-}
-
 std::string evaluationsCsv(const CalibrationSpec& spec,
                            const std::vector<Evaluation>& evaluations) {
     std::ostringstream ev;

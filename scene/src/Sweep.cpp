@@ -5,8 +5,8 @@
 #include <agedem/scene/Output.hpp>
 #include <agedem/scene/Sweep.hpp>
 
-#include <nlohmann/json.hpp>
 #include <spdlog/fmt/fmt.h>
+#include <nlohmann/json.hpp>
 
 #include <algorithm>
 #include <atomic>
@@ -70,7 +70,8 @@ std::vector<std::vector<Override>> gridOf(const toml::table& grid, const fs::pat
     std::vector<std::size_t> at(axes.size(), 0);
     for (;;) {
         std::vector<Override> v;
-        for (std::size_t k = 0; k < axes.size(); ++k) v.push_back({axes[k].first, axes[k].second[at[k]]});
+        for (std::size_t k = 0; k < axes.size(); ++k)
+            v.push_back({axes[k].first, axes[k].second[at[k]]});
         out.push_back(std::move(v));
         std::size_t k = axes.size();
         while (k > 0) {
@@ -80,16 +81,6 @@ std::vector<std::vector<Override>> gridOf(const toml::table& grid, const fs::pat
             if (k == 0) return out;
         }
     }
-}
-
-std::string csvCell(const std::string& s) {
-    if (s.find_first_of(",\"\n\r") == std::string::npos) return s;
-    std::string out = "\"";
-    for (char c : s) {
-        if (c == '"') out += '"';
-        out += (c == '\n' || c == '\r') ? ' ' : c;
-    }
-    return out + "\"";
 }
 
 }  // namespace
@@ -131,7 +122,8 @@ SweepSpec parseSweepText(const std::string& text, const fs::path& file) {
             const auto name = r.text("name");
             if (!name) r.fail("name", "missing");
             v.name = *name;
-            if (const toml::table* set = r.table("set")) v.set = overridesOf(*set, file, key + ".set");
+            if (const toml::table* set = r.table("set"))
+                v.set = overridesOf(*set, file, key + ".set");
             r.rejectUnknown();
             addVariant(std::move(v), key);
         }
@@ -143,13 +135,13 @@ SweepSpec parseSweepText(const std::string& text, const fs::path& file) {
             addVariant({fmt::format("grid-{:03d}", k), combos[k]}, "grid");
     }
     top.rejectUnknown();
-    if (s.variants.empty())
-        top.fail("variant", "no variants: add [[variant]] tables or a [grid]");
+    if (s.variants.empty()) top.fail("variant", "no variants: add [[variant]] tables or a [grid]");
 
     // Every variant through the scenario parser now, so that a bad override is reported before
     // any run starts or any file is written.
     for (const SweepVariant& v : s.variants) {
-        ScenarioSpec spec = sceneWithOverrides(s.base, v.set, file.string() + ": variant " + v.name);
+        ScenarioSpec spec =
+            sceneWithOverrides(s.base, v.set, file.string() + ": variant " + v.name);
         spec.name = spec.name + "/" + v.name;
         s.scenes.push_back(std::move(spec));
     }
@@ -236,8 +228,8 @@ std::string sweepTable(std::vector<SweepRow> rows) {
           "load_application_failures,relaxations,relax_cycles,particles,bonds,state_hash,"
           "message,wall_s\n";
     for (const SweepRow& r : rows)
-        os << csvCell(r.name) << "," << csvCell(r.overrides) << "," << (r.completed ? 1 : 0)
-           << "," << formatNumber(r.finalTime) << "," << formatNumber(r.finalConvergence) << ","
+        os << csvCell(r.name) << "," << csvCell(r.overrides) << "," << (r.completed ? 1 : 0) << ","
+           << formatNumber(r.finalTime) << "," << formatNumber(r.finalConvergence) << ","
            << r.failures << "," << r.loadApplicationFailures << "," << r.relaxations << ","
            << r.relaxCycles << "," << r.particles << "," << r.bonds << ","
            << fmt::format("{:016x}", r.stateHash) << "," << csvCell(r.message) << ","

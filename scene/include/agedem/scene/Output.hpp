@@ -18,4 +18,8 @@ void ensureWritableDirectory(const std::filesystem::path& dir);
 /// A number as the output files write it (10 significant digits).
 std::string formatNumber(double v);
 
+/// A CSV cell: as is, or quoted (inner quotes doubled, line breaks as spaces) when it holds a
+/// comma, a quote or a line break.
+std::string csvCell(const std::string& s);
+
 }  // namespace agedem::scene
