@@ -17,7 +17,7 @@ void printTable(const scene::Comparison& c) {
     // The error of every run is against the reference converged in both knobs, and splits
     // into the part the equilibrium tolerance causes and the part the clock causes.
     std::cout << "reference: " << c.ladder.front().setting << "; clock ladders at the scene's "
-              << "tolerance (" << c.ladder.back().tolerance.label() << ")\n";
+              << "tolerance (" << c.sceneTolerance.label() << ")\n";
     std::cout << std::left << std::setw(10) << "clock" << std::setw(66) << "setting"
               << std::setw(10) << "wall_s" << std::setw(13) << "relaxations" << std::setw(10)
               << "failures" << std::setw(14) << "max_conv_err" << std::setw(12) << "relax_err"

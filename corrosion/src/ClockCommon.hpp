@@ -59,7 +59,9 @@ class ClockRun {
     ConvergenceSample sample(double t) const;
 
     /// Relaxes after an event/step with settings.relax (or the given criterion), counting it in
-    /// the report; false (and the engine's message in the report) if it did not converge.
+    /// the report; false (and the engine's message in the report) if it did not converge, or
+    /// when the equilibrium passed settings.stopConvergence (the report then says completed and
+    /// stoppedAtConvergence). Either way the loop ends.
     bool relax();
     bool relax(const engine::RelaxSettings& criterion);
 

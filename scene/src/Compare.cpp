@@ -161,11 +161,11 @@ std::vector<LadderRun> compareLadder(const corrosion::ClockSettings& base, doubl
     std::vector<LadderRun> ladder;
     const EquilibriumTolerance sceneTolerance{base.relax, servoTolerance};
     auto add = [&](std::string clock, std::string setting, corrosion::ClockSettings cs,
-                   const EquilibriumTolerance& tol = {}) {
+                   const EquilibriumTolerance& tol) {
         LadderRun r;
         r.clock = std::move(clock);
         r.setting = std::move(setting);
-        r.tolerance = r.clock == "reference" || r.clock == "relax" ? tol : sceneTolerance;
+        r.tolerance = tol;
         r.settings = std::move(cs);
         r.settings.relax = r.tolerance.relax;
         ladder.push_back(std::move(r));
@@ -199,13 +199,10 @@ std::vector<LadderRun> compareLadder(const corrosion::ClockSettings& base, doubl
               : std::vector<EquilibriumTolerance>{
                     scaled(10.0, RatioKind::Max), scaled(1.0, RatioKind::Max),
                     scaled(0.1, RatioKind::Max), scaled(1.0, RatioKind::Mean), sceneTolerance};
-    for (std::size_t k = 0; k < tolerances.size(); ++k) {
-        const bool seen = tolerances[k] == tight ||
-                          std::find(tolerances.begin(), tolerances.begin() + static_cast<long>(k),
-                                    tolerances[k]) != tolerances.begin() + static_cast<long>(k);
-        if (!seen)
-            add("relax", referenceLabel + ", " + tolerances[k].label(), referenceClock,
-                tolerances[k]);
+    for (const EquilibriumTolerance& t : tolerances) {
+        const bool onTheLadder = std::any_of(ladder.begin(), ladder.end(),
+                                             [&](const LadderRun& r) { return r.tolerance == t; });
+        if (!onTheLadder) add("relax", referenceLabel + ", " + t.label(), referenceClock, t);
     }
     const auto eventLadder = [&](corrosion::LoadModelKind model, const std::string& name,
                                  const std::vector<double>& epsLadder) {
@@ -214,7 +211,7 @@ std::vector<LadderRun> compareLadder(const corrosion::ClockSettings& base, doubl
             cs.kind = corrosion::ClockKind::Event;
             cs.event.loadModel = model;
             cs.event.integrator.reequilibrationFraction = eps;
-            add("event", name + " eps=" + fmt(eps), cs);
+            add("event", name + " eps=" + fmt(eps), cs, sceneTolerance);
         }
     };
     eventLadder(corrosion::LoadModelKind::LearnedRedistribution, "redistribution",
@@ -233,7 +230,7 @@ std::vector<LadderRun> compareLadder(const corrosion::ClockSettings& base, doubl
         // doubling every 4 substeps, so the ladder stretches the doubling interval to 1/f.
         cs.stepped.doublingInterval = std::max(4, static_cast<int>(std::lround(1.0 / f)));
         cs.stepped.relaxBlock = 0;
-        add("stepped", "auto fraction=" + fmt(f) + " agedem-relax", cs);
+        add("stepped", "auto fraction=" + fmt(f) + " agedem-relax", cs, sceneTolerance);
     }
     // PSC as psc.fis runs it (docs/physics.md, "PSC step control"; the stepped clock's defaults):
     // the automatic step, relaxed in blocks of 500 cycles. The ladder above gives the same step
@@ -243,7 +240,7 @@ std::vector<LadderRun> compareLadder(const corrosion::ClockSettings& base, doubl
         auto cs = base;
         cs.kind = corrosion::ClockKind::Stepped;
         cs.stepped = corrosion::SteppedClockSettings{};
-        add("stepped", "PSC auto fraction=0.25 (psc.fis)", cs);
+        add("stepped", "PSC auto fraction=0.25 (psc.fis)", cs, sceneTolerance);
     }
     const std::vector<int> divisions = quick ? std::vector<int>{30} : std::vector<int>{30, 100};
     for (int n : divisions) {
@@ -252,7 +249,7 @@ std::vector<LadderRun> compareLadder(const corrosion::ClockSettings& base, doubl
         cs.stepped.automatic = false;
         cs.stepped.fixedStep = base.endTime / n;
         cs.stepped.relaxBlock = corrosion::kPscRelaxBlock;
-        add("stepped", "PSC fixed dt=end/" + std::to_string(n) + " (psc.fis)", cs);
+        add("stepped", "PSC fixed dt=end/" + std::to_string(n) + " (psc.fis)", cs, sceneTolerance);
     }
     return ladder;
 }
@@ -280,9 +277,10 @@ Comparison runComparison(const ScenarioSpec& spec, bool quick, const fs::path& o
         loads.emplace_back(tol, std::move(l));
         return loads.back().second;
     };
-    const EquilibriumTolerance sceneTolerance{spec.clock.relax, spec.platen.tolerance};
-    out.loadSeconds = loadedFor(sceneTolerance).seconds;
-    out.loadFailures = loadedFor(sceneTolerance).failures;
+    out.sceneTolerance = {spec.clock.relax, spec.platen.tolerance};
+    const LoadedScene& sceneLoad = loadedFor(out.sceneTolerance);
+    out.loadSeconds = sceneLoad.seconds;
+    out.loadFailures = sceneLoad.failures;
     for (auto& r : out.ladder) {
         logger()->info("compare: {} {}", r.clock, r.setting);
         r.result = runFromLoaded(loadedFor(r.tolerance), *spec.corrosion, r.settings);

@@ -20,7 +20,7 @@
 ///     out = "out/calibration-example"        # optional (default out/<file stem>)
 ///     seeds = [1, 2, 3]                      # one fit each (default: the scene's seed)
 ///     samples_per_decade = 10                # output density of the fit runs (default 10)
-///     stop_factor = 3.0                      # a trial stops past 3 x max measured (0 = never)
+///     stop_factor = 3.0                      # stop a trial past this x max |measured| (0 = never)
 ///     concurrent = 0                         # fits at once per process (0 = cores)
 ///     threads_per_run = 0                    # engine threads per run (0 = cores / concurrent)
 ///     set = { "clock.eps" = 0.1 }            # optional overrides of every run

@@ -66,9 +66,10 @@ struct EqualAccuracy {
 };
 
 struct Comparison {
-    std::vector<LadderRun> ladder;  ///< front() is the reference
-    double loadSeconds = 0.0;       ///< wall time of the scene tolerance's load application, s
-    std::size_t loadFailures = 0;   ///< bonds it broke
+    std::vector<LadderRun> ladder;        ///< front() is the reference
+    EquilibriumTolerance sceneTolerance;  ///< the tolerance of the clock ladders
+    double loadSeconds = 0.0;      ///< wall time of the scene tolerance's load application, s
+    std::size_t loadFailures = 0;  ///< bonds it broke
     /// clock_error accepted for the ratios: the clocks are compared at equal (the scene's)
     /// equilibrium tolerance, so the part of the error they share is left out.
     double accuracyTarget = 0.01;
