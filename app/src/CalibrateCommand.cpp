@@ -11,6 +11,7 @@
 #include <agedem/scene/Output.hpp>
 #include <agedem/scene/Sweep.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <iostream>
 
@@ -26,11 +27,18 @@ int calibrateCommand(const std::filesystem::path& file, const std::string& outOv
         const CoreSplit split =
             splitCores(ranks.cores(), mine.size(), spec.concurrent, spec.threadsPerRun);
         std::filesystem::create_directories(spec.outDir);
+        // On grain tests the component that is not fitted runs once, before the fits, with
+        // every core of this rank (each rank runs it: the curves are identical, so no message
+        // is needed; only rank 0 writes its outputs).
+        const scene::FixedCurves fixed = scene::runFixedComponents(
+            spec, std::max(1, ranks.cores()), ranks.root() ? spec.outDir : std::filesystem::path{});
+        if (spec.onTests() && ranks.root())
+            std::cout << "agedem: calibrate: fixed components in " << fixed.wallSeconds << " s\n";
         const std::vector<std::string> records =
             runConcurrently(mine.size(), split.concurrent, [&](std::size_t k) {
                 const std::uint64_t seed = spec.seeds[mine[k]];
                 const std::string record =
-                    scene::encodeSeedFit(scene::fitSeed(spec, seed, split.threads));
+                    scene::encodeSeedFit(scene::fitSeed(spec, seed, split.threads, fixed));
                 scene::writeAtomically(spec.outDir / ("seed-" + std::to_string(seed) + ".json"),
                                        record + "\n");
                 return record;
@@ -43,7 +51,9 @@ int calibrateCommand(const std::filesystem::path& file, const std::string& outOv
         scene::writeCalibrationOutputs(spec, result, spec.outDir);
         std::vector<std::uint64_t> seeds;
         for (const scene::SeedFit& f : result.fits) seeds.push_back(f.seed);
-        plotCalibration(spec.outDir, seeds);
+        std::vector<std::string> targets;
+        for (const scene::CalibrationTarget& t : spec.targets) targets.push_back(t.name);
+        plotCalibration(spec.outDir, seeds, targets);
         int failed = 0;
         for (const scene::SeedFit& f : result.fits) {
             std::cout << "agedem: calibrate: seed " << f.seed << ": objective " << f.objective
@@ -51,6 +61,9 @@ int calibrateCommand(const std::filesystem::path& file, const std::string& outOv
             for (std::size_t k = 0; k < spec.parameters.size() && k < f.values.size(); ++k)
                 std::cout << ", " << spec.parameters[k].key << " = " << f.values[k];
             if (spec.beta1Fitted) std::cout << ", corrosion.beta1 = " << f.beta1 << " m/s";
+            if (spec.onTests())
+                for (const scene::TargetFit& t : f.targets)
+                    std::cout << ", test " << t.name << " objective " << t.objective;
             std::cout << "\n";
             failed += std::isfinite(f.beta1) ? 0 : 1;
         }
@@ -65,7 +78,8 @@ int calibrateCommand(const std::filesystem::path& file, const std::string& outOv
         }
         std::cout << "agedem: calibrate: outputs in " << spec.outDir.string() << " ("
                   << ranks.size() << (ranks.size() == 1 ? " process" : " MPI ranks") << ")\n";
-        if (failed) std::cerr << "agedem: calibrate: " << failed << " seed(s) without a completed run\n";
+        if (failed)
+            std::cerr << "agedem: calibrate: " << failed << " seed(s) without a completed run\n";
         return failed ? 1 : 0;
     });
 }

@@ -524,21 +524,39 @@ bool plotForceChains(const fs::path& dir) {
     return runGnuplot(dir, "force_chains.gp");
 }
 
-bool plotCalibration(const fs::path& dir, const std::vector<std::uint64_t>& seeds) {
+bool plotCalibration(const fs::path& dir, const std::vector<std::uint64_t>& seeds,
+                     const std::vector<std::string>& targets) {
+    // fitted_curves.dat holds one block per seed and target (block seed x targets + target);
+    // measured.csv names each point's target in its third column.
+    const std::size_t n = std::max<std::size_t>(targets.size(), 1);
     std::ostringstream s;
     s << "# Fitted against measured convergence for `agedem calibrate` (gnuplot calibration.gp)\n"
       << "set terminal pngcairo size 900,650 font 'Sans,12'\n"
       << "set output 'calibration.png'\n"
       << "set datafile separator ','\n"
-      << "set title 'Calibration: fitted (one line per seed) against measured'\n"
+      << "set title 'Calibration: fitted (one line per seed" << (n > 1 ? " and test" : "")
+      << ") against measured'\n"
       << "set logscale x\nset format x '10^{%L}'\n"
       << "set xlabel 'time (s)'\nset ylabel 'convergence (nm)'\nset key top left\n"
       << "plot ";
     for (std::size_t k = 0; k < seeds.size(); ++k)
-        s << "'fitted_curves.dat' index " << k << " using 1:($2*1e9) with lines lw 2 title "
-          << gpString("seed " + std::to_string(seeds[k])) << ", \\\n     ";
-    s << "'measured.csv' skip 1 using 1:($2*1e9) with points pt 7 ps 1.3 lc rgb 'black' "
-         "title 'measured'\n";
+        for (std::size_t t = 0; t < n; ++t) {
+            std::string title = "seed " + std::to_string(seeds[k]);
+            if (n > 1) title = targets[t] + ", " + title;
+            s << "'fitted_curves.dat' index " << k * n + t
+              << " using 1:($2*1e9) with lines lw 2 lc " << t + 1 << " dt " << k + 1 << " title "
+              << gpString(title) << ", \\\n     ";
+        }
+    for (std::size_t t = 0; t < n; ++t) {
+        s << "'measured.csv' skip 1 using 1:(";
+        if (n > 1)
+            s << "strcol(3) eq " << gpString(targets[t]) << " ? $2*1e9 : 1/0";
+        else
+            s << "$2*1e9";
+        s << ") with points pt 7 ps 1.3 lc " << (n > 1 ? std::to_string(t + 1) : "rgb 'black'")
+          << " title " << gpString(n > 1 ? "measured " + targets[t] : "measured")
+          << (t + 1 < n ? ", \\\n     " : "\n");
+    }
     scene::writeAtomically(dir / "calibration.gp", s.str());
     return runGnuplot(dir, "calibration.gp");
 }

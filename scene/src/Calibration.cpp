@@ -28,6 +28,7 @@ namespace {
 constexpr std::int64_t kCalibrationSchemaVersion = 1;
 /// Keys the fit runs own: the seed and beta1 (the fit sets them), the clock's span and the
 /// output times (chosen to cover every beta1 in the bounds) and the output directory.
+/// On tests, the test sets the clock's span and the output times of both components.
 const std::set<std::string> kOwnedKeys = {
     "seed",       "corrosion.beta1",   "clock.end_time", "clock.stop_convergence",
     "output.dir", "output.first_time", "output.count",   "output.times"};
@@ -93,12 +94,32 @@ void checkCurve(detail::Keys& r, const Curve& c) {
 
 }  // namespace
 
+namespace {
+
+/// The overrides of one trial: every run's `set`, the seed, the parameters and their tied keys.
+std::vector<Override> trialOverrides(const CalibrationSpec& spec, std::uint64_t seed,
+                                     const std::vector<double>& values) {
+    std::vector<Override> o = spec.set;
+    if (!spec.scenesKeepTheirSeeds) o.push_back({"seed", static_cast<std::int64_t>(seed)});
+    for (std::size_t k = 0; k < spec.parameters.size(); ++k) {
+        o.push_back({spec.parameters[k].key, values.at(k)});
+        for (const auto& [key, factor] : spec.parameters[k].tied)
+            o.push_back({key, factor * values.at(k)});
+    }
+    return o;
+}
+
+double peakOf(const Curve& c) {
+    double peak = 0.0;
+    for (double v : c.convergence) peak = std::max(peak, std::abs(v));
+    return peak;
+}
+
+}  // namespace
+
 ScenarioSpec CalibrationSpec::trialScene(std::uint64_t seed,
                                          const std::vector<double>& values) const {
-    std::vector<Override> o = set;
-    o.push_back({"seed", static_cast<std::int64_t>(seed)});
-    for (std::size_t k = 0; k < parameters.size(); ++k)
-        o.push_back({parameters[k].key, values.at(k)});
+    std::vector<Override> o = trialOverrides(*this, seed, values);
     // The run at beta1Reference must cover every measured time for every beta1 in the bounds:
     // c(t; beta1) = c_ref(t beta1 / beta1Reference).
     const double end = measured.time.back() * beta1Max / beta1Reference;
@@ -116,10 +137,26 @@ ScenarioSpec CalibrationSpec::trialScene(std::uint64_t seed,
     // every beta1 that maps a measured time beyond that point misses it by more than
     // (stopFactor - 1) x that value: the rest of the run cannot give the best fit
     // (docs/calibration.md, "Stopping a trial").
-    double peak = 0.0;
-    for (double c : measured.convergence) peak = std::max(peak, std::abs(c));
-    if (stopFactor > 0.0) o.push_back({"clock.stop_convergence", stopFactor * peak});
+    if (stopFactor > 0.0) o.push_back({"clock.stop_convergence", stopFactor * peakOf(measured)});
     return sceneWithOverrides(base, o, file.string() + ": seed " + std::to_string(seed));
+}
+
+ScenarioSpec CalibrationSpec::trialComponent(std::size_t k, std::uint64_t seed,
+                                             const std::vector<double>& values) const {
+    const CalibrationTarget& t = targets.at(k);
+    std::vector<Override> o = trialOverrides(*this, seed, values);
+    // grain = 2 x (half-grain + contact) with both parts monotone from 0, so a component past
+    // stopFactor x max |measured| / 2 puts the grain past stopFactor x max |measured|.
+    if (stopFactor > 0.0)
+        o.push_back({"clock.stop_convergence", 0.5 * stopFactor * peakOf(t.measured)});
+    return grainTestComponent(t.test, fittedComponent, o,
+                              file.string() + ": test " + t.name + ": seed " + std::to_string(seed),
+                              {});
+}
+
+ScenarioSpec CalibrationSpec::fixedComponent(std::size_t k) const {
+    const CalibrationTarget& t = targets.at(k);
+    return fittedComponent == GrainComponent::Contact ? t.test.halfGrain : t.test.contact;
 }
 
 CalibrationSpec parseCalibrationText(const std::string& text, const fs::path& file) {
@@ -134,11 +171,42 @@ CalibrationSpec parseCalibrationText(const std::string& text, const fs::path& fi
     s.file = file;
     top.text("description", "");
     const auto scene = top.text("scene");
-    if (!scene) top.fail("scene", "missing (the scene file, relative to this file)");
-    s.base = readSceneSource(detail::besideFile(file, *scene));
-    const ScenarioSpec baseSpec = parseScenarioText(s.base.text, s.base.file);
-    if (!baseSpec.corrosion)
-        top.fail("scene", s.base.file.string() + " has no [corrosion] table: nothing to calibrate");
+    const toml::array* tests = top.array("tests");
+    if (scene && tests) top.fail("tests", "give either scene (one scene) or tests (grain tests)");
+    if (!scene && !tests)
+        top.fail("scene", "missing (the scene file, or tests = [...], relative to this file)");
+    ScenarioSpec baseSpec;
+    if (tests) {
+        const std::string component = top.text("component", "contact", {"contact", "halfgrain"});
+        s.fittedComponent =
+            component == "contact" ? GrainComponent::Contact : GrainComponent::HalfGrain;
+        std::set<std::string> names;
+        for (const auto& e : *tests) {
+            const auto path = e.value<std::string>();
+            if (!path) top.fail("tests", "must be an array of grain-test file paths");
+            CalibrationTarget t;
+            t.test = parseGrainTestFile(detail::besideFile(file, *path));
+            t.name = t.test.test.empty() ? t.test.name : t.test.test;
+            if (t.test.measured.empty())
+                top.fail("tests", t.test.file.string() +
+                                      " has no [measured] table: nothing to score the fit on");
+            if (!names.insert(t.name).second) top.fail("tests", "duplicate test " + t.name);
+            for (const MeasuredPoint& m : t.test.measured) {
+                t.measured.time.push_back(m.time);
+                t.measured.convergence.push_back(m.convergence);
+            }
+            s.targets.push_back(std::move(t));
+        }
+        if (s.targets.empty()) top.fail("tests", "must list at least one grain test");
+        baseSpec = s.fittedComponent == GrainComponent::Contact ? s.targets[0].test.contact
+                                                                : s.targets[0].test.halfGrain;
+    } else {
+        s.base = readSceneSource(detail::besideFile(file, *scene));
+        baseSpec = parseScenarioText(s.base.text, s.base.file);
+        if (!baseSpec.corrosion)
+            top.fail("scene",
+                     s.base.file.string() + " has no [corrosion] table: nothing to calibrate");
+    }
     s.outDir = top.text("out", "out/" + file.stem().string());
     s.samplesPerDecade = static_cast<int>(top.integer("samples_per_decade", 10, 1, 1000));
     s.stopFactor = top.number("stop_factor", s.stopFactor);
@@ -157,7 +225,10 @@ CalibrationSpec parseCalibrationText(const std::string& text, const fs::path& fi
         }
         if (s.seeds.empty()) top.fail("seeds", "must list at least one seed");
     } else {
+        // Without seeds every run keeps its scene's seed: on tests, each test its own
+        // packing (the fit is labelled with the first test's seed).
         s.seeds.push_back(baseSpec.seed);
+        s.scenesKeepTheirSeeds = true;
     }
     if (const toml::table* set = top.table("set")) {
         std::vector<std::pair<std::string, const toml::node*>> leaves;
@@ -170,8 +241,11 @@ CalibrationSpec parseCalibrationText(const std::string& text, const fs::path& fi
     }
 
     const toml::table* measured = top.table("measured");
-    if (!measured) top.fail("measured", "missing table [measured] (time_s, convergence_m)");
-    {
+    if (tests && measured)
+        top.fail("measured", "the grain tests carry their own [measured] curves");
+    if (!tests && !measured)
+        top.fail("measured", "missing table [measured] (time_s, convergence_m)");
+    if (measured) {
         detail::Keys r(*measured, "measured", file);
         s.measured.time = r.numbers("time_s");
         s.measured.convergence = r.numbers("convergence_m");
@@ -179,6 +253,9 @@ CalibrationSpec parseCalibrationText(const std::string& text, const fs::path& fi
         r.rejectUnknown();
     }
 
+    if (tests && top.has("beta1"))
+        top.fail("beta1",
+                 "is fitted by the time shift of one scene; on tests every scene keeps its beta1");
     if (const toml::table* b = top.table("beta1")) {
         detail::Keys r(*b, "beta1", file);
         s.beta1Fitted = true;
@@ -216,6 +293,20 @@ CalibrationSpec parseCalibrationText(const std::string& text, const fs::path& fi
             p.start = r.number("start");
             if (p.start && !(*p.start >= p.min && *p.start <= p.max))
                 r.fail("start", "must be in [min, max]");
+            if (const toml::table* tied = r.table("tied")) {
+                std::vector<std::pair<std::string, const toml::node*>> leaves;
+                detail::flatten(*tied, "", leaves);
+                for (const auto& [tiedKey, node] : leaves) {
+                    const auto factor = node->value<double>();
+                    if (!factor || !std::isfinite(*factor))
+                        r.fail("tied." + tiedKey, "must be a number (the factor on the value)");
+                    if (tiedKey == "corrosion.beta1" || kOwnedKeys.count(tiedKey))
+                        r.fail("tied." + tiedKey, "is set by the calibration");
+                    if (!keys.insert(tiedKey).second)
+                        r.fail("tied." + tiedKey, "is already fitted or tied");
+                    p.tied.emplace_back(tiedKey, *factor);
+                }
+            }
             r.rejectUnknown();
             s.parameters.push_back(p);
         }
@@ -244,7 +335,10 @@ CalibrationSpec parseCalibrationText(const std::string& text, const fs::path& fi
         hi.push_back(p.max);
         start.push_back(p.start.value_or(fromUnit(p, 0.5)));
     }
-    for (const auto* v : {&lo, &hi, &start}) s.trialScene(s.seeds.front(), *v);
+    for (const auto* v : {&lo, &hi, &start}) {
+        if (!s.onTests()) s.trialScene(s.seeds.front(), *v);
+        for (std::size_t k = 0; k < s.targets.size(); ++k) s.trialComponent(k, s.seeds.front(), *v);
+    }
     return s;
 }
 
@@ -346,13 +440,56 @@ std::string evaluationsCsv(const CalibrationSpec& spec,
     return ev.str();
 }
 
+/// grain = 2 x (half-grain + contact) at time t (paper section 4.3), the two curves
+/// interpolated on their own samples (a stopped trial holds its last value).
+double grainAt(const std::vector<corrosion::ConvergenceSample>& fitted,
+               const std::vector<corrosion::ConvergenceSample>& fixed, double t) {
+    return 2.0 * (interpolateCurve(fitted, t) + interpolateCurve(fixed, t));
+}
+
+/// The grain curve of one trial on the times of its own samples.
+Curve grainCurve(const std::vector<corrosion::ConvergenceSample>& fitted,
+                 const std::vector<corrosion::ConvergenceSample>& fixed) {
+    Curve c;
+    for (const auto& smp : fitted) {
+        if (smp.time <= 0.0) continue;
+        c.time.push_back(smp.time);
+        c.convergence.push_back(grainAt(fitted, fixed, smp.time));
+    }
+    return c;
+}
+
 struct FitState {
     const CalibrationSpec* spec = nullptr;
+    const FixedCurves* fixed = nullptr;
     std::uint64_t seed = 0;
     int threads = 0;
     SeedFit fit;
-    std::vector<corrosion::ConvergenceSample> bestSamples;
+    /// The best evaluation's runs: one on a scene, one per target on tests.
+    std::vector<std::vector<corrosion::ConvergenceSample>> bestSamples;
     double best = std::numeric_limits<double>::infinity();
+
+    /// Every run of one evaluation: the scene, or the fitted component of every test. Returns
+    /// false (with the message) when one does not complete.
+    bool runAll(const std::vector<double>& values,
+                std::vector<std::vector<corrosion::ConvergenceSample>>& samples,
+                std::string& message) const {
+        const std::size_t n = spec->onTests() ? spec->targets.size() : 1;
+        for (std::size_t k = 0; k < n; ++k) {
+            ScenarioSpec scene = spec->onTests() ? spec->trialComponent(k, seed, values)
+                                                 : spec->trialScene(seed, values);
+            if (threads > 0) scene.threads = threads;
+            RunResult run = runScene(scene);
+            // The clocks' messages (a stop, a failure) of every run, named by test on tests.
+            if (!run.clock.message.empty())
+                message += (message.empty() ? "" : "; ") +
+                           (spec->onTests() ? "test " + spec->targets[k].name + ": " : "") +
+                           run.clock.message;
+            if (!run.clock.completed) return false;
+            samples.push_back(std::move(run.clock.samples));
+        }
+        return true;
+    }
 
     double evaluate(const std::vector<double>& values) {
         Evaluation e;
@@ -362,20 +499,26 @@ struct FitState {
         e.objective = kFailedRunObjective;
         e.beta1 = std::numeric_limits<double>::quiet_NaN();
         const auto t0 = std::chrono::steady_clock::now();
-        std::vector<corrosion::ConvergenceSample> samples;
+        std::vector<std::vector<corrosion::ConvergenceSample>> samples;
         try {
-            ScenarioSpec scene = spec->trialScene(seed, values);
-            if (threads > 0) scene.threads = threads;
-            const RunResult run = runScene(scene);
-            e.completed = run.clock.completed;
-            e.message = run.clock.message;
-            if (e.completed) {
-                const Beta1Fit b = fitBeta1(run.clock.samples, *spec);
+            e.completed = runAll(values, samples, e.message);
+            if (e.completed && !spec->onTests()) {
+                const Beta1Fit b = fitBeta1(samples.front(), *spec);
                 e.beta1 = b.beta1;
                 e.objective = b.objective;
-                samples = run.clock.samples;
+            } else if (e.completed) {
+                // The RMS of the tests' objectives: each test weighs the same whatever the size
+                // of its convergence.
+                double sum = 0.0;
+                for (std::size_t k = 0; k < samples.size(); ++k) {
+                    const double j = targetObjective(k, samples[k]);
+                    sum += j * j;
+                }
+                e.objective = std::sqrt(sum / static_cast<double>(samples.size()));
+                e.beta1 = spec->beta1Reference;
             }
         } catch (const std::exception& ex) {
+            e.completed = false;
             e.message = ex.what();
         }
         e.wallSeconds =
@@ -407,6 +550,18 @@ struct FitState {
         }
         return e.objective;
     }
+
+    /// Test k's objective for a run of its fitted component.
+    double targetObjective(std::size_t k,
+                           const std::vector<corrosion::ConvergenceSample>& run) const {
+        const Curve& m = spec->targets[k].measured;
+        double sum = 0.0;
+        for (std::size_t i = 0; i < m.time.size(); ++i) {
+            const double d = grainAt(run, fixed->samples.at(k), m.time[i]) - m.convergence[i];
+            sum += d * d;
+        }
+        return std::sqrt(sum / static_cast<double>(m.time.size())) / peakOf(m);
+    }
 };
 
 double nloptObjective(unsigned n, const double* x, double* grad, void* data) {
@@ -419,9 +574,14 @@ double nloptObjective(unsigned n, const double* x, double* grad, void* data) {
 
 }  // namespace
 
-SeedFit fitSeed(const CalibrationSpec& spec, std::uint64_t seed, int threads) {
+SeedFit fitSeed(const CalibrationSpec& spec, std::uint64_t seed, int threads,
+                const FixedCurves& fixed) {
+    if (spec.onTests() && fixed.samples.size() != spec.targets.size())
+        throw std::invalid_argument(
+            "fitSeed: a calibration on tests needs runFixedComponents' curves");
     FitState st;
     st.spec = &spec;
+    st.fixed = &fixed;
     st.seed = seed;
     st.threads = threads;
     st.fit.seed = seed;
@@ -458,18 +618,79 @@ SeedFit fitSeed(const CalibrationSpec& spec, std::uint64_t seed, int threads) {
         fit.result += "; no run completed";
         return fit;
     }
+    if (spec.onTests()) {
+        for (std::size_t k = 0; k < spec.targets.size(); ++k) {
+            TargetFit t;
+            t.name = spec.targets[k].name;
+            t.objective = st.targetObjective(k, st.bestSamples[k]);
+            t.fitted = grainCurve(st.bestSamples[k], fixed.samples[k]);
+            const Curve& m = spec.targets[k].measured;
+            for (std::size_t i = 0; i < m.time.size(); ++i)
+                t.residuals.push_back(grainAt(st.bestSamples[k], fixed.samples[k], m.time[i]) -
+                                      m.convergence[i]);
+            fit.targets.push_back(std::move(t));
+        }
+        return fit;
+    }
     // The best run on the fitted beta1's time axis: a sample at run time u is at t = u
     // beta1_ref / beta1.
+    TargetFit t;
+    t.name = "scene";
+    t.objective = fit.objective;
+    const auto& best = st.bestSamples.front();
     const double toData = spec.beta1Reference / fit.beta1;
-    for (const auto& smp : st.bestSamples) {
+    for (const auto& smp : best) {
         if (smp.time <= 0.0) continue;
-        fit.fitted.time.push_back(smp.time * toData);
-        fit.fitted.convergence.push_back(smp.convergence);
+        t.fitted.time.push_back(smp.time * toData);
+        t.fitted.convergence.push_back(smp.convergence);
     }
     for (std::size_t i = 0; i < spec.measured.time.size(); ++i)
-        fit.residuals.push_back(interpolateCurve(st.bestSamples, spec.measured.time[i] / toData) -
-                                spec.measured.convergence[i]);
+        t.residuals.push_back(interpolateCurve(best, spec.measured.time[i] / toData) -
+                              spec.measured.convergence[i]);
+    fit.targets.push_back(std::move(t));
     return fit;
+}
+
+FixedCurves runFixedComponents(const CalibrationSpec& spec, int threads, const fs::path& outDir) {
+    FixedCurves out;
+    if (!spec.onTests()) return out;
+    const auto t0 = std::chrono::steady_clock::now();
+    out.samples.resize(spec.targets.size());
+    // Targets whose fixed component is the same file at the same times share its run (Tests B,
+    // C and E share one half-grain at 2.4 N).
+    std::vector<std::size_t> owner(spec.targets.size());
+    for (std::size_t k = 0; k < spec.targets.size(); ++k) {
+        owner[k] = k;
+        const ScenarioSpec a = spec.fixedComponent(k);
+        for (std::size_t j = 0; j < k; ++j) {
+            const ScenarioSpec b = spec.fixedComponent(j);
+            if (owner[j] == j && fs::absolute(a.file) == fs::absolute(b.file) &&
+                a.clock.outputTimes == b.clock.outputTimes && a.clock.endTime == b.clock.endTime) {
+                owner[k] = j;
+                break;
+            }
+        }
+    }
+    for (std::size_t k = 0; k < spec.targets.size(); ++k) {
+        if (owner[k] != k) continue;
+        ScenarioSpec scene = spec.fixedComponent(k);
+        if (threads > 0) scene.threads = threads;
+        logger()->info("calibrate: the fixed {} of test {} ({}), run once",
+                       spec.fittedComponent == GrainComponent::Contact ? "half-grain" : "contact",
+                       spec.targets[k].name, scene.file.string());
+        RunResult run = runScene(scene);
+        if (!run.clock.completed)
+            throw ScenarioError(spec.file.string() + ": tests: the fixed component " +
+                                scene.file.string() + " of test " + spec.targets[k].name +
+                                " did not complete: " + run.clock.message);
+        if (!outDir.empty())
+            writeRunOutputs(scene, run, outDir / ("fixed-" + spec.targets[k].name));
+        out.samples[k] = std::move(run.clock.samples);
+    }
+    for (std::size_t k = 0; k < spec.targets.size(); ++k)
+        if (owner[k] != k) out.samples[k] = out.samples[owner[k]];
+    out.wallSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    return out;
 }
 
 CalibrationResult summarizeCalibration(const CalibrationSpec& spec, std::vector<SeedFit> fits) {
@@ -518,9 +739,14 @@ nlohmann::json fitJson(const SeedFit& f) {
     j["beta1"] = number(f.beta1);
     j["objective"] = f.objective;
     j["result"] = f.result;
-    j["fitted_time"] = f.fitted.time;
-    j["fitted_convergence"] = f.fitted.convergence;
-    j["residuals"] = f.residuals;
+    nlohmann::json targets = nlohmann::json::array();
+    for (const TargetFit& t : f.targets)
+        targets.push_back({{"name", t.name},
+                           {"objective", t.objective},
+                           {"fitted_time", t.fitted.time},
+                           {"fitted_convergence", t.fitted.convergence},
+                           {"residuals", t.residuals}});
+    j["targets"] = targets;
     nlohmann::json ev = nlohmann::json::array();
     for (const Evaluation& e : f.evaluations)
         ev.push_back({{"index", e.index},
@@ -553,9 +779,15 @@ SeedFit decodeSeedFit(const std::string& record) {
         f.beta1 = numberOf(j.at("beta1"));
         f.objective = j.at("objective").get<double>();
         f.result = j.at("result").get<std::string>();
-        f.fitted.time = j.at("fitted_time").get<std::vector<double>>();
-        f.fitted.convergence = j.at("fitted_convergence").get<std::vector<double>>();
-        f.residuals = j.at("residuals").get<std::vector<double>>();
+        for (const auto& t : j.at("targets")) {
+            TargetFit tf;
+            tf.name = t.at("name").get<std::string>();
+            tf.objective = t.at("objective").get<double>();
+            tf.fitted.time = t.at("fitted_time").get<std::vector<double>>();
+            tf.fitted.convergence = t.at("fitted_convergence").get<std::vector<double>>();
+            tf.residuals = t.at("residuals").get<std::vector<double>>();
+            f.targets.push_back(std::move(tf));
+        }
         for (const auto& e : j.at("evaluations")) {
             Evaluation ev;
             ev.seed = f.seed;
@@ -613,11 +845,33 @@ void writeCalibrationOutputs(const CalibrationSpec& spec, const CalibrationResul
         fj["objective"] = f.objective;
         fj["evaluations"] = f.evaluations.size();
         fj["result"] = f.result;
-        fj["residuals_m"] = f.residuals;
+        if (spec.onTests()) {
+            nlohmann::json per = nlohmann::json::object();
+            for (const TargetFit& t : f.targets)
+                per[t.name] = {{"objective", t.objective}, {"residuals_m", t.residuals}};
+            fj["tests"] = per;
+        } else if (!f.targets.empty()) {
+            fj["residuals_m"] = f.targets.front().residuals;
+        }
         fits.push_back(fj);
     }
     j["fits"] = fits;
-    j["measured"] = {{"time_s", spec.measured.time}, {"convergence_m", spec.measured.convergence}};
+    // The measured curves: the scene's, or one per test.
+    std::vector<std::pair<std::string, const Curve*>> measured;
+    if (spec.onTests())
+        for (const CalibrationTarget& t : spec.targets) measured.emplace_back(t.name, &t.measured);
+    else
+        measured.emplace_back("scene", &spec.measured);
+    if (spec.onTests()) {
+        nlohmann::json per = nlohmann::json::object();
+        for (const auto& [name, curve] : measured)
+            per[name] = {{"time_s", curve->time}, {"convergence_m", curve->convergence}};
+        j["measured"] = per;
+        j["composition"] = "grain = 2 x (half-grain + contact)";
+    } else {
+        j["measured"] = {{"time_s", spec.measured.time},
+                         {"convergence_m", spec.measured.convergence}};
+    }
     writeAtomically(dir / "calibration.json", j.dump(2) + "\n");
 
     std::vector<Evaluation> all;
@@ -626,21 +880,27 @@ void writeCalibrationOutputs(const CalibrationSpec& spec, const CalibrationResul
     writeAtomically(dir / "evaluations.csv", evaluationsCsv(spec, all));
 
     std::ostringstream m;
-    m << "time_s,convergence_m\n";
-    for (std::size_t i = 0; i < spec.measured.time.size(); ++i)
-        m << formatNumber(spec.measured.time[i]) << ","
-          << formatNumber(spec.measured.convergence[i]) << "\n";
+    m << "time_s,convergence_m,target\n";
+    for (const auto& [name, curve] : measured)
+        for (std::size_t i = 0; i < curve->time.size(); ++i)
+            m << formatNumber(curve->time[i]) << "," << formatNumber(curve->convergence[i]) << ","
+              << csvCell(name) << "\n";
     writeAtomically(dir / "measured.csv", m.str());
 
-    // gnuplot data blocks (two blank lines apart: `index k`), one per seed.
+    // gnuplot data blocks (two blank lines apart: `index k`), per seed then per target: block
+    // seed_index x targets + target_index.
     std::ostringstream c;
     for (const SeedFit& f : result.fits) {
-        c << "# seed " << f.seed << ": time_s,convergence_m\n";
-        for (std::size_t i = 0; i < f.fitted.time.size(); ++i)
-            c << formatNumber(f.fitted.time[i]) << "," << formatNumber(f.fitted.convergence[i])
-              << "\n";
-        if (f.fitted.time.empty()) c << "nan,nan\n";  // keeps the block (and its index)
-        c << "\n\n";
+        for (std::size_t k = 0; k < measured.size(); ++k) {
+            c << "# seed " << f.seed << " " << measured[k].first << ": time_s,convergence_m\n";
+            const Curve* fitted = k < f.targets.size() ? &f.targets[k].fitted : nullptr;
+            if (fitted)
+                for (std::size_t i = 0; i < fitted->time.size(); ++i)
+                    c << formatNumber(fitted->time[i]) << ","
+                      << formatNumber(fitted->convergence[i]) << "\n";
+            if (!fitted || fitted->time.empty()) c << "nan,nan\n";  // keeps the block's index
+            c << "\n\n";
+        }
     }
     writeAtomically(dir / "fitted_curves.dat", c.str());
 }

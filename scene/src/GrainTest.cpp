@@ -7,8 +7,8 @@
 #include "Log.hpp"
 #include "SummaryJson.hpp"
 
-#include <nlohmann/json.hpp>
 #include <toml++/toml.h>
+#include <nlohmann/json.hpp>
 
 #include <chrono>
 #include <cmath>
@@ -32,18 +32,7 @@ std::string readText(const fs::path& path) {
 
 using detail::parseToml;
 
-/// What a test imposes on both components, so that their samples align.
-struct Overrides {
-    std::optional<double> endTime;
-    std::optional<corrosion::ClockKind> kind;
-    std::optional<double> firstTime;
-    std::optional<int> count;
-    std::vector<double> times;
-    std::optional<bool> paraview;
-    std::optional<double> checkpointInterval;
-};
-
-void applyOverrides(ScenarioSpec& s, const Overrides& o, const fs::path& outDir) {
+void applySettings(ScenarioSpec& s, const GrainTestSettings& o, const fs::path& outDir) {
     if (o.endTime) s.clock.endTime = *o.endTime;
     if (o.kind) s.clock.kind = *o.kind;
     if (o.firstTime) s.output.firstTime = *o.firstTime;
@@ -150,7 +139,7 @@ GrainTestSpec parseGrainTestText(const std::string& text, const fs::path& file) 
     g.concurrent = c.boolean("concurrent", true);
     c.rejectUnknown();
 
-    Overrides o;
+    GrainTestSettings& o = g.settings;
     if (const toml::table* t = top.table("clock")) {
         detail::Keys k(*t, "clock", file);
         o.endTime = k.number("end_time");
@@ -197,16 +186,30 @@ GrainTestSpec parseGrainTestText(const std::string& text, const fs::path& file) 
     g.contact = parseScenarioFile(g.contactFile);
     for (const ScenarioSpec* s : {&g.halfGrain, &g.contact})
         if (!s->corrosion)
-            throw ScenarioError(s->file.string() +
-                                ": corrosion: a grain-test component needs [corrosion] (its creep)");
-    applyOverrides(g.halfGrain, o, g.outDir / "halfgrain");
-    applyOverrides(g.contact, o, g.outDir / "contact");
+            throw ScenarioError(
+                s->file.string() +
+                ": corrosion: a grain-test component needs [corrosion] (its creep)");
+    applySettings(g.halfGrain, o, g.outDir / "halfgrain");
+    applySettings(g.contact, o, g.outDir / "contact");
     if (g.halfGrain.clock.outputTimes != g.contact.clock.outputTimes ||
         g.halfGrain.clock.endTime != g.contact.clock.endTime)
         top.fail("output",
                  "the components must sample the same times: set clock.end_time and the output "
                  "times in the test file");
     return g;
+}
+
+ScenarioSpec grainTestComponent(const GrainTestSpec& test, GrainComponent which,
+                                const std::vector<Override>& overrides, const std::string& context,
+                                const fs::path& outDir) {
+    const fs::path& file =
+        which == GrainComponent::HalfGrain ? test.halfGrainFile : test.contactFile;
+    ScenarioSpec s = sceneWithOverrides(readSceneSource(file), overrides, context);
+    if (!s.corrosion)
+        throw ScenarioError(s.file.string() +
+                            ": corrosion: a grain-test component needs [corrosion] (its creep)");
+    applySettings(s, test.settings, outDir);
+    return s;
 }
 
 std::vector<GrainSample> composeGrain(const std::vector<corrosion::ConvergenceSample>& half,
@@ -227,8 +230,9 @@ std::vector<GrainSample> composeGrain(const std::vector<corrosion::ConvergenceSa
         g.contact = contact[k].convergence;
         // Two contacts and the two halves of the core lie between the platens (paper 4.3).
         g.grain = 2.0 * (g.halfGrain + g.contact);
-        g.platenForceError = std::max(std::abs(half[k].platenForce - halfForce) / halfForce,
-                                      std::abs(contact[k].platenForce - contactForce) / contactForce);
+        g.platenForceError =
+            std::max(std::abs(half[k].platenForce - halfForce) / halfForce,
+                     std::abs(contact[k].platenForce - contactForce) / contactForce);
         g.failures = half[k].failures + contact[k].failures;
         g.contactPoints = contact[k].platenContacts;
         out.push_back(g);
@@ -323,7 +327,8 @@ GrainTestResult resumeGrainTest(const fs::path& dir, GrainTestSpec& spec, const 
             if (rr.run.clock.completed) removeCheckpoint(cdir);
             return;
         }
-        if (fs::exists(cdir / "summary.json") && readJson(cdir / "summary.json").value("completed", false))
+        if (fs::exists(cdir / "summary.json") &&
+            readJson(cdir / "summary.json").value("completed", false))
             return;  // finished before the interruption
         runComponent(s, hooks);
     });
@@ -350,7 +355,8 @@ void writeGrainTestOutputs(const GrainTestSpec& spec, const GrainTestResult& res
     if (!spec.test.empty()) {
         auto at = [&](double days) {
             for (const MeasuredPoint& m : spec.measured)
-                if (std::abs(m.time - days * kDay) < 1e-6 * kDay) return formatNumber(m.convergence * 1e9);
+                if (std::abs(m.time - days * kDay) < 1e-6 * kDay)
+                    return formatNumber(m.convergence * 1e9);
             return std::string();
         };
         meas << spec.test << ","
@@ -378,15 +384,17 @@ void writeGrainTestOutputs(const GrainTestSpec& spec, const GrainTestResult& res
     if (!result.samples.empty())
         j["contact_points"] = {{"start", result.samples.front().contactPoints},
                                {"end", result.samples.back().contactPoints}};
-    j["final_grain_convergence_nm"] = result.samples.empty() ? 0.0 : result.samples.back().grain * 1e9;
+    j["final_grain_convergence_nm"] =
+        result.samples.empty() ? 0.0 : result.samples.back().grain * 1e9;
     nlohmann::json measured = nlohmann::json::object();
     for (const MeasuredPoint& m : spec.measured)
         measured[formatNumber(m.time / kDay)] = m.convergence * 1e9;
     j["measured_nm_at_days"] = measured;
     nlohmann::json comps;
     bool completed = true;
-    for (const auto& [key, sp] : {std::pair<const char*, const ScenarioSpec*>{"halfgrain", &spec.halfGrain},
-                                  {"contact", &spec.contact}}) {
+    for (const auto& [key, sp] :
+         {std::pair<const char*, const ScenarioSpec*>{"halfgrain", &spec.halfGrain},
+          {"contact", &spec.contact}}) {
         const nlohmann::json c = readJson(sp->output.dir / "summary.json");
         nlohmann::json e;
         e["scenario_file"] = sp->file.string();

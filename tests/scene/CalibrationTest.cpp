@@ -66,7 +66,8 @@ TEST(Calibration, RecoversBeta1FromOneRunOfAgedemsOwnCurve) {
                 kBeta1True, f.objective);
     EXPECT_NEAR(std::log(f.beta1 / kBeta1True), 0.0, 0.02);
     EXPECT_LT(f.objective, 0.01);
-    ASSERT_EQ(f.residuals.size(), s.measured.time.size());
+    ASSERT_EQ(f.targets.size(), 1u);
+    ASSERT_EQ(f.targets[0].residuals.size(), s.measured.time.size());
 }
 
 TEST(Calibration, AStoppedTrialFitsTheSameBeta1AsTheWholeRun) {
@@ -149,7 +150,8 @@ TEST(Calibration, TheSpreadOverSeedsIsTheUncertainty) {
     // The record used to gather fits over MPI keeps everything.
     const SeedFit back = decodeSeedFit(encodeSeedFit(r.fits[1]));
     EXPECT_EQ(back.beta1, r.fits[1].beta1);
-    EXPECT_EQ(back.residuals, r.fits[1].residuals);
+    ASSERT_EQ(back.targets.size(), 1u);
+    EXPECT_EQ(back.targets[0].residuals, r.fits[1].targets[0].residuals);
     EXPECT_EQ(back.evaluations.size(), r.fits[1].evaluations.size());
 }
 

@@ -65,9 +65,11 @@ bool plotContactPoints(const std::filesystem::path& dir);
 bool plotForceChains(const std::filesystem::path& dir);
 
 /// Fitted against measured convergence (docs/calibration.md): dir/measured.csv as points and
-/// one line per seed from dir/fitted_curves.dat (written by writeCalibrationOutputs, blocks in
-/// `seeds` order), nm against s on a log axis. Writes dir/calibration.gp and draws
+/// one line per seed (and per test, on tests: `targets` names them) from dir/fitted_curves.dat
+/// (written by writeCalibrationOutputs, blocks in `seeds` order, targets within), nm against s
+/// on a log axis. Writes dir/calibration.gp and draws
 /// dir/calibration.png when gnuplot is available; true when drawn.
-bool plotCalibration(const std::filesystem::path& dir, const std::vector<std::uint64_t>& seeds);
+bool plotCalibration(const std::filesystem::path& dir, const std::vector<std::uint64_t>& seeds,
+                     const std::vector<std::string>& targets = {});
 
 }  // namespace agedem::app

@@ -18,7 +18,7 @@
 ///     schema_version = 1
 ///     scene = "../quick/bonded-block.toml"   # relative to this file
 ///     out = "out/calibration-example"        # optional (default out/<file stem>)
-///     seeds = [1, 2, 3]                      # one fit each (default: the scene's seed)
+///     seeds = [1, 2, 3]                      # one fit each (default: each scene's own seed)
 ///     samples_per_decade = 10                # output density of the fit runs (default 10)
 ///     stop_factor = 3.0                      # stop a trial past this x max |measured| (0 = never)
 ///     concurrent = 0                         # fits at once per process (0 = cores)
@@ -37,12 +37,23 @@
 ///     max = 40.0
 ///     log = false                            # search log(value) instead (bounds > 0)
 ///     start = 20.0                           # default: the middle of the (log) range
+///     tied = { "bonds.shear_strength" = 1.0 } # optional: keys set to factor x the value
 ///     [optimizer]
 ///     method = "bobyqa"                      # or "nelder-mead"
 ///     max_evaluations = 40                   # per seed
 ///     tolerance = 1e-3                       # on the parameters, fraction of each range
+///
+/// On grain tests instead of one scene (docs/calibration.md, "Fitting on grain tests"): `tests`
+/// replaces `scene` and `[measured]`; the parameters apply to one component of every test, the
+/// other component runs once (its parameters are not fitted) and each trial scores
+/// grain = 2 x (half-grain + contact) against every test's [measured] grain convergence:
+///
+///     tests = ["../../testB.toml", "../../testE.toml"]   # relative to this file
+///     component = "contact"                  # the fitted component ("contact" or "halfgrain")
+///     # no [beta1] table: beta1 is each scene's (it is fitted on one scene by the time shift)
 
 #include <agedem/corrosion/Clock.hpp>
+#include <agedem/scene/GrainTest.hpp>
 #include <agedem/scene/Overrides.hpp>
 #include <agedem/scene/ScenarioSpec.hpp>
 
@@ -51,6 +62,7 @@
 #include <filesystem>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace agedem::scene {
@@ -62,6 +74,9 @@ struct CalibrationParameter {
     double min = 0.0, max = 0.0;
     bool logScale = false;
     std::optional<double> start;
+    /// Keys that follow the parameter: each is set to factor x its value (a contact strength
+    /// fitted as one number for the tensile and shear means and their spreads).
+    std::vector<std::pair<std::string, double>> tied;
 };
 
 /// A convergence curve: time_s ascending, > 0; convergence in m.
@@ -70,17 +85,31 @@ struct Curve {
     std::vector<double> convergence;  ///< m
 };
 
+/// A grain test a calibration on tests is scored on.
+struct CalibrationTarget {
+    std::string name;    ///< the test letter, or its name
+    GrainTestSpec test;  ///< parsed, with both components
+    Curve measured;      ///< the test's measured grain convergence (m)
+};
+
 struct CalibrationSpec {
     std::filesystem::path file;
-    SceneSource base;
+    SceneSource base;  ///< the scene (one-scene mode; empty on tests)
     std::filesystem::path outDir;
-    Curve measured;
-    bool beta1Fitted = false;  ///< a [beta1] table: fitted by the time shift
+    Curve measured;  ///< one-scene mode
+    /// Calibration on grain tests: the fitted component of each, scored as grain = 2 x
+    /// (half-grain + contact) against the test's measured curve. Empty: one scene.
+    std::vector<CalibrationTarget> targets;
+    GrainComponent fittedComponent = GrainComponent::Contact;
+    bool beta1Fitted = false;               ///< a [beta1] table: fitted by the time shift
     double beta1Min = 0.0, beta1Max = 0.0;  ///< m/s (both the scene's beta1 when not fitted)
     double beta1Reference = 0.0;            ///< m/s: the beta1 every run uses
     std::vector<CalibrationParameter> parameters;
-    std::vector<Override> set;          ///< applied to every run
-    std::vector<std::uint64_t> seeds;   ///< one fit each
+    std::vector<Override> set;         ///< applied to every run
+    std::vector<std::uint64_t> seeds;  ///< one fit each
+    /// No `seeds` in the file: one fit, every run with its scene's own seed (on tests, each
+    /// test keeps its packing; seeds holds the first scene's seed as the fit's label).
+    bool scenesKeepTheirSeeds = false;
     OptimizerMethod method = OptimizerMethod::Bobyqa;
     int maxEvaluations = 40;  ///< runs per seed (>= 1)
     double tolerance = 1e-3;  ///< parameter tolerance, fraction of each (log) range
@@ -94,7 +123,28 @@ struct CalibrationSpec {
     /// = beta1Reference and output times covering [t_min beta1Min, t_max beta1Max] /
     /// beta1Reference at samplesPerDecade. Throws ScenarioError for a rejected value.
     ScenarioSpec trialScene(std::uint64_t seed, const std::vector<double>& values) const;
+    /// On tests: the fitted component of target k for one trial (seed, parameters, a stop past
+    /// stopFactor x max |measured| of the grain), at the test's own times, writing nothing.
+    ScenarioSpec trialComponent(std::size_t k, std::uint64_t seed,
+                                const std::vector<double>& values) const;
+    /// On tests: the other component of target k as it runs once for the whole calibration.
+    ScenarioSpec fixedComponent(std::size_t k) const;
+    bool onTests() const { return !targets.empty(); }
 };
+
+/// On tests: the curve of every target's fixed component (run once, shared by every trial and
+/// seed). Targets whose fixed component is the same scene at the same times share one run.
+struct FixedCurves {
+    std::vector<std::vector<corrosion::ConvergenceSample>> samples;  ///< per target
+    double wallSeconds = 0.0;
+};
+
+/// Runs the fixed components (`threads` engine threads each; distinct ones at once when
+/// `concurrent`) and, when outDir is not empty, writes each one's outputs into
+/// outDir/fixed-NAME. Throws ScenarioError when one does not complete (nothing to score against).
+/// One-scene calibrations get an empty result.
+FixedCurves runFixedComponents(const CalibrationSpec& spec, int threads,
+                               const std::filesystem::path& outDir);
 
 /// Parses and validates the file, including a trial scene at the bounds and starts of every
 /// parameter (so a bad key fails before any run). Throws ScenarioError "FILE: KEY: message".
@@ -106,7 +156,7 @@ CalibrationSpec parseCalibrationText(const std::string& text, const std::filesys
 double interpolateCurve(const std::vector<corrosion::ConvergenceSample>& samples, double t);
 
 /// The objective: RMS over the measured points of (model - measured), over max |measured|
-/// (dimensionless; 0 = a perfect fit).
+/// (dimensionless; 0 = a perfect fit). On tests, the RMS of the tests' objectives.
 double curveObjective(const std::vector<corrosion::ConvergenceSample>& samples, double timeScale,
                       const Curve& measured);
 
@@ -128,9 +178,17 @@ struct Evaluation {
     std::vector<double> values;  ///< the parameters (scene units), in spec order
     double beta1 = 0.0;          ///< the best beta1 for this run, m/s
     double objective = 0.0;
-    bool completed = false;      ///< the run reached its end time
+    bool completed = false;  ///< the run reached its end time
     double wallSeconds = 0.0;
     std::string message;
+};
+
+/// The best run against one measured curve (the scene, or one grain test).
+struct TargetFit {
+    std::string name;        ///< "scene", or the test's name
+    double objective = 0.0;  ///< this curve's part of the objective
+    Curve fitted;            ///< the best run on the fitted beta1's time axis (grain on tests)
+    std::vector<double> residuals;  ///< model - measured at the measured times, m
 };
 
 struct SeedFit {
@@ -140,13 +198,14 @@ struct SeedFit {
     double objective = 0.0;
     std::string result;  ///< the optimiser's stop reason
     std::vector<Evaluation> evaluations;
-    Curve fitted;                    ///< the best run on the fitted beta1's time axis
-    std::vector<double> residuals;  ///< model - measured at the measured times, m
+    std::vector<TargetFit> targets;  ///< one per measured curve (one on a scene)
 };
 
 /// Fits one seed (runs are sequential; `threads` engine threads each, 0 = the scene's).
-/// A run that throws or does not complete scores kFailedRunObjective.
-SeedFit fitSeed(const CalibrationSpec& spec, std::uint64_t seed, int threads);
+/// A run that throws or does not complete scores kFailedRunObjective. On tests, `fixed` holds
+/// runFixedComponents' curves.
+SeedFit fitSeed(const CalibrationSpec& spec, std::uint64_t seed, int threads,
+                const FixedCurves& fixed = {});
 
 /// The objective of a run that failed: worse than any completed run can score against data
 /// that is not all zero.

@@ -11,9 +11,11 @@
 /// samples align; it may list the measured grain convergence for the pictures.
 
 #include <agedem/scene/Checkpoint.hpp>
+#include <agedem/scene/Overrides.hpp>
 #include <agedem/scene/ScenarioRunner.hpp>
 #include <agedem/scene/ScenarioSpec.hpp>
 
+#include <cstdint>
 #include <filesystem>
 #include <optional>
 #include <string>
@@ -25,6 +27,20 @@ struct MeasuredPoint {
     double time = 0.0;         ///< s since load application
     double convergence = 0.0;  ///< m, grain convergence (approach of the platens)
 };
+
+/// What a test imposes on both components so that their samples align: its [clock] and [output]
+/// (unset fields keep the component's own value).
+struct GrainTestSettings {
+    std::optional<double> endTime;  ///< s
+    std::optional<corrosion::ClockKind> kind;
+    std::optional<double> firstTime;  ///< s
+    std::optional<int> count;
+    std::vector<double> times;  ///< s: exact output times
+    std::optional<bool> paraview;
+    std::optional<double> checkpointInterval;  ///< s of wall time
+};
+
+enum class GrainComponent : std::uint8_t { HalfGrain, Contact };
 
 struct GrainTestSpec {
     std::filesystem::path file;
@@ -38,6 +54,7 @@ struct GrainTestSpec {
     bool concurrent = true;  ///< run the two components at once (one thread each)
     std::filesystem::path outDir;
     std::vector<MeasuredPoint> measured;
+    GrainTestSettings settings;
     std::string text;  ///< the test file's text (kept with the outputs for `agedem resume`)
 };
 
@@ -49,6 +66,13 @@ bool isGrainTestFile(const std::filesystem::path& path);
 /// one line naming the file and key; nothing runs or is written.
 GrainTestSpec parseGrainTestFile(const std::filesystem::path& path);
 GrainTestSpec parseGrainTestText(const std::string& text, const std::filesystem::path& file);
+
+/// One component of the test with dotted-key overrides applied to its scene file, then the
+/// test's settings, writing into outDir (the trials of a calibration on grain tests). Throws
+/// ScenarioError "CONTEXT: FILE: KEY: message" for a rejected override.
+ScenarioSpec grainTestComponent(const GrainTestSpec& test, GrainComponent which,
+                                const std::vector<Override>& overrides, const std::string& context,
+                                const std::filesystem::path& outDir);
 
 /// One row of the grain convergence (docs/outputs.md, "Grain tests").
 struct GrainSample {

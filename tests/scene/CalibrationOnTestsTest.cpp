@@ -1,0 +1,198 @@
+// Calibration on grain tests (docs/calibration.md, "Fitting on grain tests"): one parameter of
+// the contact disk, tied to its companions, fitted on grain = 2 x (half-grain + contact) against
+// curves agedem itself generated for two quick tests; the half-grain runs once for both.
+#include "CalibrationFixtures.hpp"
+
+#include <agedem/scene/GrainTest.hpp>
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <iterator>
+#include <string>
+
+using namespace agedem::test;
+
+namespace {
+
+const fs::path kQuick = fs::path(AGEDEM_SHIPPED_SCENES_DIR) / "quick";
+constexpr double kStrengthTrue = 6e9;  // Pa: the contact bonds' mean tensile and shear strength
+constexpr std::uint64_t kSeed = 6;
+
+/// The contact-disk overrides of a strength S: both means S, both spreads S / 5 (the ratio of
+/// the shipped disks).
+std::vector<Override> strength(double s) {
+    return {{"seed", static_cast<std::int64_t>(kSeed)},
+            {"bonds.tensile_strength", s},
+            {"bonds.shear_strength", s},
+            {"bonds.tensile_strength_sd", 0.2 * s},
+            {"bonds.shear_strength_sd", 0.2 * s}};
+}
+
+/// A grain test in dir on the quick half-grain and a contact disk, whose [measured] is agedem's
+/// own grain convergence at kStrengthTrue on days 1, 5, 20.
+fs::path generatedTest(const fs::path& dir, const std::string& letter,
+                       const fs::path& contactFile) {
+    const std::string head = "schema_version = 1\nname = \"t" + letter + "\"\ntest = \"" + letter +
+                             "\"\n[components]\nhalfgrain = \"" +
+                             (kQuick / "components/halfgrain.toml").string() + "\"\ncontact = \"" +
+                             contactFile.string() +
+                             "\"\nconcurrent = false\n[clock]\nend_time = 1728000.0\n"
+                             "[output]\nfirst_time = 60.0\ncount = 6\n"
+                             "times = [86400.0, 432000.0, 1728000.0]\n";
+    const GrainTestSpec test = parseGrainTestText(head, dir / ("t" + letter + ".toml"));
+    const RunResult half = runScene(test.halfGrain);
+    const RunResult contact = runScene(
+        grainTestComponent(test, GrainComponent::Contact, strength(kStrengthTrue), "gen", {}));
+    EXPECT_TRUE(half.clock.completed) << half.clock.message;
+    EXPECT_TRUE(contact.clock.completed) << contact.clock.message;
+    std::string measured = "[measured]\ndays = [1, 5, 20]\nconvergence_nm = [";
+    for (double day : {1.0, 5.0, 20.0}) {
+        double h = 0.0, c = 0.0;
+        for (const auto& s : half.clock.samples)
+            if (s.time == day * 86400.0) h = s.convergence;
+        for (const auto& s : contact.clock.samples)
+            if (s.time == day * 86400.0) c = s.convergence;
+        char v[64];
+        std::snprintf(v, sizeof v, "%.17g", 2.0 * (h + c) * 1e9);
+        measured += (day == 1.0 ? "" : ", ") + std::string(v);
+    }
+    const fs::path file = dir / ("t" + letter + ".toml");
+    std::ofstream(file) << head << measured << "]\n";
+    return file;
+}
+
+CalibrationSpec onTests(const fs::path& dir, const std::string& extra) {
+    const std::string text =
+        "schema_version = 1\ntests = [\"tB.toml\", \"tR.toml\"]\ncomponent = \"contact\"\n"
+        "seeds = [6]\nstop_factor = 0\n" +
+        extra;
+    return parseCalibrationText(text, dir / "calibration.toml");
+}
+
+const char* kStrengthParameter =
+    "[[parameter]]\nkey = \"bonds.tensile_strength\"\nmin = 3e9\nmax = 12e9\nlog = true\n"
+    "start = 9e9\n"
+    "tied = { \"bonds.shear_strength\" = 1.0, \"bonds.tensile_strength_sd\" = 0.2, "
+    "\"bonds.shear_strength_sd\" = 0.2 }\n";
+
+class CalibrationOnTests : public ::testing::Test {
+  protected:
+    static void SetUpTestSuite() {
+        s_dir = fs::temp_directory_path() / "agedem-calibration-on-tests";
+        fs::remove_all(s_dir);
+        fs::create_directories(s_dir);
+        // Two contacts of different roughness on the quick Test B disk (the quick Test E disk
+        // is too slow for the unit suite).
+        const fs::path smooth = kQuick / "components/contact-B.toml";
+        std::ifstream in(smooth);
+        std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+        const std::string from = "rms = 28.6e-9";
+        ASSERT_NE(text.find(from), std::string::npos);
+        text.replace(text.find(from), from.size(), "rms = 90e-9");
+        std::ofstream(s_dir / "contact-R.toml") << text;
+        generatedTest(s_dir, "B", smooth);
+        generatedTest(s_dir, "R", s_dir / "contact-R.toml");
+    }
+    static fs::path s_dir;
+};
+fs::path CalibrationOnTests::s_dir;
+
+}  // namespace
+
+TEST_F(CalibrationOnTests, TiedKeysFollowTheParameterIntoTheFittedComponentOnly) {
+    const CalibrationSpec s = onTests(s_dir, kStrengthParameter);
+    ASSERT_EQ(s.targets.size(), 2u);
+    const ScenarioSpec c = s.trialComponent(1, kSeed, {7e9});
+    EXPECT_EQ(c.bonds.tensileStrength, 7e9);
+    EXPECT_EQ(c.bonds.shearStrength, 7e9);
+    EXPECT_DOUBLE_EQ(c.bonds.tensileStrengthSd, 1.4e9);
+    EXPECT_DOUBLE_EQ(c.bonds.shearStrengthSd, 1.4e9);
+    // The trial runs at the test's own times; the half-grain keeps its own strengths.
+    EXPECT_EQ(c.clock.endTime, 1728000.0);
+    EXPECT_EQ(s.fixedComponent(1).bonds.tensileStrength, 750e6);
+}
+
+TEST_F(CalibrationOnTests, RecoversTheContactStrengthFromTwoTestsWithOneHalfGrainRun) {
+    const CalibrationSpec s =
+        onTests(s_dir, std::string(kStrengthParameter) +
+                           "[optimizer]\nmethod = \"nelder-mead\"\nmax_evaluations = 8\n"
+                           "tolerance = 0.005\n");
+    const FixedCurves fixed = runFixedComponents(s, 1, {});
+    ASSERT_EQ(fixed.samples.size(), 2u);
+    // Both tests use the same half-grain at the same times: one run serves both.
+    EXPECT_EQ(fixed.samples[0].size(), fixed.samples[1].size());
+    const SeedFit f = fitSeed(s, kSeed, 1, fixed);
+    ASSERT_EQ(f.targets.size(), 2u);
+    std::printf(
+        "contact strength: %.4g Pa (true %.4g) after %zu runs, objective %.3g "
+        "(start %.3g), B %.3g, R %.3g\n",
+        f.values.at(0), kStrengthTrue, f.evaluations.size(), f.objective,
+        f.evaluations.front().objective, f.targets[0].objective, f.targets[1].objective);
+    // The curves are agedem's own at kStrengthTrue, so the objective there is 0; failures make
+    // the objective a step function of the strength, so the fit lands on the step that holds
+    // the truth: within a few percent.
+    EXPECT_LT(f.objective, 0.1 * f.evaluations.front().objective);
+    EXPECT_NEAR(std::log(f.values.at(0) / kStrengthTrue), 0.0, 0.05);
+    // The RMS of the two tests' objectives.
+    EXPECT_NEAR(f.objective,
+                std::sqrt(0.5 * (f.targets[0].objective * f.targets[0].objective +
+                                 f.targets[1].objective * f.targets[1].objective)),
+                1e-12);
+    // The grain curve of each test is 2 x (half-grain + contact) of the best runs: residuals at
+    // the three measured days.
+    EXPECT_EQ(f.targets[1].residuals.size(), 3u);
+    const SeedFit back = decodeSeedFit(encodeSeedFit(f));
+    ASSERT_EQ(back.targets.size(), 2u);
+    EXPECT_EQ(back.targets[1].name, "R");
+    EXPECT_EQ(back.targets[1].fitted.convergence, f.targets[1].fitted.convergence);
+}
+
+TEST_F(CalibrationOnTests, BadFilesAreOneLineErrors) {
+    auto errorOf = [&](const std::string& text) -> std::string {
+        try {
+            parseCalibrationText(text, s_dir / "calibration.toml");
+        } catch (const ScenarioError& e) {
+            return e.what();
+        }
+        return "(no error)";
+    };
+    auto expectError = [&](const std::string& text, const std::string& part) {
+        const std::string m = errorOf(text);
+        EXPECT_NE(m.find(part), std::string::npos) << "got: " << m;
+        EXPECT_EQ(m.find('\n'), std::string::npos) << m;
+    };
+    const std::string head = "schema_version = 1\ntests = [\"tB.toml\"]\n";
+    expectError(head + "[beta1]\nmin = 1e-12\nmax = 1e-10\n" + kStrengthParameter,
+                "beta1: is fitted by the time shift of one scene");
+    expectError(head + "scene = \"tB.toml\"\n" + kStrengthParameter, "tests: give either scene");
+    expectError(head + "component = \"platen\"\n" + kStrengthParameter,
+                "component: must be one of");
+    expectError(head + "[measured]\ntime_s = [1.0]\nconvergence_m = [1e-9]\n" + kStrengthParameter,
+                "measured: the grain tests carry their own");
+    expectError("schema_version = 1\ntests = [\"tB.toml\", \"tB.toml\"]\n" +
+                    std::string(kStrengthParameter),
+                "tests: duplicate test B");
+    expectError(head +
+                    "[[parameter]]\nkey = \"bonds.tensile_strength\"\nmin = 3e9\nmax = 12e9\n"
+                    "tied = { \"bonds.shear_strength\" = \"x\" }\n",
+                "parameter[0].tied.bonds.shear_strength: must be a number");
+    expectError(head +
+                    "[[parameter]]\nkey = \"bonds.tensile_strength\"\nmin = 3e9\nmax = 12e9\n"
+                    "tied = { \"bonds.tensile_strength\" = 1.0 }\n",
+                "is already fitted or tied");
+    expectError(head +
+                    "[[parameter]]\nkey = \"bonds.tensile_strength\"\nmin = 3e9\nmax = 12e9\n"
+                    "tied = { \"bonds.shear_strenght\" = 1.0 }\n",
+                "bonds.shear_strenght: unknown key");
+    // A test without measured data has nothing to score.
+    std::ofstream(s_dir / "unmeasured.toml")
+        << "schema_version = 1\n[components]\nhalfgrain = \""
+        << (kQuick / "components/halfgrain.toml").string() << "\"\ncontact = \""
+        << (kQuick / "components/contact-B.toml").string() << "\"\n";
+    expectError(
+        "schema_version = 1\ntests = [\"unmeasured.toml\"]\n" + std::string(kStrengthParameter),
+        "has no [measured] table");
+}
