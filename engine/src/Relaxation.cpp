@@ -39,7 +39,10 @@ Diagnostics Simulation::diagnostics() const {
         ++free;
         const double u = st.unbalanced.empty() ? 0.0 : st.unbalanced[p];
         d.meanUnbalancedForce += u;
-        d.maxUnbalancedForce = std::max(d.maxUnbalancedForce, u);
+        if (u > d.maxUnbalancedForce) {
+            d.maxUnbalancedForce = u;
+            d.worstParticle = p;
+        }
         if (!st.invMass.empty() && st.invMass[p] > 0.0) {
             d.kineticEnergy += 0.5 * m_particles.velocity()[p].squaredNorm() / st.invMass[p];
             d.kineticEnergy +=
@@ -114,6 +117,14 @@ RelaxResult Simulation::relax(const RelaxSettings& s) {
 }
 
 RelaxResult Simulation::relaxDamped(const RelaxSettings& s) {
+    // Trace only: the active bonds of one particle (a scan of every bond).
+    auto bondsOf = [&](std::size_t p) {
+        std::size_t c = 0;
+        if (m_bonds)
+            for (const BondIndex b : m_state->activeBonds)
+                c += (m_bonds->i[b] == p || m_bonds->j[b] == p) ? 1 : 0;
+        return c;
+    };
     RelaxResult r;
     const std::size_t failuresBefore = m_failures.size();
     long cycles = 0;
@@ -127,8 +138,23 @@ RelaxResult Simulation::relaxDamped(const RelaxSettings& s) {
         }
         r.ratio = ratio;
         r.servoError = servoError();
-        detail::engineLog().trace("relax check at {} cycles: ratio {:.3g}, servo error {:.3g}",
-                                  cycles, ratio, r.servoError);
+        if (detail::engineLog().should_log(spdlog::level::trace)) {
+            // Where the criterion is held up: the particle with the largest unbalanced force.
+            const Diagnostics d = diagnostics();
+            const std::size_t w = d.worstParticle;
+            const Vec3& x = m_particles.position()[w];
+            detail::engineLog().trace(
+                "relax check at {} cycles: ratio {:.3g}, servo error {:.3g}; worst particle {} "
+                "(r {:.3g} m at {:.3g} {:.3g} {:.3g} m, speed {:.3g} m/cycle, spin {:.3g} "
+                "rad/cycle, force {:.3g} N + torque / r {:.3g} N of {:.3g} N mean, scaled mass "
+                "{:.3g}, {} bonds)",
+                cycles, ratio, r.servoError, w, m_particles.radius()[w], x.x(), x.y(), x.z(),
+                m_particles.velocity()[w].norm() * m_state->dt,
+                m_particles.angularVelocity()[w].norm() * m_state->dt,
+                m_particles.force()[w].norm(),
+                m_particles.torque()[w].norm() / m_particles.radius()[w], d.meanInteractionForce,
+                m_state->invMass[w] > 0.0 ? 1.0 / m_state->invMass[w] : 0.0, bondsOf(w));
+        }
         const bool servoOk = !m_state->servo || r.servoError <= m_state->servo->tolerance;
         if (cycles >= s.minCycles && ratio <= s.ratio && servoOk) {
             r.converged = true;

@@ -90,6 +90,7 @@ struct RelaxResult {
 struct Diagnostics {
     double meanUnbalancedForce = 0.0;   ///< N, over free particles
     double maxUnbalancedForce = 0.0;    ///< N
+    std::size_t worstParticle = 0;      ///< the particle with maxUnbalancedForce
     double meanInteractionForce = 0.0;  ///< N, over active bonds and touching contacts
     double maxInteractionForce = 0.0;   ///< N
     double kineticEnergy = 0.0;         ///< J with the current (possibly scaled) masses
