@@ -6,6 +6,7 @@
 #include <agedem/scene/GrainTest.hpp>
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <cstdio>
@@ -81,7 +82,10 @@ const char* kStrengthParameter =
 class CalibrationOnTests : public ::testing::Test {
   protected:
     static void SetUpTestSuite() {
-        s_dir = fs::temp_directory_path() / "agedem-calibration-on-tests";
+        // One directory per process: ctest runs each test of this suite in its own process,
+        // at once.
+        s_dir = fs::temp_directory_path() /
+                ("agedem-calibration-on-tests-" + std::to_string(::getpid()));
         fs::remove_all(s_dir);
         fs::create_directories(s_dir);
         // Two contacts of different roughness on the quick Test B disk (the quick Test E disk
@@ -96,6 +100,7 @@ class CalibrationOnTests : public ::testing::Test {
         generatedTest(s_dir, "B", smooth);
         generatedTest(s_dir, "R", s_dir / "contact-R.toml");
     }
+    static void TearDownTestSuite() { fs::remove_all(s_dir); }
     static fs::path s_dir;
 };
 fs::path CalibrationOnTests::s_dir;
