@@ -80,9 +80,11 @@ void refreshInertia(State& st, const ParticleStore& ps, const BondStore* bonds,
 
 // ---- integrator (Integrator.cpp) ---------------------------------------------------------------
 
-/// One leapfrog step of every particle with Cundall local damping, then the walls move with
-/// their velocities.
-void leapfrog(State& st, ParticleStore& ps, double localDamping);
+/// One leapfrog step of every particle, with Cundall local damping or FIRE (is.damping), then
+/// the walls move with their velocities.
+void leapfrog(State& st, ParticleStore& ps, const IntegratorSettings& is);
+/// FIRE starts every relaxation from its initial mixing.
+void resetFire(State& st);
 
 // ---- one cycle (Simulation.cpp) ----------------------------------------------------------------
 

@@ -1,6 +1,7 @@
 /// Leapfrog (velocity Verlet) with Cundall local damping per degree of freedom,
 /// F_d = -alpha |F| sign(v) (PFC manual, "local damping"; docs/physics.md "damping and density
-/// scaling"). Walls move kinematically with their velocities.
+/// scaling"), or undamped after a FIRE velocity update (Bitzek et al. 2006; docs/physics.md
+/// "Damping"). Walls move kinematically with their velocities.
 
 #include "Effects.hpp"
 
@@ -8,7 +9,69 @@
 
 namespace agedem::engine::detail {
 
-void leapfrog(State& st, ParticleStore& ps, double alpha) {
+namespace {
+
+// FIRE constants (Bitzek et al. 2006, their recommended values). The step itself is not
+// adapted: density scaling already sets dt at the stability limit of every particle.
+constexpr double kFireMixingStart = 0.1;
+constexpr double kFireMixingDecay = 0.99;
+constexpr long kFireDelaySteps = 5;
+
+/// The FIRE velocity update from the current forces: while the motion goes downhill (power
+/// F . v > 0) the velocity is turned towards the acceleration, v <- (1 - a) v + a |v| a_hat,
+/// separately for translations and rotations (their norms have different units), and the
+/// mixing a decays after a few downhill steps; going uphill stops every particle. Serial sums
+/// in particle order: the result does not depend on the thread count.
+void fireUpdate(State& st, ParticleStore& ps) {
+    const std::size_t n = ps.size();
+    auto& vel = ps.velocity();
+    auto& omg = ps.angularVelocity();
+    const auto& force = ps.force();
+    const auto& torque = ps.torque();
+    double power = 0.0, vv = 0.0, ww = 0.0, aa = 0.0, bb = 0.0;
+    for (std::size_t p = 0; p < n; ++p) {
+        if (st.invMass[p] == 0.0) continue;
+        power += force[p].dot(vel[p]) + torque[p].dot(omg[p]);
+        vv += vel[p].squaredNorm();
+        ww += omg[p].squaredNorm();
+        aa += (force[p] * st.invMass[p]).squaredNorm();
+        bb += (torque[p] * st.invInertia[p]).squaredNorm();
+    }
+    State::Fire& f = st.fire;
+    if (power > 0.0) {
+        const double a = f.mixing;
+        const double cv = aa > 0.0 ? std::sqrt(vv / aa) : 0.0;
+        const double cw = bb > 0.0 ? std::sqrt(ww / bb) : 0.0;
+        for (std::size_t p = 0; p < n; ++p) {
+            if (st.invMass[p] == 0.0) continue;
+            vel[p] = (1.0 - a) * vel[p] + (a * cv * st.invMass[p]) * force[p];
+            omg[p] = (1.0 - a) * omg[p] + (a * cw * st.invInertia[p]) * torque[p];
+        }
+        if (++f.downhillSteps > kFireDelaySteps) f.mixing *= kFireMixingDecay;
+    } else {
+        for (std::size_t p = 0; p < n; ++p) {
+            if (st.invMass[p] == 0.0) continue;
+            vel[p].setZero();
+            omg[p].setZero();
+        }
+        f.mixing = kFireMixingStart;
+        f.downhillSteps = 0;
+    }
+}
+
+}  // namespace
+
+void resetFire(State& st) {
+    st.fire.mixing = kFireMixingStart;
+    st.fire.downhillSteps = 0;
+}
+
+void leapfrog(State& st, ParticleStore& ps, const IntegratorSettings& is) {
+    double alpha = is.localDamping;
+    if (is.damping == Damping::Fire) {
+        fireUpdate(st, ps);
+        alpha = 0.0;
+    }
     const std::size_t n = ps.size();
     const double dt = st.dt;
     auto& pos = ps.position();

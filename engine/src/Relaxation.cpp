@@ -1,6 +1,7 @@
 /// Quasi-static relaxation: cycles until the unbalanced-force ratio (and the servo force) is
 /// met, and the aggregate diagnostics it is judged on.
 
+#include "Effects.hpp"
 #include "Log.hpp"
 #include "QuasiStaticSolver.hpp"
 #include "SimulationState.hpp"
@@ -127,6 +128,7 @@ RelaxResult Simulation::relaxDamped(const RelaxSettings& s) {
     };
     RelaxResult r;
     const std::size_t failuresBefore = m_failures.size();
+    detail::resetFire(*m_state);
     long cycles = 0;
     for (;;) {
         double ratio = 0.0;

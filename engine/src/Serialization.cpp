@@ -26,7 +26,7 @@ namespace detail {
 namespace {
 
 constexpr std::uint64_t kMagic = 0x5453444d45474141ull;  // "AAGEMDST" read little-endian
-constexpr std::uint64_t kVersion = 2;
+constexpr std::uint64_t kVersion = 3;
 constexpr std::uint64_t kEndTag = 0x444e45ull;  // "END"
 
 void writeMaterial(BinaryWriter& w, const ContactMaterial& m) {
@@ -64,6 +64,9 @@ struct StateIo {
         w.f64(is.dt);
         w.boolean(is.densityScaling);
         w.f64(is.localDamping);
+        w.u64(static_cast<std::uint64_t>(is.damping));
+        w.f64(sim.m_state->fire.mixing);
+        w.i64(sim.m_state->fire.downhillSteps);
         w.f64(is.massSafety);
         w.f64(is.skinFraction);
         w.i64(is.threads);
@@ -210,6 +213,12 @@ struct StateIo {
         is.dt = r.f64();
         is.densityScaling = r.boolean();
         is.localDamping = r.f64();
+        const std::uint64_t damping = r.u64();
+        if (damping > static_cast<std::uint64_t>(Damping::Fire))
+            throw ParameterError("checkpoint: unknown damping " + std::to_string(damping));
+        is.damping = static_cast<Damping>(damping);
+        const double fireMixing = r.f64();
+        const long fireDownhill = static_cast<long>(r.i64());
         is.massSafety = r.f64();
         is.skinFraction = r.f64();
         is.threads = static_cast<int>(r.i64());
@@ -285,6 +294,8 @@ struct StateIo {
         }
 
         State& st = *sim.m_state;
+        st.fire.mixing = fireMixing;
+        st.fire.downhillSteps = fireDownhill;
         st.setUp = r.boolean();
         st.dt = r.f64();
         st.activeBonds = r.vector<BondIndex>();

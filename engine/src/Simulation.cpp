@@ -451,7 +451,7 @@ void Simulation::cycle() {
     State& st = *m_state;
     if (!st.forcesCurrent) computeForces();
     if (st.servo) detail::updateServo(st, m_integrator);
-    detail::leapfrog(st, m_particles, m_integrator.localDamping);
+    detail::leapfrog(st, m_particles, m_integrator);
     // Deformation increments from the motion just made (P&C 2004 incremental shear, twist and
     // bending; contact shear with Coulomb slip).
     detail::applyDeformationIncrements(st, m_particles, m_bonds.get(), st.dt);

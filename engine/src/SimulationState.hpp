@@ -176,7 +176,13 @@ struct State {
     std::optional<LateralPressure> lateral;
     std::vector<ParticleIndex> lateralCarrier;
     std::vector<double> lateralCarrierMagnitude;  // N per carrier (towards the axis)
-    double lateralArea = 0.0;                // m^2, summed
+    double lateralArea = 0.0;                     // m^2, summed
+
+    // FIRE (only with Damping::Fire; reset at the start of every relaxation).
+    struct Fire {
+        double mixing = 0.1;     // alpha: weight of the force direction in the velocity
+        long downhillSteps = 0;  // consecutive steps with F . v > 0
+    } fire;
 
     // Integration.
     std::vector<double> invMass, invInertia;  // scaled (or physical) inverses; 0 = fixed

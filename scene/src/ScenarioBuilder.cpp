@@ -134,8 +134,8 @@ BuiltScene buildScene(const ScenarioSpec& s) {
     // Fixed base (the grain below the contact region, or the half-grain's symmetry plane) and
     // the servo platen on top, each with its own friction.
     ContactMaterial baseMaterial = cm;
-    baseMaterial.friction = s.base.friction.value_or(
-        s.geometry.shape == Shape::Hemisphere ? 0.0 : contacts.friction);
+    baseMaterial.friction =
+        s.base.friction.value_or(s.geometry.shape == Shape::Hemisphere ? 0.0 : contacts.friction);
     ContactMaterial platenMaterial = cm;
     platenMaterial.friction = s.platen.friction.value_or(contacts.friction);
     Wall base;
@@ -170,6 +170,7 @@ BuiltScene buildScene(const ScenarioSpec& s) {
     sim.enableServo(servo);
     IntegratorSettings is;
     is.threads = s.threads;
+    is.damping = s.damping;
     sim.setIntegrator(is);
     sim.setup();
     rep.lateralArea = sim.lateralArea();

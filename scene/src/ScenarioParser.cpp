@@ -243,7 +243,7 @@ void parsePlaten(TableReader& r, PlatenSpec& p) {
     r.rejectUnknown();
 }
 
-void parseRelax(TableReader& r, engine::RelaxSettings& s) {
+void parseRelax(TableReader& r, engine::RelaxSettings& s, engine::Damping& damping) {
     s.ratio = r.inRange("ratio", s.ratio, 0.0, 1.0, true, true);
     s.maxCycles = r.integer("max_cycles", s.maxCycles, 1, 100'000'000);
     s.checkInterval = r.integer("check_interval", 50, 1, 100'000);
@@ -252,6 +252,8 @@ void parseRelax(TableReader& r, engine::RelaxSettings& s) {
     s.method = r.text("method", "damped", {"damped", "implicit"}) == "implicit"
                    ? engine::EquilibriumMethod::Implicit
                    : engine::EquilibriumMethod::DampedRelaxation;
+    damping = r.text("damping", "local", {"local", "fire"}) == "fire" ? engine::Damping::Fire
+                                                                      : engine::Damping::Local;
     r.rejectUnknown();
 }
 
@@ -419,7 +421,7 @@ ScenarioSpec parseScenarioText(std::string_view text, const std::filesystem::pat
     }
     spec.relax.checkInterval = 50;
     section(
-        "relax", [&](TableReader& r) { parseRelax(r, spec.relax); }, false);
+        "relax", [&](TableReader& r) { parseRelax(r, spec.relax, spec.damping); }, false);
     corrosion::CorrosionLaw law;
     if (section(
             "corrosion", [&](TableReader& r) { parseCorrosion(r, law); }, false))

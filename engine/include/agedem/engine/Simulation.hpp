@@ -31,6 +31,12 @@ class QuasiStaticSolver;  // implicit equilibrium (engine/src/QuasiStaticSolver.
 struct StateIo;           // checkpoint serialization (engine/src/Serialization.cpp)
 }  // namespace detail
 
+/// How damped relaxation takes the kinetic energy out (docs/physics.md, "Damping").
+enum class Damping : std::uint8_t {
+    Local,  ///< Cundall local damping per degree of freedom (PFC's default)
+    Fire    ///< FIRE (Bitzek et al. 2006): inertial descent, velocities zeroed when going uphill
+};
+
 struct IntegratorSettings {
     /// Step, s (pseudo-time when densityScaling). 0 = 1.0 with density scaling, else
     /// 0.2 x the critical step estimated from the physical masses.
@@ -40,6 +46,9 @@ struct IntegratorSettings {
     bool densityScaling = true;
     /// Cundall local damping coefficient alpha in [0, 1): F_d = -alpha |F| sign(v) per dof.
     double localDamping = 0.7;
+    /// Local damping (localDamping) or FIRE, whose constants are fixed (docs/physics.md,
+    /// "Damping"). The servo platen keeps its own local damping either way.
+    Damping damping = Damping::Local;
     /// Scaled mass = massSafety x (summed stiffness) x dt^2 (>= 1 keeps omega dt <= sqrt 2).
     double massSafety = 1.0;
     /// Verlet skin for neighbour lists, as a fraction of the mean particle radius (> 0).

@@ -27,11 +27,11 @@ enum class Shape : std::uint8_t { Cylinder, Box, Hemisphere };
 /// 1/E* = (1 - nu1^2)/E1 + (1 - nu2^2)/E2, F the platen force. Defaults: paper Table 4 (sand
 /// 70 GPa / 0.17, steel plate 200 GPa / 0.3) and the 0.4 mm grain radius of Table 2.
 struct HertzSpec {
-    double grainRadius = 0.4e-3;          ///< R, m
-    double grainYoungsModulus = 70e9;     ///< E1, Pa
-    double grainPoisson = 0.17;           ///< nu1
-    double platenYoungsModulus = 200e9;   ///< E2, Pa
-    double platenPoisson = 0.3;           ///< nu2
+    double grainRadius = 0.4e-3;         ///< R, m
+    double grainYoungsModulus = 70e9;    ///< E1, Pa
+    double grainPoisson = 0.17;          ///< nu1
+    double platenYoungsModulus = 200e9;  ///< E2, Pa
+    double platenPoisson = 0.3;          ///< nu2
 };
 
 /// Hertz contact radius (m) for force F (N) with h (paper Eq. 2).
@@ -133,6 +133,8 @@ struct ScenarioSpec {
     BaseSpec base;
     std::optional<LateralSpec> lateral;  ///< absent: the side is free
     engine::RelaxSettings relax;
+    /// [relax] damping: how damped relaxation removes kinetic energy ("local" or "fire").
+    engine::Damping damping = engine::Damping::Local;
     std::optional<corrosion::CorrosionLaw> corrosion;  ///< absent: no time evolution at all
     corrosion::ClockSettings clock;
     OutputSpec output;
