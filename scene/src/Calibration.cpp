@@ -234,7 +234,8 @@ CalibrationSpec parseCalibrationText(const std::string& text, const fs::path& fi
         std::vector<std::pair<std::string, const toml::node*>> leaves;
         detail::flatten(*set, "", leaves);
         for (const auto& [key, node] : leaves) {
-            if (kOwnedKeys.count(key))
+            // On tests beta1 is each scene's (no time shift), so `set` may give it.
+            if (kOwnedKeys.count(key) && !(tests && key == "corrosion.beta1"))
                 top.fail("set." + key, "is set by the calibration for every run");
             s.set.push_back({key, detail::overrideValue(*node, file, "set." + key)});
         }
