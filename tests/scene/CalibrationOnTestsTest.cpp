@@ -118,6 +118,11 @@ TEST_F(CalibrationOnTests, TiedKeysFollowTheParameterIntoTheFittedComponentOnly)
     // The trial runs at the test's own times; the half-grain keeps its own strengths.
     EXPECT_EQ(c.clock.endTime, 1728000.0);
     EXPECT_EQ(s.fixedComponent(1).bonds.tensileStrength, 750e6);
+    // On tests beta1 is no time shift: `set` may give it to the fitted component's trials.
+    const CalibrationSpec withBeta1 =
+        onTests(s_dir, "set = { \"corrosion.beta1\" = 3e-14 }\n" + std::string(kStrengthParameter));
+    EXPECT_EQ(withBeta1.trialComponent(0, kSeed, {7e9}).corrosion->beta1, 3e-14);
+    EXPECT_NE(withBeta1.fixedComponent(0).corrosion->beta1, 3e-14);
 }
 
 TEST_F(CalibrationOnTests, RecoversTheContactStrengthFromTwoTestsWithOneHalfGrainRun) {
