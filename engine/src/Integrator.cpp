@@ -13,7 +13,6 @@ namespace {
 
 // FIRE constants (Bitzek et al. 2006, their recommended values). The step itself is not
 // adapted: density scaling already sets dt at the stability limit of every particle.
-constexpr double kFireMixingStart = 0.1;
 constexpr double kFireMixingDecay = 0.99;
 constexpr long kFireDelaySteps = 5;
 
@@ -54,16 +53,14 @@ void fireUpdate(State& st, ParticleStore& ps) {
             vel[p].setZero();
             omg[p].setZero();
         }
-        f.mixing = kFireMixingStart;
-        f.downhillSteps = 0;
+        f = State::Fire{};
     }
 }
 
 }  // namespace
 
 void resetFire(State& st) {
-    st.fire.mixing = kFireMixingStart;
-    st.fire.downhillSteps = 0;
+    st.fire = State::Fire{};
 }
 
 void leapfrog(State& st, ParticleStore& ps, const IntegratorSettings& is) {

@@ -178,10 +178,12 @@ struct State {
     std::vector<double> lateralCarrierMagnitude;  // N per carrier (towards the axis)
     double lateralArea = 0.0;                     // m^2, summed
 
-    // FIRE (only with Damping::Fire; reset at the start of every relaxation).
+    // FIRE (only with Damping::Fire; reset at the start of every relaxation). Bitzek et al.
+    // 2006's recommended start of the mixing.
+    static constexpr double kFireMixingStart = 0.1;
     struct Fire {
-        double mixing = 0.1;     // alpha: weight of the force direction in the velocity
-        long downhillSteps = 0;  // consecutive steps with F . v > 0
+        double mixing = kFireMixingStart;  // alpha: weight of the force direction in the velocity
+        long downhillSteps = 0;            // consecutive steps with F . v > 0
     } fire;
 
     // Integration.

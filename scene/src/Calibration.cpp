@@ -154,9 +154,10 @@ ScenarioSpec CalibrationSpec::trialComponent(std::size_t k, std::uint64_t seed,
                               {});
 }
 
-ScenarioSpec CalibrationSpec::fixedComponent(std::size_t k) const {
-    const CalibrationTarget& t = targets.at(k);
-    return fittedComponent == GrainComponent::Contact ? t.test.halfGrain : t.test.contact;
+const ScenarioSpec& CalibrationSpec::fixedComponent(std::size_t k) const {
+    return targets.at(k).test.component(fittedComponent == GrainComponent::Contact
+                                            ? GrainComponent::HalfGrain
+                                            : GrainComponent::Contact);
 }
 
 CalibrationSpec parseCalibrationText(const std::string& text, const fs::path& file) {
@@ -198,8 +199,7 @@ CalibrationSpec parseCalibrationText(const std::string& text, const fs::path& fi
             s.targets.push_back(std::move(t));
         }
         if (s.targets.empty()) top.fail("tests", "must list at least one grain test");
-        baseSpec = s.fittedComponent == GrainComponent::Contact ? s.targets[0].test.contact
-                                                                : s.targets[0].test.halfGrain;
+        baseSpec = s.targets[0].test.component(s.fittedComponent);
     } else {
         s.base = readSceneSource(detail::besideFile(file, *scene));
         baseSpec = parseScenarioText(s.base.text, s.base.file);
@@ -512,7 +512,7 @@ struct FitState {
                 // of its convergence.
                 double sum = 0.0;
                 for (std::size_t k = 0; k < samples.size(); ++k) {
-                    const double j = targetObjective(k, samples[k]);
+                    const double j = targetObjective(targetResiduals(k, samples[k]), k);
                     sum += j * j;
                 }
                 e.objective = std::sqrt(sum / static_cast<double>(samples.size()));
@@ -552,16 +552,23 @@ struct FitState {
         return e.objective;
     }
 
-    /// Test k's objective for a run of its fitted component.
-    double targetObjective(std::size_t k,
-                           const std::vector<corrosion::ConvergenceSample>& run) const {
+    /// Test k's grain model minus its measurement at the measured times, for a run of its
+    /// fitted component (m).
+    std::vector<double> targetResiduals(
+        std::size_t k, const std::vector<corrosion::ConvergenceSample>& run) const {
         const Curve& m = spec->targets[k].measured;
+        std::vector<double> r;
+        for (std::size_t i = 0; i < m.time.size(); ++i)
+            r.push_back(grainAt(run, fixed->samples.at(k), m.time[i]) - m.convergence[i]);
+        return r;
+    }
+
+    /// Test k's objective: the RMS of its residuals over max |measured|.
+    double targetObjective(const std::vector<double>& residuals, std::size_t k) const {
         double sum = 0.0;
-        for (std::size_t i = 0; i < m.time.size(); ++i) {
-            const double d = grainAt(run, fixed->samples.at(k), m.time[i]) - m.convergence[i];
-            sum += d * d;
-        }
-        return std::sqrt(sum / static_cast<double>(m.time.size())) / peakOf(m);
+        for (double d : residuals) sum += d * d;
+        return std::sqrt(sum / static_cast<double>(residuals.size())) /
+               peakOf(spec->targets[k].measured);
     }
 };
 
@@ -623,12 +630,9 @@ SeedFit fitSeed(const CalibrationSpec& spec, std::uint64_t seed, int threads,
         for (std::size_t k = 0; k < spec.targets.size(); ++k) {
             TargetFit t;
             t.name = spec.targets[k].name;
-            t.objective = st.targetObjective(k, st.bestSamples[k]);
+            t.residuals = st.targetResiduals(k, st.bestSamples[k]);
+            t.objective = st.targetObjective(t.residuals, k);
             t.fitted = grainCurve(st.bestSamples[k], fixed.samples[k]);
-            const Curve& m = spec.targets[k].measured;
-            for (std::size_t i = 0; i < m.time.size(); ++i)
-                t.residuals.push_back(grainAt(st.bestSamples[k], fixed.samples[k], m.time[i]) -
-                                      m.convergence[i]);
             fit.targets.push_back(std::move(t));
         }
         return fit;
@@ -662,9 +666,9 @@ FixedCurves runFixedComponents(const CalibrationSpec& spec, int threads, const f
     std::vector<std::size_t> owner(spec.targets.size());
     for (std::size_t k = 0; k < spec.targets.size(); ++k) {
         owner[k] = k;
-        const ScenarioSpec a = spec.fixedComponent(k);
+        const ScenarioSpec& a = spec.fixedComponent(k);
         for (std::size_t j = 0; j < k; ++j) {
-            const ScenarioSpec b = spec.fixedComponent(j);
+            const ScenarioSpec& b = spec.fixedComponent(j);
             if (owner[j] == j && fs::absolute(a.file) == fs::absolute(b.file) &&
                 a.clock.outputTimes == b.clock.outputTimes && a.clock.endTime == b.clock.endTime) {
                 owner[k] = j;

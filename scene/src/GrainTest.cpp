@@ -49,6 +49,13 @@ void applySettings(ScenarioSpec& s, const GrainTestSettings& o, const fs::path& 
     }
 }
 
+/// A grain-test component creeps: it needs the corrosion law.
+void requireCorrosion(const ScenarioSpec& s) {
+    if (!s.corrosion)
+        throw ScenarioError(s.file.string() +
+                            ": corrosion: a grain-test component needs [corrosion] (its creep)");
+}
+
 std::vector<corrosion::ConvergenceSample> readConvergenceCsv(const fs::path& path) {
     std::ifstream in(path);
     if (!in) throw ScenarioError(path.string() + ": cannot open component output");
@@ -184,11 +191,8 @@ GrainTestSpec parseGrainTestText(const std::string& text, const fs::path& file) 
     top.rejectUnknown();
     g.halfGrain = parseScenarioFile(g.halfGrainFile);
     g.contact = parseScenarioFile(g.contactFile);
-    for (const ScenarioSpec* s : {&g.halfGrain, &g.contact})
-        if (!s->corrosion)
-            throw ScenarioError(
-                s->file.string() +
-                ": corrosion: a grain-test component needs [corrosion] (its creep)");
+    requireCorrosion(g.halfGrain);
+    requireCorrosion(g.contact);
     applySettings(g.halfGrain, o, g.outDir / "halfgrain");
     applySettings(g.contact, o, g.outDir / "contact");
     if (g.halfGrain.clock.outputTimes != g.contact.clock.outputTimes ||
@@ -205,9 +209,7 @@ ScenarioSpec grainTestComponent(const GrainTestSpec& test, GrainComponent which,
     const fs::path& file =
         which == GrainComponent::HalfGrain ? test.halfGrainFile : test.contactFile;
     ScenarioSpec s = sceneWithOverrides(readSceneSource(file), overrides, context);
-    if (!s.corrosion)
-        throw ScenarioError(s.file.string() +
-                            ": corrosion: a grain-test component needs [corrosion] (its creep)");
+    requireCorrosion(s);
     applySettings(s, test.settings, outDir);
     return s;
 }

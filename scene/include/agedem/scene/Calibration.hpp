@@ -128,7 +128,7 @@ struct CalibrationSpec {
     ScenarioSpec trialComponent(std::size_t k, std::uint64_t seed,
                                 const std::vector<double>& values) const;
     /// On tests: the other component of target k as it runs once for the whole calibration.
-    ScenarioSpec fixedComponent(std::size_t k) const;
+    const ScenarioSpec& fixedComponent(std::size_t k) const;
     bool onTests() const { return !targets.empty(); }
 };
 

@@ -56,6 +56,10 @@ struct GrainTestSpec {
     std::vector<MeasuredPoint> measured;
     GrainTestSettings settings;
     std::string text;  ///< the test file's text (kept with the outputs for `agedem resume`)
+
+    const ScenarioSpec& component(GrainComponent which) const {
+        return which == GrainComponent::HalfGrain ? halfGrain : contact;
+    }
 };
 
 /// True when the TOML file at path is a grain test (it has a [components] table). Throws
