@@ -340,6 +340,10 @@ CalibrationSpec parseCalibrationText(const std::string& text, const fs::path& fi
         if (!s.onTests()) s.trialScene(s.seeds.front(), *v);
         for (std::size_t k = 0; k < s.targets.size(); ++k) s.trialComponent(k, s.seeds.front(), *v);
     }
+    // On tests the reported beta1 is the one the trials run with (after `set`): the first test's.
+    if (s.onTests())
+        s.beta1Min = s.beta1Max = s.beta1Reference =
+            s.trialComponent(0, s.seeds.front(), start).corrosion->beta1;
     return s;
 }
 

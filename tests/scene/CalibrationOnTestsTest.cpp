@@ -122,6 +122,7 @@ TEST_F(CalibrationOnTests, TiedKeysFollowTheParameterIntoTheFittedComponentOnly)
     const CalibrationSpec withBeta1 =
         onTests(s_dir, "set = { \"corrosion.beta1\" = 3e-14 }\n" + std::string(kStrengthParameter));
     EXPECT_EQ(withBeta1.trialComponent(0, kSeed, {7e9}).corrosion->beta1, 3e-14);
+    EXPECT_EQ(withBeta1.beta1Reference, 3e-14);  // what the fit reports is what the trials ran
     EXPECT_NE(withBeta1.fixedComponent(0).corrosion->beta1, 3e-14);
 }
 
