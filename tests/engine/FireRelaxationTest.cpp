@@ -55,8 +55,8 @@ BondIndex mostLoadedBond(const Simulation& sim) {
 TEST(FireRelaxation, FindsTheSameUniqueEquilibriumAsLocalDamping) {
     // Load application from rest both ways: the same platen compression, to the path-dependent
     // part (shear and moments are stored incrementally, so the block's free rigid motion on
-    // frictionless platens, which the two paths take differently, leaves a part of about 1e-5
-    // in the compression and 1e-3 of the largest bond stress).
+    // frictionless platens, which the two paths take differently, leaves a part of about 6e-6
+    // in the compression, bounded here at 5x that, and 1e-3 of the largest bond stress).
     Simulation local = frictionlessBlock(Damping::Local);
     Simulation fire = frictionlessBlock(Damping::Fire);
     const double lid0 = local.wall(1).point.z();
@@ -64,7 +64,7 @@ TEST(FireRelaxation, FindsTheSameUniqueEquilibriumAsLocalDamping) {
     ASSERT_TRUE(l0.converged && f0.converged) << l0.message << " / " << f0.message;
     const double compressionL = lid0 - local.wall(1).point.z();
     const double compressionF = lid0 - fire.wall(1).point.z();
-    EXPECT_NEAR(compressionF, compressionL, 1e-4 * compressionL);
+    EXPECT_NEAR(compressionF, compressionL, 3e-5 * compressionL);
     // The response to the most loaded bond's failure from one equilibrium, both ways: the
     // platen move and every bond stress agree to a small fraction of the response.
     const BondIndex worst = mostLoadedBond(local);
