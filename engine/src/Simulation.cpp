@@ -150,7 +150,8 @@ double Simulation::wallForce(std::size_t w) const {
 
 std::size_t Simulation::wallContactCount(std::size_t w) const {
     const auto& nf = m_state->walls.at(w).normalForce;
-    return static_cast<std::size_t>(std::count_if(nf.begin(), nf.end(), [](double f) { return f > 0.0; }));
+    return static_cast<std::size_t>(
+        std::count_if(nf.begin(), nf.end(), [](double f) { return f > 0.0; }));
 }
 
 void Simulation::enableServo(const ServoSettings& s) {
@@ -184,8 +185,8 @@ void Simulation::enableLateralPressure(const LateralPressure& lateral) {
     requirePositive("lateral.radius", lateral.radius);
     requireFinite("lateral.pressure", lateral.pressure);
     if (!(lateral.shellDepth >= 0.0))
-        throw ParameterError(rejection("lateral.shellDepth", "must be >= 0 (m)",
-                                       lateral.shellDepth));
+        throw ParameterError(
+            rejection("lateral.shellDepth", "must be >= 0 (m)", lateral.shellDepth));
     m_state->lateral = lateral;
     m_state->setUp = false;
 }
@@ -208,8 +209,8 @@ std::vector<std::pair<ParticleIndex, Vec3>> Simulation::lateralLoads() const {
         const Vec3 q(pos[p].x() - st.lateral->axisPoint.x(), pos[p].y() - st.lateral->axisPoint.y(),
                      0.0);
         const double rho = q.norm();
-        out.emplace_back(p, rho > 0.0 ? Vec3(-(st.lateralCarrierMagnitude[k] / rho) * q)
-                                      : Vec3(Vec3::Zero()));
+        out.emplace_back(
+            p, rho > 0.0 ? Vec3(-(st.lateralCarrierMagnitude[k] / rho) * q) : Vec3(Vec3::Zero()));
     }
     return out;
 }
