@@ -12,7 +12,7 @@ namespace agedem::corrosion {
 namespace {
 
 constexpr std::uint64_t kMagic = 0x4b434f4c434d4741ull;  // "AGMCLOCK" read little-endian
-constexpr std::uint64_t kVersion = 2;
+constexpr std::uint64_t kVersion = 3;
 constexpr std::uint64_t kModelsTag = 0x534c45444f4dull;  // "MODELS"
 constexpr std::uint64_t kEndTag = 0x444e45ull;           // "END"
 
@@ -58,6 +58,9 @@ void writeReport(BinaryWriter& w, const ClockReport& rep) {
     w.f64(rep.relaxSeconds);
     w.f64(rep.corrosionSeconds);
     w.i64(rep.steps);
+    w.u64(rep.relaxationsAfterFailure);
+    w.u64(rep.relaxationsAtTrigger);
+    w.u64(rep.relaxationsAtOutput);
     w.i64(rep.integrator.steps);
     w.i64(rep.integrator.rhsEvals);
     w.i64(rep.integrator.rootEvals);
@@ -90,6 +93,9 @@ ClockReport readReport(BinaryReader& r) {
     rep.relaxSeconds = r.f64();
     rep.corrosionSeconds = r.f64();
     rep.steps = r.i64();
+    rep.relaxationsAfterFailure = r.u64();
+    rep.relaxationsAtTrigger = r.u64();
+    rep.relaxationsAtOutput = r.u64();
     rep.integrator.steps = r.i64();
     rep.integrator.rhsEvals = r.i64();
     rep.integrator.rootEvals = r.i64();

@@ -132,6 +132,17 @@ void runEventClock(ClockRun& run) {
             recordPredicted(run, res.time, models, integrator.diameters());
             continue;
         }
+        switch (res.status) {
+            case AdvanceStatus::Failure:
+                ++run.report.relaxationsAfterFailure;
+                break;
+            case AdvanceStatus::Reequilibrate:
+                ++run.report.relaxationsAtTrigger;
+                break;
+            default:
+                ++run.report.relaxationsAtOutput;
+                break;
+        }
         if (!run.relax()) {
             finish();
             return;

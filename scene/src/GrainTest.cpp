@@ -406,6 +406,7 @@ void writeGrainTestOutputs(const GrainTestSpec& spec, const GrainTestResult& res
         e["failures_by_cause"] = c.value("failures_by_cause", nlohmann::json::object());
         e["failures_total"] = c.value("failures_total", 0);
         e["relaxations"] = c.value("relaxations", 0);
+        e["relaxations_by_cause"] = c.value("relaxations_by_cause", nlohmann::json::object());
         e["relax_cycles"] = c.value("relax_cycles", 0);
         e["clock_wall_s"] = c.value("clock_wall_s", 0.0);
         e["packing_s"] = c.value("packing_s", 0.0);

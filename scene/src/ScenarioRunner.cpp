@@ -58,9 +58,7 @@ nlohmann::json settingsJson(const ScenarioSpec& spec) {
     return s;
 }
 
-namespace {
-
-}  // namespace
+namespace {}  // namespace
 
 RunResult runScene(const ScenarioSpec& spec) {
     BuiltScene scene = buildScene(spec);
@@ -177,6 +175,10 @@ void writeRunOutputs(const ScenarioSpec& spec, const RunResult& run, const fs::p
     j["failures_load_application"] = run.clock.loadApplicationFailures;
     j["failures_by_cause"] = causes;
     j["relaxations"] = run.clock.relaxations;
+    if (spec.corrosion && spec.clock.kind == corrosion::ClockKind::Event)
+        j["relaxations_by_cause"] = {{"failure", run.clock.relaxationsAfterFailure},
+                                     {"trigger", run.clock.relaxationsAtTrigger},
+                                     {"output", run.clock.relaxationsAtOutput}};
     j["relax_cycles"] = run.clock.relaxCycles;
     j["relax_wall_s"] = run.clock.relaxSeconds;
     j["corrosion_wall_s"] = run.clock.corrosionSeconds;

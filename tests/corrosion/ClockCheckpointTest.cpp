@@ -52,6 +52,9 @@ void expectSameRun(const Run& a, const Run& b) {
     EXPECT_EQ(a.report.failures, b.report.failures);
     EXPECT_EQ(a.report.loadApplicationFailures, b.report.loadApplicationFailures);
     EXPECT_EQ(a.report.relaxations, b.report.relaxations);
+    EXPECT_EQ(a.report.relaxationsAfterFailure, b.report.relaxationsAfterFailure);
+    EXPECT_EQ(a.report.relaxationsAtTrigger, b.report.relaxationsAtTrigger);
+    EXPECT_EQ(a.report.relaxationsAtOutput, b.report.relaxationsAtOutput);
     EXPECT_EQ(a.report.relaxCycles, b.report.relaxCycles);
     EXPECT_EQ(a.report.steps, b.report.steps);
     EXPECT_EQ(a.report.worstServoError, b.report.worstServoError);

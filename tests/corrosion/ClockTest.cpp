@@ -61,6 +61,27 @@ TEST(Clock, EventClockConvergesMonotonicallyAndBreaksBonds) {
         r.relaxations, r.relaxCycles, r.failures, r.samples.back().convergence, r.wallSeconds);
 }
 
+/// Every event-clock relaxation is charged to what called it: with the trigger off only
+/// failures and outputs relax, one per output time, and the causes add up to the total.
+TEST(Clock, RelaxationsAreChargedToTheirCause) {
+    ClockScene c;
+    c.settings = test::eventSettings(0.0);  // eps 0: no re-equilibration trigger
+    const ClockReport off = c.run();
+    ASSERT_TRUE(off.completed) << off.message;
+    EXPECT_EQ(off.relaxationsAtTrigger, 0u);
+    EXPECT_EQ(off.relaxationsAtOutput, c.settings.outputTimes.size());
+    EXPECT_GT(off.relaxationsAfterFailure, 0u);
+    EXPECT_EQ(off.relaxationsAfterFailure + off.relaxationsAtOutput, off.relaxations);
+    c.settings = test::eventSettings(0.03);  // a tight trigger adds trigger relaxations
+    const ClockReport tight = c.run();
+    ASSERT_TRUE(tight.completed) << tight.message;
+    EXPECT_GT(tight.relaxationsAtTrigger, 0u);
+    EXPECT_EQ(tight.relaxationsAtOutput, c.settings.outputTimes.size());
+    EXPECT_EQ(
+        tight.relaxationsAfterFailure + tight.relaxationsAtTrigger + tight.relaxationsAtOutput,
+        tight.relaxations);
+}
+
 TEST(Clock, SteppedClockFixedStepRuns) {
     Case c;
     c.settings.kind = ClockKind::Stepped;

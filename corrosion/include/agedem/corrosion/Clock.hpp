@@ -38,9 +38,9 @@
 
 namespace agedem::corrosion {
 
-struct ClockProgress;     // below: what the progress callback receives
-struct ClockResumeState;  // below: the loop state a checkpoint holds
-struct ConvergenceSample; // below: one output sample
+struct ClockProgress;      // below: what the progress callback receives
+struct ClockResumeState;   // below: the loop state a checkpoint holds
+struct ConvergenceSample;  // below: one output sample
 
 enum class ClockKind : std::uint8_t { Stepped, Event };
 /// How bond stresses evolve between equilibria (BondLoadModel.hpp, LoadRedistribution.hpp).
@@ -99,8 +99,8 @@ struct ClockSettings {
     /// left the measured range stops there instead of simulating the rest of the shift range
     /// (docs/calibration.md, "Stopping a trial"). 0 = never.
     double stopConvergence = 0.0;
-    SteppedClockSettings stepped;     ///< validated when kind == Stepped
-    EventClockSettings event;         ///< validated when kind == Event
+    SteppedClockSettings stepped;  ///< validated when kind == Stepped
+    EventClockSettings event;      ///< validated when kind == Event
     /// Called at every clean point of the loop (after each accepted equilibrium); the library
     /// never prints, app/ turns this into a progress line (empty = none).
     std::function<void(const ClockProgress&)> progress;
@@ -153,13 +153,19 @@ struct ClockReport {
     /// s of wall time advancing the diameters: CVODE (event) or the corrosion steps (stepped),
     /// including the per-step stress evaluations and the load-model refills.
     double corrosionSeconds = 0.0;
-    long steps = 0;              ///< stepped: corrosion steps; event: advance() calls
+    long steps = 0;  ///< stepped: corrosion steps; event: advance() calls
+    /// event: what called each relaxation, so that a run shows where its cost goes (they sum
+    /// to `relaxations`): a failure, the eps re-equilibration trigger, or an output time (the
+    /// end included). The stepped clock relaxes once per step and leaves these at 0.
+    std::size_t relaxationsAfterFailure = 0;
+    std::size_t relaxationsAtTrigger = 0;
+    std::size_t relaxationsAtOutput = 0;
     IntegratorStats integrator;  ///< event clock only
     bool completed = false;      ///< reached endTime (or quiescent with all samples written)
     /// Ended by ClockSettings::stopConvergence (then also completed, with the last sample at
     /// the stop time rather than at an output time).
     bool stoppedAtConvergence = false;
-    std::string message;         ///< why it stopped
+    std::string message;  ///< why it stopped
 };
 
 /// What the progress callback receives (ClockSettings::progress).
