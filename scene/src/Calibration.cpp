@@ -308,6 +308,10 @@ CalibrationSpec parseCalibrationText(const std::string& text, const fs::path& fi
                     p.tied.emplace_back(tiedKey, *factor);
                 }
             }
+            p.values = r.numbers("values");
+            for (const double v : p.values)
+                if (!(v >= p.min && v <= p.max))
+                    r.fail("values", "every value must be in [min, max]");
             r.rejectUnknown();
             s.parameters.push_back(p);
         }
@@ -317,9 +321,10 @@ CalibrationSpec parseCalibrationText(const std::string& text, const fs::path& fi
 
     if (const toml::table* opt = top.table("optimizer")) {
         detail::Keys r(*opt, "optimizer", file);
-        s.method = r.text("method", "bobyqa", {"bobyqa", "nelder-mead"}) == "nelder-mead"
-                       ? OptimizerMethod::NelderMead
-                       : OptimizerMethod::Bobyqa;
+        const std::string method = r.text("method", "bobyqa", {"bobyqa", "nelder-mead", "grid"});
+        s.method = method == "nelder-mead" ? OptimizerMethod::NelderMead
+                   : method == "grid"      ? OptimizerMethod::Grid
+                                           : OptimizerMethod::Bobyqa;
         s.maxEvaluations =
             static_cast<int>(r.integer("max_evaluations", s.maxEvaluations, 1, 100000));
         s.tolerance = r.number("tolerance", s.tolerance);
@@ -327,6 +332,14 @@ CalibrationSpec parseCalibrationText(const std::string& text, const fs::path& fi
         r.rejectUnknown();
     }
     top.rejectUnknown();
+    for (std::size_t k = 0; k < s.parameters.size(); ++k) {
+        const std::string where = "parameter[" + std::to_string(k) + "].values";
+        const bool grid = s.method == OptimizerMethod::Grid;
+        if (grid && s.parameters[k].values.empty())
+            top.fail(where, "missing: method = \"grid\" runs every listed value");
+        if (!grid && !s.parameters[k].values.empty())
+            top.fail(where, "only with [optimizer] method = \"grid\"");
+    }
 
     // Every parameter at its bounds and start through the scenario parser now, so that a key the
     // scene does not know or a bound it rejects fails before any run.
@@ -601,6 +614,25 @@ SeedFit fitSeed(const CalibrationSpec& spec, std::uint64_t seed, int threads,
     if (n == 0) {
         st.evaluate({});
         st.fit.result = "beta1 only: one run";
+    } else if (spec.method == OptimizerMethod::Grid) {
+        // Every combination, the first parameter varying slowest; the best run is kept by
+        // evaluate() as with an optimiser.
+        std::vector<std::size_t> index(n, 0);
+        std::size_t points = 0;
+        for (bool more = true; more; ++points) {
+            std::vector<double> values(n);
+            for (unsigned k = 0; k < n; ++k) values[k] = spec.parameters[k].values[index[k]];
+            st.evaluate(values);
+            more = false;
+            for (unsigned k = n; k-- > 0;) {
+                if (++index[k] < spec.parameters[k].values.size()) {
+                    more = true;
+                    break;
+                }
+                index[k] = 0;
+            }
+        }
+        st.fit.result = "grid: " + std::to_string(points) + " points";
     } else {
         // The optimiser works on the unit cube (each parameter's range, or log range, mapped to
         // [0, 1]) so that one tolerance and one initial step fit every parameter.
@@ -824,7 +856,9 @@ void writeCalibrationOutputs(const CalibrationSpec& spec, const CalibrationResul
     j["objective"] = "rms over the measured points of (model - measured) / max |measured|";
     j["beta1_reference_m_per_s"] = spec.beta1Reference;
     j["beta1_fitted"] = spec.beta1Fitted;
-    j["optimizer"] = spec.method == OptimizerMethod::NelderMead ? "nelder-mead" : "bobyqa";
+    j["optimizer"] = spec.method == OptimizerMethod::NelderMead ? "nelder-mead"
+                     : spec.method == OptimizerMethod::Grid     ? "grid"
+                                                                : "bobyqa";
     j["seeds"] = spec.seeds;
     nlohmann::json est = nlohmann::json::object();
     for (std::size_t k = 0; k < result.names.size(); ++k) {

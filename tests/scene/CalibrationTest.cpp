@@ -155,6 +155,35 @@ TEST(Calibration, TheSpreadOverSeedsIsTheUncertainty) {
     EXPECT_EQ(back.evaluations.size(), r.fits[1].evaluations.size());
 }
 
+/// method = "grid" runs every listed value once (with beta1 by the shift at each) and keeps the
+/// best: on agedem's own curve at beta2 = 20, the grid point 20 wins (the others miss by more
+/// than the interpolation error of the shift) and its beta1 is the true one.
+TEST(Calibration, AGridRunsEveryValueAndKeepsTheTrueOne) {
+    const CalibrationSpec s =
+        spec(generated(kBeta1True, kBeta2True, 3),
+             std::string(kBeta1Bounds) +
+                 "[[parameter]]\nkey = \"corrosion.beta2\"\nmin = 10.0\nmax = 30.0\n"
+                 "values = [30.0, 20.0, 12.0]\n[optimizer]\nmethod = \"grid\"\n");
+    const SeedFit f = fitSeed(s, 3, 1);
+    ASSERT_EQ(f.evaluations.size(), 3u);
+    EXPECT_EQ(f.evaluations[0].values, std::vector<double>{30.0});
+    EXPECT_EQ(f.evaluations[1].values, std::vector<double>{20.0});
+    EXPECT_EQ(f.evaluations[2].values, std::vector<double>{12.0});
+    ASSERT_EQ(f.values.size(), 1u);
+    EXPECT_EQ(f.values[0], 20.0);
+    // Same tolerances as RecoversBeta1FromOneRunOfAgedemsOwnCurve: the run at the reference
+    // beta1 is sampled and interpolated on the shifted axis, so the fit is close, not exact.
+    EXPECT_NEAR(std::log(f.beta1 / kBeta1True), 0.0, 0.02);
+    EXPECT_LT(f.objective, 0.01);
+    for (const auto& e : f.evaluations) {
+        if (e.values[0] != 20.0) {
+            EXPECT_GT(e.objective, f.objective);
+        }
+    }
+    std::printf("grid over beta2 {30, 20, 12}: objectives %.3g %.3g %.3g\n",
+                f.evaluations[0].objective, f.evaluations[1].objective, f.evaluations[2].objective);
+}
+
 TEST(Calibration, BadCalibrationFilesAreOneLineErrors) {
     const std::string head = "schema_version = 1\nscene = \"sweep-block.toml\"\n";
     const std::string measured =
@@ -187,6 +216,13 @@ TEST(Calibration, BadCalibrationFilesAreOneLineErrors) {
                 "parameter[0].min: must be > 0 with log = true");
     expectError(head + measured + kBeta1Bounds + "[optimizer]\nmethod = \"annealing\"\n",
                 "optimizer.method: must be one of");
+    const std::string beta2 = "[[parameter]]\nkey = \"corrosion.beta2\"\nmin = 10.0\nmax = 30.0\n";
+    expectError(head + measured + beta2 + "[optimizer]\nmethod = \"grid\"\n",
+                "parameter[0].values: missing");
+    expectError(head + measured + beta2 + "values = [20.0]\n",
+                "parameter[0].values: only with [optimizer] method = \"grid\"");
+    expectError(head + measured + beta2 + "values = [20.0, 40.0]\n[optimizer]\nmethod = \"grid\"\n",
+                "parameter[0].values: every value must be in [min, max]");
     expectError(head + "set = { seed = 3 }\n" + measured + kBeta1Bounds,
                 "set.seed: is set by the calibration");
     expectError(head + "bogus = 1\n" + measured + kBeta1Bounds, "bogus: unknown key");

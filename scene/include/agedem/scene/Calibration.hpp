@@ -39,7 +39,8 @@
 ///     start = 20.0                           # default: the middle of the (log) range
 ///     tied = { "bonds.shear_strength" = 1.0 } # optional: keys set to factor x the value
 ///     [optimizer]
-///     method = "bobyqa"                      # or "nelder-mead"
+///     method = "bobyqa"                      # or "nelder-mead", or "grid" (every parameter
+///                                            # then lists `values = [...]`, all tried)
 ///     max_evaluations = 40                   # per seed
 ///     tolerance = 1e-3                       # on the parameters, fraction of each range
 ///
@@ -67,7 +68,9 @@
 
 namespace agedem::scene {
 
-enum class OptimizerMethod : std::uint8_t { Bobyqa, NelderMead };
+/// Grid: every combination of the parameters' `values` is run (the cartesian product), for a
+/// parameter the curves are known to be rough or flat in, where a local optimiser wanders.
+enum class OptimizerMethod : std::uint8_t { Bobyqa, NelderMead, Grid };
 
 struct CalibrationParameter {
     std::string key;  ///< dotted scene key (never corrosion.beta1: [beta1] fits it)
@@ -77,6 +80,8 @@ struct CalibrationParameter {
     /// Keys that follow the parameter: each is set to factor x its value (a contact strength
     /// fitted as one number for the tensile and shear means and their spreads).
     std::vector<std::pair<std::string, double>> tied;
+    /// OptimizerMethod::Grid only: the values tried, each in [min, max] (required then).
+    std::vector<double> values;
 };
 
 /// A convergence curve: time_s ascending, > 0; convergence in m.
