@@ -58,8 +58,6 @@ nlohmann::json settingsJson(const ScenarioSpec& spec) {
     return s;
 }
 
-namespace {}  // namespace
-
 RunResult runScene(const ScenarioSpec& spec) {
     BuiltScene scene = buildScene(spec);
     RunResult out;
