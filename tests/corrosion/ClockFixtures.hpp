@@ -15,14 +15,13 @@
 
 namespace agedem::test {
 
-/// n x n x n bonded block of spheres of radius r = 10 um between a fixed bottom wall (0) and a
-/// servo lid (1) pushing with `target` N. Tensile strengths uniform in [0.8, 1.2] x `sigmaCMean`
-/// Pa, shear strengths 10 x sigmaCMean (shear never governs here).
+/// n x n x n bonded block of spheres of radius r (m, 10 um unless given) between a fixed bottom
+/// wall (0) and a servo lid (1) pushing with `target` N. Tensile strengths uniform in
+/// [0.8, 1.2] x `sigmaCMean` Pa, shear strengths 10 x sigmaCMean (shear never governs here).
 inline engine::Simulation clockBlock(int n, double target, double sigmaCMean,
-                                     std::uint64_t seed = 11) {
+                                     std::uint64_t seed = 11, double r = 1e-5) {
     using namespace engine;
     Simulation sim;
-    const double r = 1e-5;
     // Neighbours start 2 % of r apart (touching, slightly overlapping spheres would leave
     // contact prestress that dominates the bond stresses, and the block would dilate as bonds
     // corrode), so the bonds carry the platen load only.
