@@ -64,6 +64,10 @@ void addAppliedLoads(const State& st, std::vector<Vec3>& force, std::vector<Vec3
 /// Chooses the carrier particles of the side cells and their areas (docs/physics.md, "Lateral
 /// pressure").
 void assignLateralCarriers(State& st, const ParticleStore& ps);
+/// Hands the patch of every carrier that has lost its last active bond to the nearest particle
+/// that still has one (docs/physics.md, "Lateral pressure"); returns how many were handed over.
+std::size_t handOverDetachedLateralCarriers(State& st, const ParticleStore& ps,
+                                            const BondStore& bs);
 /// Adds the inward pressure force of every carrier.
 void addLateralPressure(const State& st, const ParticleStore& ps, std::vector<Vec3>& force);
 

@@ -325,10 +325,13 @@ void Simulation::computeForces() {
 
     // Interaction forces, each effect in its own loop.
     if (m_bonds) {
+        const bool bondsChanged = st.activeBondsDirty;
         const std::size_t failing = detail::computeBondForces(st, m_particles, *m_bonds);
         m_bondEvaluations += st.activeBonds.size();
         st.pendingFailures = st.deferFailures ? failing : 0;
         if (failing > 0 && !st.deferFailures) breakFailingBonds();
+        if (st.lateral && (bondsChanged || st.activeBondsDirty))
+            detail::handOverDetachedLateralCarriers(st, m_particles, *m_bonds);
     }
     if (st.contactMaterial) detail::computeContactForces(st, m_particles);
 

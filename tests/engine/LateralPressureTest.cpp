@@ -28,7 +28,7 @@ struct Disk {
     double bottom = 0.0, top = 0.0;
 };
 
-Disk bondedDisk(double lateralPressure, double servoStress) {
+Disk bondedDisk(double lateralPressure, double servoStress, bool contacts = true) {
     Disk d;
     PackingSpec ps;
     ps.domain = CylinderDomain{Vec3(0, 0, 0.5 * kHeight), kRadius, kHeight};
@@ -48,7 +48,7 @@ Disk bondedDisk(double lateralPressure, double servoStress) {
     d.sim.bondNeighbours(bm, pack.stats.gapTolerance, sd);
     ContactMaterial cm;
     cm.friction = 0.5;
-    d.sim.enableContacts(cm);
+    if (contacts) d.sim.enableContacts(cm);
     // Frictionless base and platen: the lateral pressure alone sets the radial stress.
     ContactMaterial smooth = cm;
     smooth.friction = 0.0;
@@ -107,6 +107,56 @@ TEST(LateralPressure, LoadedAreaIsTheSideAndTheForcesSumToPressureTimesArea) {
         moment += x.x() * f.y() - x.y() * f.x();
     }
     EXPECT_LT(std::abs(moment), 1e-9 * d.sim.lateralForce() * kRadius);
+}
+
+/// Breaks every bond of the carrier farthest from the axis of a relaxed disk, relaxes again and
+/// checks that the side's load went on to bonded particles and the equilibrium survived.
+void expectCutCarrierHandsItsPatchOn(Disk d) {
+    RelaxSettings rs;
+    rs.ratio = 1e-4;
+    rs.kind = RatioKind::Max;
+    rs.maxCycles = 20000;
+    ASSERT_TRUE(d.sim.relax(rs).converged);
+    double total = 0.0;
+    for (const auto& load : d.sim.lateralLoads()) total += load.second.norm();
+    const auto& pos = d.sim.particles().position();
+    ParticleIndex cut = d.sim.lateralLoads().front().first;
+    for (const auto& load : d.sim.lateralLoads())
+        if (std::hypot(pos[load.first].x(), pos[load.first].y()) >
+            std::hypot(pos[cut].x(), pos[cut].y()))
+            cut = load.first;
+    const Vec3 before = pos[cut];
+    const BondStore& bs = *d.sim.bonds();
+    std::size_t cutBonds = 0;
+    for (std::size_t b = 0; b < bs.size(); ++b) {
+        const auto bi = static_cast<BondIndex>(b);
+        if (bs.isActive(bi) && (bs.i[b] == cut || bs.j[b] == cut)) {
+            d.sim.breakBond(bi, FailureCause::StressCorrosion);
+            ++cutBonds;
+        }
+    }
+    ASSERT_GT(cutBonds, 0u);
+    const RelaxResult r = d.sim.relax(rs);
+    EXPECT_TRUE(r.converged) << "ratio " << r.ratio << " after " << r.cycles << " cycles";
+    double after = 0.0;
+    for (const auto& [p, f] : d.sim.lateralLoads()) {
+        EXPECT_NE(p, cut) << "the cut particle still carries the side";
+        after += f.norm();
+    }
+    EXPECT_NEAR(after, total, 1e-3 * total) << "the side's load is kept";
+    // The cut particle is not driven away: within a few of its radii of where it was.
+    EXPECT_LT((d.sim.particles().position()[cut] - before).norm(),
+              5.0 * d.sim.particles().radius()[cut]);
+}
+
+TEST(LateralPressure, ACarrierThatLosesItsLastBondHandsItsPatchOn) {
+    // A carrier cut out of the bond network by failures (an asperity tip that corrodes away)
+    // cannot pass the side's load into the disk. Pushed on alone it is driven into its
+    // neighbours (with contacts) or through the disk and out of it (without: no relaxation
+    // converges). Its patch goes to the nearest bonded particle, so the side's total load and the
+    // equilibrium survive.
+    expectCutCarrierHandsItsPatchOn(bondedDisk(kSigmaT, kSigmaZ));
+    expectCutCarrierHandsItsPatchOn(bondedDisk(kSigmaT, kSigmaZ, false));
 }
 
 TEST(LateralPressure, MeanStressInsideTheDiskIsThePrescribedOne) {

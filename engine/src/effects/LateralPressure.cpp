@@ -1,10 +1,12 @@
 /// Lateral pressure on the side of a z-cylinder (docs/physics.md, "Lateral pressure").
 
 #include "../Effects.hpp"
+#include "../Log.hpp"
 
 #include <Eigen/LU>
 
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <unordered_map>
 
@@ -90,6 +92,49 @@ void assignLateralCarriers(State& st, const ParticleStore& ps) {
     st.lateralCarrierMagnitude.assign(m, 0.0);
     for (std::size_t k = 0; k < m; ++k)
         st.lateralCarrierMagnitude[k] = lp.pressure * area[k] * (1.0 + corr.dot(e[k]));
+}
+
+std::size_t handOverDetachedLateralCarriers(State& st, const ParticleStore& ps,
+                                            const BondStore& bs) {
+    if (st.bondIncidence.start.empty()) return 0;
+    const Incidence& inc = st.bondIncidence;
+    auto attached = [&](std::size_t p) {
+        for (std::uint32_t e = inc.start[p]; e < inc.start[p + 1]; ++e)
+            if (bs.isActive(static_cast<BondIndex>(inc.entries[e] >> 1))) return true;
+        return false;
+    };
+    const auto& pos = ps.position();
+    std::size_t handedOver = 0;
+    for (std::size_t k = 0; k < st.lateralCarrier.size(); ++k) {
+        const ParticleIndex p = st.lateralCarrier[k];
+        if (st.lateralCarrierMagnitude[k] == 0.0 || attached(p)) continue;
+        // A particle without bonds cannot pass the side's load into the disk: pushed on alone,
+        // it would be driven through the disk (or out of it) instead of loading it. Its patch
+        // goes to the nearest particle still in the bond network (ties to the lower index).
+        long best = -1;
+        double bestDistance2 = std::numeric_limits<double>::infinity();
+        for (std::size_t q = 0; q < ps.size(); ++q) {
+            if (q == p || ps.fixed()[q]) continue;
+            const double d2 = (pos[q] - pos[p]).squaredNorm();
+            if (d2 < bestDistance2 && attached(q)) {
+                bestDistance2 = d2;
+                best = static_cast<long>(q);
+            }
+        }
+        if (best < 0) {
+            st.lateralCarrierMagnitude[k] = 0.0;  // nothing bonded is left to carry the side
+            engineLog().warn("lateral pressure: carrier {} lost its last bond and no bonded "
+                             "particle is left to take its patch; that patch is unloaded",
+                             p);
+        } else {
+            st.lateralCarrier[k] = static_cast<ParticleIndex>(best);
+            engineLog().debug("lateral pressure: carrier {} lost its last bond; its patch "
+                              "goes to particle {}",
+                              p, best);
+        }
+        ++handedOver;
+    }
+    return handedOver;
 }
 
 void addLateralPressure(const State& st, const ParticleStore& ps, std::vector<Vec3>& force) {
