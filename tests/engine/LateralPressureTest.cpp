@@ -3,8 +3,8 @@
 // stresses prescribed on its boundary, and each wall limits its contacts' shear by its own
 // friction coefficient.
 #include <agedem/engine/Packing.hpp>
-#include <agedem/test/Blocks.hpp>
 #include <agedem/engine/Simulation.hpp>
+#include <agedem/test/Blocks.hpp>
 
 #include <gtest/gtest.h>
 

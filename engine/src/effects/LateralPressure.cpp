@@ -31,8 +31,8 @@ void assignLateralCarriers(State& st, const ParticleStore& ps) {
     const double shell = lp.shellDepth > 0.0 ? lp.shellDepth : 2.0 * diameter;
     // Cells about one mean diameter square over the side between the lowest and highest
     // particle surface: each cell is one patch of the side, carried by its outermost particle.
-    const auto nTheta = static_cast<long>(
-        std::max(8.0, std::round(2.0 * std::numbers::pi * lp.radius / diameter)));
+    const auto nTheta =
+        static_cast<long>(std::max(8.0, std::round(2.0 * std::numbers::pi * lp.radius / diameter)));
     const auto nZ = static_cast<long>(std::max(1.0, std::round((zHi - zLo) / diameter)));
     const double dTheta = 2.0 * std::numbers::pi / static_cast<double>(nTheta);
     const double dZ = (zHi - zLo) / static_cast<double>(nZ);
@@ -123,14 +123,16 @@ std::size_t handOverDetachedLateralCarriers(State& st, const ParticleStore& ps,
         }
         if (best < 0) {
             st.lateralCarrierMagnitude[k] = 0.0;  // nothing bonded is left to carry the side
-            engineLog().warn("lateral pressure: carrier {} lost its last bond and no bonded "
-                             "particle is left to take its patch; that patch is unloaded",
-                             p);
+            engineLog().warn(
+                "lateral pressure: carrier {} lost its last bond and no bonded "
+                "particle is left to take its patch; that patch is unloaded",
+                p);
         } else {
             st.lateralCarrier[k] = static_cast<ParticleIndex>(best);
-            engineLog().debug("lateral pressure: carrier {} lost its last bond; its patch "
-                              "goes to particle {}",
-                              p, best);
+            engineLog().debug(
+                "lateral pressure: carrier {} lost its last bond; its patch "
+                "goes to particle {}",
+                p, best);
         }
         ++handedOver;
     }
