@@ -59,8 +59,8 @@ void print(const BenchOptions& o, const scene::BenchReport& b) {
                           << f->globalSeconds / f->implicitSeconds
                           << "x; platen position difference " << f->errorOfMove
                           << " of the failure's platen move; against a tight reference: implicit "
-                          << f->implicitErrorOfMove << ", damped global "
-                          << f->globalErrorOfMove << std::endl;
+                          << f->implicitErrorOfMove << ", damped global " << f->globalErrorOfMove
+                          << std::endl;
             if (const auto& d = b.disturbance) {
                 std::cout << "  reach of that failure at max ratio " << d->tolerance << ": "
                           << d->extent << " of " << d->particles

@@ -106,7 +106,8 @@ std::vector<std::string> runConcurrently(std::size_t n, int concurrent,
             }
         }
     };
-    const std::size_t workers = std::min<std::size_t>(n, static_cast<std::size_t>(std::max(concurrent, 1)));
+    const std::size_t workers =
+        std::min<std::size_t>(n, static_cast<std::size_t>(std::max(concurrent, 1)));
     if (workers <= 1) {
         work();
     } else {

@@ -30,15 +30,14 @@ int finishGrainTest(const scene::GrainTestSpec& spec, const scene::GrainTestResu
                          spec.test);
     drawSnapshotPictures(spec.halfGrain.output.dir);
     drawSnapshotPictures(spec.contact.output.dir);
-    const bool completed =
-        result.halfGrain.clock.completed && result.contact.clock.completed;
+    const bool completed = result.halfGrain.clock.completed && result.contact.clock.completed;
     std::cout << "agedem: " << spec.name << ": grain = 2 x (half-grain + contact)\n";
     for (const scene::GrainSample& s : result.samples)
         if (s.time > 0.0 && std::abs(s.time / 86400.0 - std::round(s.time / 86400.0)) < 1e-9 &&
             s.time >= 86400.0)
             std::cout << "  day " << std::round(s.time / 86400.0) << ": grain " << s.grain * 1e9
-                      << " nm (half-grain " << s.halfGrain * 1e9 << ", contact "
-                      << s.contact * 1e9 << "), " << s.contactPoints << " contact points\n";
+                      << " nm (half-grain " << s.halfGrain * 1e9 << ", contact " << s.contact * 1e9
+                      << "), " << s.contactPoints << " contact points\n";
     std::cout << "  wall " << result.wallSeconds << " s; outputs in " << spec.outDir.string()
               << "\n";
     if (!completed) {

@@ -34,8 +34,9 @@ int sweepCommand(const std::filesystem::path& sweepFile, const std::string& outO
         }
         std::vector<scene::SweepRow> rows;
         for (const std::string& r : all) rows.push_back(scene::decodeRow(r));
-        std::sort(rows.begin(), rows.end(),
-                  [](const scene::SweepRow& a, const scene::SweepRow& b) { return a.index < b.index; });
+        std::sort(rows.begin(), rows.end(), [](const scene::SweepRow& a, const scene::SweepRow& b) {
+            return a.index < b.index;
+        });
         std::filesystem::create_directories(sweep.outDir);
         scene::writeAtomically(sweep.outDir / "sweep.csv", scene::sweepTable(rows));
         int failed = 0;

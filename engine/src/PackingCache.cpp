@@ -4,6 +4,7 @@
 #include "Hash.hpp"
 #include "Log.hpp"
 
+#include <unistd.h>
 #include <array>
 #include <atomic>
 #include <cstring>
@@ -14,7 +15,6 @@
 #include <system_error>
 #include <thread>
 #include <variant>
-#include <unistd.h>
 
 namespace agedem::engine {
 
@@ -153,9 +153,9 @@ std::uint64_t fnv(const std::string& s, std::size_t n) {
 
 void writeStats(Writer& w, const PackingStats& s) {
     w.u64(s.count);
-    for (double v : {s.domainVolume, s.porosity, s.meanRadius, s.minRadius, s.maxRadius,
-                     s.radiusScale, s.meanOverlapFraction, s.maxOverlapFraction,
-                     s.maxWallOverlapFraction, s.gapTolerance})
+    for (double v :
+         {s.domainVolume, s.porosity, s.meanRadius, s.minRadius, s.maxRadius, s.radiusScale,
+          s.meanOverlapFraction, s.maxOverlapFraction, s.maxWallOverlapFraction, s.gapTolerance})
         w.f64(v);
     w.u64(s.contactPairs);
     for (double v : {s.meanCoordination, s.rattlerFraction, s.stressIsotropy, s.fabricIsotropy,
@@ -176,8 +176,8 @@ PackingStats readStats(Reader& r) {
                       &s.maxWallOverlapFraction, &s.gapTolerance})
         *v = r.f64();
     s.contactPairs = r.u64();
-    for (double* v : {&s.meanCoordination, &s.rattlerFraction, &s.stressIsotropy,
-                      &s.fabricIsotropy, &s.jammedPorosity, &s.finalForceRatio})
+    for (double* v : {&s.meanCoordination, &s.rattlerFraction, &s.stressIsotropy, &s.fabricIsotropy,
+                      &s.jammedPorosity, &s.finalForceRatio})
         *v = r.f64();
     s.iterations = r.i64();
     s.neighbourRebuilds = r.i64();
@@ -278,7 +278,9 @@ std::optional<PackingResult> PackingCache::load(const PackingSpec& spec) const {
     const std::string s = canonicalSpec(spec);
     std::optional<PackingResult> p = f.bad() ? std::nullopt : decode(in, s, fnv(s, s.size()));
     m_last = p ? Lookup::Hit : Lookup::Rejected;
-    if (!p) detail::engineLog().warn("packing cache: '{}' failed validation; regenerating", path.string());
+    if (!p)
+        detail::engineLog().warn("packing cache: '{}' failed validation; regenerating",
+                                 path.string());
     return p;
 }
 
@@ -310,7 +312,7 @@ void PackingCache::store(const PackingSpec& spec, const PackingResult& packing) 
 PackingResult PackingCache::getOrGenerate(const PackingSpec& spec) {
     if (std::optional<PackingResult> p = load(spec)) {
         detail::engineLog().info("packing cache: {} particles from '{}'", p->positions.size(),
-                         pathFor(spec).string());
+                                 pathFor(spec).string());
         return std::move(*p);
     }
     const Lookup found = m_last;

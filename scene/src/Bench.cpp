@@ -34,8 +34,7 @@ struct Assembly {
     double packSeconds = 0.0;
 };
 
-Assembly buildAssembly(std::size_t particles, std::uint64_t seed, int threads,
-                       double friction) {
+Assembly buildAssembly(std::size_t particles, std::uint64_t seed, int threads, double friction) {
     Assembly a;
     const double r = 0.36e-6;
     // Cylinder 6 um thick whose radius gives ~particles at porosity 0.38.
@@ -427,8 +426,8 @@ BenchReport runBench(const BenchSettings& o) {
                 const RelaxResult load = b.sim.relax(rs);
                 if (!load.converged)
                     throw ParameterError("bench: frictionless load application: " + load.message);
-                out.frictionless = compareAfterFailure(b.sim, mostLoadedBond(b.sim),
-                                                       out.equilibriumRatio, true);
+                out.frictionless =
+                    compareAfterFailure(b.sim, mostLoadedBond(b.sim), out.equilibriumRatio, true);
                 out.disturbance = disturbanceOf(b.sim, out.equilibriumRatio);
             }
 

@@ -193,7 +193,8 @@ inline OverrideValue overrideValue(const toml::node& n, const std::filesystem::p
 inline void flatten(const toml::table& t, const std::string& prefix,
                     std::vector<std::pair<std::string, const toml::node*>>& out) {
     for (const auto& [k, v] : t) {
-        const std::string key = prefix.empty() ? std::string(k.str()) : prefix + "." + std::string(k.str());
+        const std::string key =
+            prefix.empty() ? std::string(k.str()) : prefix + "." + std::string(k.str());
         if (const toml::table* sub = v.as_table())
             flatten(*sub, key, out);
         else

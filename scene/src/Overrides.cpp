@@ -70,8 +70,7 @@ std::string toText(const OverrideValue& v) {
                 return "\"" + x + "\"";
             } else {
                 std::string s = "[";
-                for (std::size_t k = 0; k < x.size(); ++k)
-                    s += (k ? ", " : "") + doubleText(x[k]);
+                for (std::size_t k = 0; k < x.size(); ++k) s += (k ? ", " : "") + doubleText(x[k]);
                 return s + "]";
             }
         },
@@ -80,7 +79,8 @@ std::string toText(const OverrideValue& v) {
 
 std::string describe(const std::vector<Override>& overrides) {
     std::string s;
-    for (const Override& o : overrides) s += (s.empty() ? "" : "; ") + o.key + "=" + toText(o.value);
+    for (const Override& o : overrides)
+        s += (s.empty() ? "" : "; ") + o.key + "=" + toText(o.value);
     return s;
 }
 

@@ -45,9 +45,9 @@ class Series {
         }
         char stem[32];
         std::snprintf(stem, sizeof stem, "%04zu", m_entries.size());
-        const std::vector<engine::Vec3> reference =
-            m_reference.size() == sim.particles().size() ? m_reference
-                                                         : std::vector<engine::Vec3>{};
+        const std::vector<engine::Vec3> reference = m_reference.size() == sim.particles().size()
+                                                        ? m_reference
+                                                        : std::vector<engine::Vec3>{};
         writeParticlesVtu(sim, reference, m_dir / ("particles_" + std::string(stem) + ".vtu"));
         writeBondsVtu(sim, m_dir / ("bonds_" + std::string(stem) + ".vtu"));
         writeContactsVtu(sim, m_dir / ("contacts_" + std::string(stem) + ".vtu"));

@@ -71,10 +71,10 @@ std::string withoutWallTimes(const std::string& csv) {
 TEST(SweepCommand, TheTableMatchesEachVariantsOwnOutputs) {
     const fs::path out = scratchDir("single");
     const fs::path err = out.string() + ".err";
-    ASSERT_EQ(agedem("sweep '" + (kData / "sweep-grid.toml").string() + "' --out '" +
-                         out.string() + "'",
-                     err),
-              0)
+    ASSERT_EQ(
+        agedem("sweep '" + (kData / "sweep-grid.toml").string() + "' --out '" + out.string() + "'",
+               err),
+        0)
         << slurp(err);
     const auto rows = rowsOf(slurp(out / "sweep.csv"));
     ASSERT_EQ(rows.size(), 1u + 4u);
@@ -94,8 +94,9 @@ TEST(SweepCommand, TheTableMatchesEachVariantsOwnOutputs) {
         EXPECT_EQ(std::stoul(row[5]), j["failures_total"].get<std::size_t>());
         EXPECT_EQ(std::stoul(row[7]), j["relaxations"].get<std::size_t>());
     }
-    EXPECT_EQ(rows[2][1], "\"clock.kind=\"\"stepped\"\"; clock.relax_block=0; clock.step=250.0; "
-                          "corrosion.beta2=22.0; seed=4\"");
+    EXPECT_EQ(rows[2][1],
+              "\"clock.kind=\"\"stepped\"\"; clock.relax_block=0; clock.step=250.0; "
+              "corrosion.beta2=22.0; seed=4\"");
 }
 
 #ifdef AGEDEM_MPIEXEC
@@ -105,8 +106,9 @@ TEST(SweepCommand, TwoMpiRanksGiveTheTableOfOneProcess) {
     const std::string sweep = "sweep '" + (kData / "sweep-grid.toml").string() + "' --out ";
     ASSERT_EQ(agedem(sweep + "'" + one.string() + "'", err), 0) << slurp(err);
     // CI runs as root: Open MPI refuses that unless told, and two ranks may exceed the slots.
-    const std::string mpirun = std::string("OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 '") +
-                               AGEDEM_MPIEXEC + "' -n 2 --oversubscribe";
+    const std::string mpirun =
+        std::string("OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 '") +
+        AGEDEM_MPIEXEC + "' -n 2 --oversubscribe";
     ASSERT_EQ(agedem(sweep + "'" + two.string() + "'", err, mpirun), 0) << slurp(err);
     const std::string a = slurp(one / "sweep.csv"), b = slurp(two / "sweep.csv");
     ASSERT_FALSE(a.empty());

@@ -123,8 +123,7 @@ TEST(FailureCause, BothClocksLabelTheSameFailuresAlike) {
     const std::size_t firstFew = std::min<std::size_t>(5, fe.size());
     ASSERT_GT(firstFew, 0u);
     for (std::size_t k = 0; k < firstFew; ++k) {
-        SCOPED_TRACE("event failure " + std::to_string(k) + ", bond " +
-                     std::to_string(fe[k].bond));
+        SCOPED_TRACE("event failure " + std::to_string(k) + ", bond " + std::to_string(fe[k].bond));
         ASSERT_TRUE(stepCause.count(fe[k].bond));
         EXPECT_EQ(stepCause.at(fe[k].bond), fe[k].cause);
     }

@@ -99,11 +99,12 @@ void expectSameRunOnScaledAxis(const Pair& p, const char* clock, bool event) {
     if (event) {
         EXPECT_LT(worstTime, kEventFailureTime);
     }
-    std::printf("%s clock, beta1 x %g on t / %g: %zu failures, first failure time %.3g "
-                "(relative), worst convergence difference %.3g of the servo resolution, worst "
-                "failure-time difference %.3g (relative)\n",
-                clock, kScale, kScale, p.baseFailures.size(), std::abs(t0fast - t0) / t0,
-                worst / noise, worstTime);
+    std::printf(
+        "%s clock, beta1 x %g on t / %g: %zu failures, first failure time %.3g "
+        "(relative), worst convergence difference %.3g of the servo resolution, worst "
+        "failure-time difference %.3g (relative)\n",
+        clock, kScale, kScale, p.baseFailures.size(), std::abs(t0fast - t0) / t0, worst / noise,
+        worstTime);
 }
 
 TEST(TimeScale, EventClockWithTenTimesBeta1IsTheSameRunOnATimeAxisDividedByTen) {

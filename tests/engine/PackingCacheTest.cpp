@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <unistd.h>
 #include <atomic>
 #include <cmath>
 #include <filesystem>
@@ -12,7 +13,6 @@
 #include <numbers>
 #include <string>
 #include <thread>
-#include <unistd.h>
 #include <vector>
 
 using namespace agedem::engine;
@@ -36,9 +36,9 @@ class PackingCacheTest : public ::testing::Test {
   protected:
     void SetUp() override {
         const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-        dir = fs::temp_directory_path() /
-              ("agedem-packing-cache-" + std::string(info->name()) + "-" +
-               std::to_string(static_cast<unsigned long>(::getpid())));
+        dir =
+            fs::temp_directory_path() / ("agedem-packing-cache-" + std::string(info->name()) + "-" +
+                                         std::to_string(static_cast<unsigned long>(::getpid())));
         fs::remove_all(dir);
     }
     void TearDown() override { fs::remove_all(dir); }

@@ -174,10 +174,9 @@ TEST(ScenarioCli, BadInputExitsWithTwoAndDestroysNothing) {
     std::ofstream(dir / "good.toml") << kSmallScene;
     for (const fs::path& scene :
          {dir / "good.toml", fs::path(AGEDEM_SHIPPED_SCENES_DIR) / "quick" / "testB.toml"}) {
-        const std::string unwritable = std::string(AGEDEM_BINARY_DIR) + "/agedem run " +
-                                       scene.string() + " --out " +
-                                       (dir / "log.txt" / "sub").string() + " > " +
-                                       (dir / "log2.txt").string() + " 2>&1";
+        const std::string unwritable =
+            std::string(AGEDEM_BINARY_DIR) + "/agedem run " + scene.string() + " --out " +
+            (dir / "log.txt" / "sub").string() + " > " + (dir / "log2.txt").string() + " 2>&1";
         const int st3 = std::system(unwritable.c_str());
         EXPECT_EQ(WEXITSTATUS(st3), 2) << scene;
         std::ifstream log2(dir / "log2.txt");

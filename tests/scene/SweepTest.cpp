@@ -58,14 +58,14 @@ TEST(Overrides, WithoutOverridesTheTextIsTheBaseFile) {
 TEST(Overrides, ReachTheParsedSceneAndLeaveEverythingElseUnchanged) {
     const SceneSource base = readSceneSource(kBase);
     const ScenarioSpec plain = parseScenarioFile(kBase);
-    const ScenarioSpec s = sceneWithOverrides(
-        base,
-        {{"seed", std::int64_t{7}},
-         {"corrosion.beta2", 25.0},
-         {"clock.kind", std::string("stepped")},
-         {"geometry.size", std::vector<double>{4e-6, 4e-6, 2.5e-6}},
-         {"relax.ratio", 2e-4}},  // a table the base file does not have
-        "test");
+    const ScenarioSpec s =
+        sceneWithOverrides(base,
+                           {{"seed", std::int64_t{7}},
+                            {"corrosion.beta2", 25.0},
+                            {"clock.kind", std::string("stepped")},
+                            {"geometry.size", std::vector<double>{4e-6, 4e-6, 2.5e-6}},
+                            {"relax.ratio", 2e-4}},  // a table the base file does not have
+                           "test");
     EXPECT_EQ(s.seed, 7u);
     EXPECT_EQ(s.corrosion->beta2, 25.0);
     EXPECT_EQ(s.clock.kind, agedem::corrosion::ClockKind::Stepped);

@@ -16,8 +16,7 @@
 namespace agedem::scene {
 
 /// A TOML value an override can set: integer, float, boolean, string or array of numbers.
-using OverrideValue =
-    std::variant<std::int64_t, double, bool, std::string, std::vector<double>>;
+using OverrideValue = std::variant<std::int64_t, double, bool, std::string, std::vector<double>>;
 
 /// `key` is a dotted path into the scene ("seed", "corrosion.beta2", "geometry.count").
 struct Override {

@@ -62,7 +62,7 @@ struct SweepRow {
     std::string name;
     std::string overrides;  ///< describe(variant.set)
     bool completed = false;
-    std::string message;  ///< the clock's message, or the exception that stopped the run
+    std::string message;            ///< the clock's message, or the exception that stopped the run
     double finalTime = 0.0;         ///< s
     double finalConvergence = 0.0;  ///< m
     std::size_t failures = 0;       ///< all failures, load application included

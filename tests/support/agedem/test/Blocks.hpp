@@ -46,8 +46,8 @@ inline void buildBondedBlock(engine::Simulation& sim, int nx, int ny, int nz, do
 /// Adds a fixed base wall at z = 0 and a servo lid just above the highest particle (wall 1),
 /// holding `target` N (compressive) within 1e-4; speed cap 1e-3 r per step. Wall friction
 /// `friction` (the base gets `baseFriction` when that is >= 0).
-inline void addServoPlatens(engine::Simulation& sim, double r, double target,
-                            double friction = 0.5, double baseFriction = -1.0) {
+inline void addServoPlatens(engine::Simulation& sim, double r, double target, double friction = 0.5,
+                            double baseFriction = -1.0) {
     using engine::Vec3;
     engine::ContactMaterial wm;
     wm.youngsModulus = 70e9;
