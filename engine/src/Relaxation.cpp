@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <sstream>
 
 namespace agedem::engine {
@@ -129,6 +130,29 @@ RelaxResult Simulation::relaxDamped(const RelaxSettings& s) {
     RelaxResult r;
     const std::size_t failuresBefore = m_failures.size();
     detail::resetFire(*m_state);
+    // A quasi-static relaxation moves particles by far less than the model's size. A particle
+    // that leaves the model's box by more than its size is driven by a load with nothing to
+    // resist it (a loose particle under a side or applied load): no equilibrium exists, and
+    // cycling on would only spend the cycle budget, each cycle slower as the search grid spans
+    // the runaway, so the relaxation stops and says so.
+    const auto& pos = m_particles.position();
+    Vec3 lo = Vec3::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
+    for (const Vec3& x : pos) {
+        lo = lo.cwiseMin(x);
+        hi = hi.cwiseMax(x);
+    }
+    const double size = pos.empty() ? 0.0 : (hi - lo).maxCoeff();
+    auto runaway = [&]() -> long {
+        if (!(size > 0.0)) return -1;
+        // Only a driven particle: a free one coasting with no force on it (a fragment left by
+        // a failure) does not hold the equilibrium up.
+        const auto& force = m_particles.force();
+        for (std::size_t p = 0; p < pos.size(); ++p)
+            if ((((lo - pos[p]).array() > size).any() || ((pos[p] - hi).array() > size).any()) &&
+                force[p].squaredNorm() > 0.0)
+                return static_cast<long>(p);
+        return -1;
+    };
     long cycles = 0;
     for (;;) {
         double ratio = 0.0;
@@ -162,6 +186,17 @@ RelaxResult Simulation::relaxDamped(const RelaxSettings& s) {
             r.converged = true;
             r.cycles = cycles;
             r.message = "converged";
+            break;
+        }
+        if (const long p = runaway(); p >= 0) {
+            const Vec3& x = pos[static_cast<std::size_t>(p)];
+            std::ostringstream os;
+            os << "runaway: particle " << p << " left the model (at " << x.x() << " " << x.y()
+               << " " << x.z() << " m, more than the model's size " << size
+               << " m outside its box) after " << cycles
+               << " cycles; a load drives it with nothing to resist, so there is no equilibrium";
+            r.message = os.str();
+            r.cycles = cycles;
             break;
         }
         if (cycles >= s.maxCycles) {

@@ -108,6 +108,34 @@ TEST(Relaxation, ReportsFailureWhenTheSystemCannotEquilibrate) {
     EXPECT_NE(res.message.find("servo error"), std::string::npos) << res.message;
 }
 
+TEST(Relaxation, ReportsARunawayParticleInsteadOfCyclingOn) {
+    // A loose particle under a constant load, with nothing to resist it (the hard case of a side
+    // carrier cut out of the bond network): no equilibrium exists. The relaxation must say so
+    // once the particle has left the model, not spend its whole cycle budget.
+    Simulation sim;
+    const double r = 1e-5;
+    buildBondedBlock(sim, 3, 3, 3, r, 5);
+    const auto loose =
+        static_cast<ParticleIndex>(sim.particles().add(Vec3(-4.0 * r, 2.0 * r, 2.0 * r), r, 2650));
+    sim.applyLoad(loose, Vec3(-1e-3, 0, 0));
+    RelaxSettings rs;
+    rs.maxCycles = 1000000;
+    const auto res = sim.relax(rs);
+    EXPECT_FALSE(res.converged);
+    EXPECT_NE(res.message.find("runaway: particle " + std::to_string(loose)), std::string::npos)
+        << res.message;
+    EXPECT_LT(res.cycles, rs.maxCycles / 10) << "it must stop soon after the particle left";
+    // The same block without the load on the loose particle is in equilibrium: the guard does
+    // not fire on a quiet model.
+    Simulation quiet;
+    buildBondedBlock(quiet, 3, 3, 3, r, 5);
+    quiet.particles().add(Vec3(-4.0 * r, 2.0 * r, 2.0 * r), r, 2650);
+    quiet.applyLoad(0, Vec3(0, 0, 1e-4));
+    quiet.applyLoad(18, Vec3(0, 0, -1e-4));  // collinear with particle 0: self-balanced
+    const auto ok = quiet.relax(rs);
+    EXPECT_TRUE(ok.converged) << ok.message;
+}
+
 TEST(Relaxation, ReportsFailureWithAnUnstableStep) {
     // Physical masses with a step far above the critical one: relax must report that it did not
     // converge (as instability or as non-convergence), never return "converged".
@@ -124,7 +152,8 @@ TEST(Relaxation, ReportsFailureWithAnUnstableStep) {
     const auto res = sim.relax(rs);
     EXPECT_FALSE(res.converged);
     const bool reported = res.message.find("instability") != std::string::npos ||
-                          res.message.find("did not converge") != std::string::npos;
+                          res.message.find("did not converge") != std::string::npos ||
+                          res.message.find("runaway") != std::string::npos;
     EXPECT_TRUE(reported) << res.message;
 }
 
