@@ -101,6 +101,18 @@ inline double curveError(const corrosion::ClockReport& r, const corrosion::Clock
     return e / std::abs(ref.samples.back().convergence);
 }
 
+/// max over failures of |t_a - scaleB t_b| / t_a: how far the failure times of two runs with the
+/// same failures drift apart (failures at t = 0, at load application, are skipped).
+inline double worstFailureTimeDifference(const std::vector<engine::BondFailure>& a,
+                                         const std::vector<engine::BondFailure>& b,
+                                         double scaleB = 1.0) {
+    double worst = 0.0;
+    for (std::size_t k = 0; k < std::min(a.size(), b.size()); ++k)
+        if (a[k].time > 0.0)
+            worst = std::max(worst, std::abs(a[k].time - scaleB * b[k].time) / a[k].time);
+    return worst;
+}
+
 /// One row of a convergence ladder.
 struct LadderRow {
     std::string setting;

@@ -86,11 +86,7 @@ void expectSimilar(const SimilarPair& p, const char* clock, bool event) {
     if (event) {
         EXPECT_NEAR(b0.radius / k, a0.radius, kRoundOff * a0.initialRadius);
     }
-    double worstTime = 0.0;
-    for (std::size_t f = 0; f < p.baseFailures.size(); ++f) {
-        const double ta = p.baseFailures[f].time, tb = p.smallFailures[f].time;
-        if (ta > 0.0) worstTime = std::max(worstTime, std::abs(tb - ta) / ta);
-    }
+    const double worstTime = test::worstFailureTimeDifference(p.baseFailures, p.smallFailures);
     if (event) {
         EXPECT_LT(worstTime, kEventFailureTime);
     }

@@ -91,11 +91,8 @@ void expectSameRunOnScaledAxis(const Pair& p, const char* clock, bool event) {
     const double t0 = p.baseFailures[0].time, t0fast = p.fastFailures[0].time * kScale;
     EXPECT_EQ(p.baseFailures[0].bond, p.fastFailures[0].bond);
     EXPECT_NEAR(t0fast, t0, kRoundOff * t0);
-    double worstTime = 0.0;
-    for (std::size_t k = 0; k < p.baseFailures.size(); ++k) {
-        const double ta = p.baseFailures[k].time, tb = p.fastFailures[k].time * kScale;
-        if (ta > 0.0) worstTime = std::max(worstTime, std::abs(ta - tb) / ta);
-    }
+    const double worstTime =
+        test::worstFailureTimeDifference(p.baseFailures, p.fastFailures, kScale);
     if (event) {
         EXPECT_LT(worstTime, kEventFailureTime);
     }
