@@ -65,9 +65,8 @@ void addAppliedLoads(const State& st, std::vector<Vec3>& force, std::vector<Vec3
 /// pressure").
 void assignLateralCarriers(State& st, const ParticleStore& ps);
 /// Hands the patch of every carrier that has lost its last active bond to the nearest particle
-/// that still has one (docs/physics.md, "Lateral pressure"); returns how many were handed over.
-std::size_t handOverDetachedLateralCarriers(State& st, const ParticleStore& ps,
-                                            const BondStore& bs);
+/// that still has one (docs/physics.md, "Lateral pressure").
+void handOverDetachedLateralCarriers(State& st, const ParticleStore& ps, const BondStore& bs);
 /// Adds the inward pressure force of every carrier.
 void addLateralPressure(const State& st, const ParticleStore& ps, std::vector<Vec3>& force);
 

@@ -1,5 +1,6 @@
 // `agedem calibrate` (Calibration.hpp; docs/calibration.md): beta1 by the time shift of one run,
 // the other parameters by NLopt, one fit per seed, the spread over seeds as the uncertainty.
+#include "CartesianProduct.hpp"
 #include "InputFile.hpp"
 #include "Log.hpp"
 
@@ -617,22 +618,15 @@ SeedFit fitSeed(const CalibrationSpec& spec, std::uint64_t seed, int threads,
     } else if (spec.method == OptimizerMethod::Grid) {
         // Every combination, the first parameter varying slowest; the best run is kept by
         // evaluate() as with an optimiser.
-        std::vector<std::size_t> index(n, 0);
-        std::size_t points = 0;
-        for (bool more = true; more; ++points) {
+        std::vector<std::size_t> sizes;
+        for (const CalibrationParameter& p : spec.parameters) sizes.push_back(p.values.size());
+        const auto points = detail::cartesianProduct(sizes);
+        for (const auto& index : points) {
             std::vector<double> values(n);
             for (unsigned k = 0; k < n; ++k) values[k] = spec.parameters[k].values[index[k]];
             st.evaluate(values);
-            more = false;
-            for (unsigned k = n; k-- > 0;) {
-                if (++index[k] < spec.parameters[k].values.size()) {
-                    more = true;
-                    break;
-                }
-                index[k] = 0;
-            }
         }
-        st.fit.result = "grid: " + std::to_string(points) + " points";
+        st.fit.result = "grid: " + std::to_string(points.size()) + " points";
     } else {
         // The optimiser works on the unit cube (each parameter's range, or log range, mapped to
         // [0, 1]) so that one tolerance and one initial step fit every parameter.

@@ -1,5 +1,6 @@
 // `agedem sweep` (Sweep.hpp; docs/calibration.md, "Sweeps"): parse and validate every variant
 // first (nothing is written for a bad sweep file), then run variants as independent scenes.
+#include "CartesianProduct.hpp"
 #include "InputFile.hpp"
 
 #include <agedem/scene/Output.hpp>
@@ -65,22 +66,16 @@ std::vector<std::vector<Override>> gridOf(const toml::table& grid, const fs::pat
         for (const auto& e : *a) values.push_back(detail::overrideValue(e, file, "grid." + key));
         axes.emplace_back(key, std::move(values));
     }
+    std::vector<std::size_t> sizes;
+    for (const auto& axis : axes) sizes.push_back(axis.second.size());
     std::vector<std::vector<Override>> out;
-    if (axes.empty()) return out;
-    std::vector<std::size_t> at(axes.size(), 0);
-    for (;;) {
+    for (const auto& at : detail::cartesianProduct(sizes)) {
         std::vector<Override> v;
         for (std::size_t k = 0; k < axes.size(); ++k)
             v.push_back({axes[k].first, axes[k].second[at[k]]});
         out.push_back(std::move(v));
-        std::size_t k = axes.size();
-        while (k > 0) {
-            --k;
-            if (++at[k] < axes[k].second.size()) break;
-            at[k] = 0;
-            if (k == 0) return out;
-        }
     }
+    return out;
 }
 
 }  // namespace

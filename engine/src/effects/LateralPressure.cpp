@@ -94,9 +94,8 @@ void assignLateralCarriers(State& st, const ParticleStore& ps) {
         st.lateralCarrierMagnitude[k] = lp.pressure * area[k] * (1.0 + corr.dot(e[k]));
 }
 
-std::size_t handOverDetachedLateralCarriers(State& st, const ParticleStore& ps,
-                                            const BondStore& bs) {
-    if (st.bondIncidence.start.empty()) return 0;
+void handOverDetachedLateralCarriers(State& st, const ParticleStore& ps, const BondStore& bs) {
+    if (st.bondIncidence.start.empty()) return;
     const Incidence& inc = st.bondIncidence;
     auto attached = [&](std::size_t p) {
         for (std::uint32_t e = inc.start[p]; e < inc.start[p + 1]; ++e)
@@ -104,7 +103,6 @@ std::size_t handOverDetachedLateralCarriers(State& st, const ParticleStore& ps,
         return false;
     };
     const auto& pos = ps.position();
-    std::size_t handedOver = 0;
     for (std::size_t k = 0; k < st.lateralCarrier.size(); ++k) {
         const ParticleIndex p = st.lateralCarrier[k];
         if (st.lateralCarrierMagnitude[k] == 0.0 || attached(p)) continue;
@@ -134,9 +132,7 @@ std::size_t handOverDetachedLateralCarriers(State& st, const ParticleStore& ps,
                 "goes to particle {}",
                 p, best);
         }
-        ++handedOver;
     }
-    return handedOver;
 }
 
 void addLateralPressure(const State& st, const ParticleStore& ps, std::vector<Vec3>& force) {
