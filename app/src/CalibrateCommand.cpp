@@ -1,7 +1,9 @@
-// `agedem calibrate CALIBRATION.toml [--out DIR]` (Commands.hpp; docs/calibration.md): every
-// rank fits its round-robin share of the seeds (one fit per seed, seeds at once to fill its
-// cores) and writes DIR/seed-N.json for each; rank 0 gathers the fits and writes
-// calibration.json, evaluations.csv, the curves and the picture.
+// `agedem calibrate CALIBRATION.toml [--out DIR]` (Commands.hpp; docs/calibration.md). With an
+// optimiser every rank fits its round-robin share of the seeds (one fit per seed, seeds at once
+// to fill its cores) and writes DIR/seed-N.json for each; a grid's runs are independent, so
+// every rank runs its share of all of them and rank 0 fits from the kept runs (DIR/runs,
+// KeptRuns.hpp). Rank 0 gathers the fits and writes calibration.json, evaluations.csv, the
+// curves and the picture.
 #include "ExitCodes.hpp"
 #include "Ranks.hpp"
 
@@ -14,6 +16,8 @@
 #include <algorithm>
 #include <cmath>
 #include <iostream>
+#include <mutex>
+#include <sstream>
 
 namespace agedem::app {
 
@@ -22,28 +26,81 @@ int calibrateCommand(const std::filesystem::path& file, const std::string& outOv
     return exitCodeOf(file.string(), [&] {
         scene::CalibrationSpec spec = scene::parseCalibrationFile(file);
         if (!outOverride.empty()) spec.outDir = outOverride;
-        const std::vector<std::size_t> mine =
-            scene::variantsOfRank(spec.seeds.size(), ranks.rank(), ranks.size());
-        const CoreSplit split =
-            splitCores(ranks.cores(), mine.size(), spec.concurrent, spec.threadsPerRun);
         std::filesystem::create_directories(spec.outDir);
-        // On grain tests the component that is not fitted runs once, before the fits, with
-        // every core of this rank (each rank runs it: the curves are identical, so no message
-        // is needed; only rank 0 writes its outputs).
-        const scene::FixedCurves fixed = scene::runFixedComponents(
-            spec, std::max(1, ranks.cores()), ranks.root() ? spec.outDir : std::filesystem::path{});
-        if (spec.onTests() && ranks.root())
-            std::cout << "agedem: calibrate: fixed components in " << fixed.wallSeconds << " s\n";
-        const std::vector<std::string> records =
-            runConcurrently(mine.size(), split.concurrent, [&](std::size_t k) {
-                const std::uint64_t seed = spec.seeds[mine[k]];
-                const std::string record =
-                    scene::encodeSeedFit(scene::fitSeed(spec, seed, split.threads, fixed));
+        const scene::KeptRuns kept = spec.keptRuns();
+        std::vector<std::string> all;
+        scene::FixedCurves fixed;
+        if (spec.method == scene::OptimizerMethod::Grid) {
+            // A grid's runs do not depend on each other: spread them over the ranks and cores,
+            // keep each, then fit every seed on rank 0 from the kept runs.
+            const std::vector<scene::PlannedRun> planned = scene::plannedGridRuns(spec);
+            const std::vector<std::size_t> mine =
+                scene::variantsOfRank(planned.size(), ranks.rank(), ranks.size());
+            const CoreSplit split =
+                splitCores(ranks.cores(), mine.size(), spec.concurrent, spec.threadsPerRun);
+            if (ranks.root()) {
+                fixed =
+                    scene::runFixedComponents(spec, std::max(1, ranks.cores()), spec.outDir, kept);
+                if (spec.onTests())
+                    std::cout << "agedem: calibrate: fixed components in " << fixed.wallSeconds
+                              << " s\n";
+            }
+            std::mutex printing;
+            const std::vector<std::string> runs =
+                runConcurrently(mine.size(), split.concurrent, [&](std::size_t k) {
+                    const scene::PlannedRun& p = planned[mine[k]];
+                    scene::ScenarioSpec s = p.scene;
+                    if (split.threads > 0) s.threads = split.threads;
+                    const scene::KeptRun run = kept.run(s, p.identity);
+                    std::ostringstream line;
+                    line << "agedem: calibrate: " << p.label << ": "
+                         << (run.completed ? "completed" : "did not complete") << " ("
+                         << (run.source == scene::KeptRun::Source::Kept ? "kept, " : "")
+                         << (run.source == scene::KeptRun::Source::Resumed ? "resumed, " : "")
+                         << run.wallSeconds << " s)\n";
+                    {
+                        const std::lock_guard<std::mutex> lock(printing);
+                        std::cout << line.str() << std::flush;
+                    }
+                    return scene::encodeKeptRun(p.identity, run);
+                });
+            const std::vector<std::string> gathered = ranks.gather(runs);
+            if (!ranks.root()) return 0;
+            // Another machine's runs are in its own directory: keep them here too.
+            for (const std::string& r : gathered) {
+                auto [identity, run] = scene::decodeKeptRun(r);
+                if (!kept.find(identity)) kept.keep(identity, run);
+            }
+            for (const std::uint64_t seed : spec.seeds) {
+                all.push_back(scene::encodeSeedFit(scene::fitSeed(spec, seed, 1, fixed, kept)));
                 scene::writeAtomically(spec.outDir / ("seed-" + std::to_string(seed) + ".json"),
-                                       record + "\n");
-                return record;
-            });
-        const std::vector<std::string> all = ranks.gather(records);
+                                       all.back() + "\n");
+            }
+        } else {
+            const std::vector<std::size_t> mine =
+                scene::variantsOfRank(spec.seeds.size(), ranks.rank(), ranks.size());
+            const CoreSplit split =
+                splitCores(ranks.cores(), mine.size(), spec.concurrent, spec.threadsPerRun);
+            // On grain tests the component that is not fitted runs once, before the fits, with
+            // every core of this rank (each rank runs it: the curves are identical, so no
+            // message is needed; only rank 0 writes its outputs).
+            fixed = scene::runFixedComponents(spec, std::max(1, ranks.cores()),
+                                              ranks.root() ? spec.outDir : std::filesystem::path{},
+                                              kept);
+            if (spec.onTests() && ranks.root())
+                std::cout << "agedem: calibrate: fixed components in " << fixed.wallSeconds
+                          << " s\n";
+            const std::vector<std::string> records =
+                runConcurrently(mine.size(), split.concurrent, [&](std::size_t k) {
+                    const std::uint64_t seed = spec.seeds[mine[k]];
+                    const std::string record = scene::encodeSeedFit(
+                        scene::fitSeed(spec, seed, split.threads, fixed, kept));
+                    scene::writeAtomically(spec.outDir / ("seed-" + std::to_string(seed) + ".json"),
+                                           record + "\n");
+                    return record;
+                });
+            all = ranks.gather(records);
+        }
         if (!ranks.root()) return 0;
         std::vector<scene::SeedFit> fits;
         for (const std::string& r : all) fits.push_back(scene::decodeSeedFit(r));

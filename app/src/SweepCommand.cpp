@@ -45,7 +45,8 @@ int sweepCommand(const std::filesystem::path& sweepFile, const std::string& outO
                       << (r.completed ? "completed" : "FAILED (" + r.message + ")")
                       << ", final convergence " << r.finalConvergence << " m, " << r.failures
                       << " failures, " << r.relaxations << " relaxations, "
-                      << scene::formatNumber(r.wallSeconds) << " s\n";
+                      << scene::formatNumber(r.wallSeconds) << " s"
+                      << (r.kept ? " (kept from an earlier call)" : "") << "\n";
             failed += r.completed ? 0 : 1;
         }
         std::cout << "agedem: sweep: " << rows.size() << " variants on " << ranks.size()

@@ -3,8 +3,10 @@
 #include "CartesianProduct.hpp"
 #include "InputFile.hpp"
 #include "Log.hpp"
+#include "SummaryJson.hpp"
 
 #include <agedem/scene/Calibration.hpp>
+#include <agedem/scene/KeptRuns.hpp>
 #include <agedem/scene/Output.hpp>
 #include <agedem/scene/ScenarioParser.hpp>
 #include <agedem/scene/ScenarioRunner.hpp>
@@ -118,16 +120,21 @@ double peakOf(const Curve& c) {
 
 }  // namespace
 
-ScenarioSpec CalibrationSpec::trialScene(std::uint64_t seed,
-                                         const std::vector<double>& values) const {
-    std::vector<Override> o = trialOverrides(*this, seed, values);
+namespace {
+
+/// Every override of a one-scene trial: the trial's, plus the fit-run clock.
+std::vector<Override> sceneTrialOverrides(const CalibrationSpec& spec, std::uint64_t seed,
+                                          const std::vector<double>& values) {
+    std::vector<Override> o = trialOverrides(spec, seed, values);
     // The run at beta1Reference must cover every measured time for every beta1 in the bounds:
     // c(t; beta1) = c_ref(t beta1 / beta1Reference).
-    const double end = measured.time.back() * beta1Max / beta1Reference;
-    const double first = std::min(measured.time.front() * beta1Min / beta1Reference, 0.1 * end);
+    const Curve& measured = spec.measured;
+    const double end = measured.time.back() * spec.beta1Max / spec.beta1Reference;
+    const double first =
+        std::min(measured.time.front() * spec.beta1Min / spec.beta1Reference, 0.1 * end);
     const double decades = std::log10(end / first);
-    const auto count = static_cast<std::int64_t>(std::ceil(decades * samplesPerDecade)) + 1;
-    o.push_back({"corrosion.beta1", beta1Reference});
+    const auto count = static_cast<std::int64_t>(std::ceil(decades * spec.samplesPerDecade)) + 1;
+    o.push_back({"corrosion.beta1", spec.beta1Reference});
     o.push_back({"clock.end_time", end});
     o.push_back({"output.first_time", first});
     o.push_back({"output.count", std::max<std::int64_t>(count, 2)});
@@ -138,21 +145,122 @@ ScenarioSpec CalibrationSpec::trialScene(std::uint64_t seed,
     // every beta1 that maps a measured time beyond that point misses it by more than
     // (stopFactor - 1) x that value: the rest of the run cannot give the best fit
     // (docs/calibration.md, "Stopping a trial").
-    if (stopFactor > 0.0) o.push_back({"clock.stop_convergence", stopFactor * peakOf(measured)});
-    return sceneWithOverrides(base, o, file.string() + ": seed " + std::to_string(seed));
+    if (spec.stopFactor > 0.0)
+        o.push_back({"clock.stop_convergence", spec.stopFactor * peakOf(measured)});
+    return o;
+}
+
+/// Every override of target k's fitted component in one trial.
+std::vector<Override> componentTrialOverrides(const CalibrationSpec& spec, std::size_t k,
+                                              std::uint64_t seed,
+                                              const std::vector<double>& values) {
+    std::vector<Override> o = trialOverrides(spec, seed, values);
+    // grain = 2 x (half-grain + contact) with both parts monotone from 0, so a component past
+    // stopFactor x max |measured| / 2 puts the grain past stopFactor x max |measured|.
+    if (spec.stopFactor > 0.0)
+        o.push_back({"clock.stop_convergence",
+                     0.5 * spec.stopFactor * peakOf(spec.targets.at(k).measured)});
+    return o;
+}
+
+const fs::path& componentFile(const GrainTestSpec& test, GrainComponent which) {
+    return which == GrainComponent::HalfGrain ? test.halfGrainFile : test.contactFile;
+}
+
+GrainComponent otherComponent(GrainComponent c) {
+    return c == GrainComponent::Contact ? GrainComponent::HalfGrain : GrainComponent::Contact;
+}
+
+/// A run's identity (KeptRuns.hpp): version, the scene text after the overrides, then the
+/// settings a grain test lays over it (none for one scene), all numbers to 17 digits.
+std::string identityOf(const std::string& sceneText, const GrainTestSettings* settings) {
+    std::ostringstream os;
+    os.precision(17);
+    os << "agedem " << kVersion << ", kept-run format " << kKeptRunFormat << "\n" << sceneText;
+    if (settings) {
+        os << "\n# grain-test settings\nend_time = "
+           << (settings->endTime ? *settings->endTime : -1.0)
+           << "\nkind = " << (settings->kind ? static_cast<int>(*settings->kind) : -1)
+           << "\nfirst_time = " << (settings->firstTime ? *settings->firstTime : -1.0)
+           << "\ncount = " << (settings->count ? *settings->count : -1) << "\ntimes =";
+        for (double t : settings->times) os << " " << t;
+        os << "\n";
+    }
+    return os.str();
+}
+
+}  // namespace
+
+ScenarioSpec CalibrationSpec::trialScene(std::uint64_t seed,
+                                         const std::vector<double>& values) const {
+    return sceneWithOverrides(base, sceneTrialOverrides(*this, seed, values),
+                              file.string() + ": seed " + std::to_string(seed));
 }
 
 ScenarioSpec CalibrationSpec::trialComponent(std::size_t k, std::uint64_t seed,
                                              const std::vector<double>& values) const {
     const CalibrationTarget& t = targets.at(k);
-    std::vector<Override> o = trialOverrides(*this, seed, values);
-    // grain = 2 x (half-grain + contact) with both parts monotone from 0, so a component past
-    // stopFactor x max |measured| / 2 puts the grain past stopFactor x max |measured|.
-    if (stopFactor > 0.0)
-        o.push_back({"clock.stop_convergence", 0.5 * stopFactor * peakOf(t.measured)});
-    return grainTestComponent(t.test, fittedComponent, o,
-                              file.string() + ": test " + t.name + ": seed " + std::to_string(seed),
-                              {});
+    return grainTestComponent(
+        t.test, fittedComponent, componentTrialOverrides(*this, k, seed, values),
+        file.string() + ": test " + t.name + ": seed " + std::to_string(seed), {});
+}
+
+std::string CalibrationSpec::trialSceneIdentity(std::uint64_t seed,
+                                                const std::vector<double>& values) const {
+    return identityOf(applyOverrides(base, sceneTrialOverrides(*this, seed, values),
+                                     file.string() + ": seed " + std::to_string(seed)),
+                      nullptr);
+}
+
+std::string CalibrationSpec::trialComponentIdentity(std::size_t k, std::uint64_t seed,
+                                                    const std::vector<double>& values) const {
+    const CalibrationTarget& t = targets.at(k);
+    return identityOf(applyOverrides(readSceneSource(componentFile(t.test, fittedComponent)),
+                                     componentTrialOverrides(*this, k, seed, values),
+                                     file.string() + ": test " + t.name),
+                      &t.test.settings);
+}
+
+std::string CalibrationSpec::fixedComponentIdentity(std::size_t k) const {
+    const CalibrationTarget& t = targets.at(k);
+    return identityOf(readSceneSource(componentFile(t.test, otherComponent(fittedComponent))).text,
+                      &t.test.settings);
+}
+
+KeptRuns CalibrationSpec::keptRuns() const {
+    if (!keepRuns || outDir.empty()) return KeptRuns{};
+    return KeptRuns(outDir / "runs", checkpointInterval);
+}
+
+std::vector<PlannedRun> plannedGridRuns(const CalibrationSpec& spec) {
+    std::vector<PlannedRun> out;
+    if (spec.method != OptimizerMethod::Grid) return out;
+    std::vector<std::size_t> sizes;
+    for (const CalibrationParameter& p : spec.parameters) sizes.push_back(p.values.size());
+    const auto points = detail::cartesianProduct(sizes);
+    const std::size_t tests = spec.onTests() ? spec.targets.size() : 1;
+    for (std::size_t k = 0; k < tests; ++k)
+        for (std::uint64_t seed : spec.seeds)
+            for (const auto& index : points) {
+                std::vector<double> values;
+                std::string label = (spec.onTests() ? "test " + spec.targets[k].name + ", " : "") +
+                                    "seed " + std::to_string(seed);
+                for (std::size_t p = 0; p < index.size(); ++p) {
+                    values.push_back(spec.parameters[p].values[index[p]]);
+                    label += ", " + spec.parameters[p].key + " = " + formatNumber(values.back());
+                }
+                PlannedRun r;
+                r.label = std::move(label);
+                if (spec.onTests()) {
+                    r.identity = spec.trialComponentIdentity(k, seed, values);
+                    r.scene = spec.trialComponent(k, seed, values);
+                } else {
+                    r.identity = spec.trialSceneIdentity(seed, values);
+                    r.scene = spec.trialScene(seed, values);
+                }
+                out.push_back(std::move(r));
+            }
+    return out;
 }
 
 const ScenarioSpec& CalibrationSpec::fixedComponent(std::size_t k) const {
@@ -215,6 +323,10 @@ CalibrationSpec parseCalibrationText(const std::string& text, const fs::path& fi
         top.fail("stop_factor", "must be 0 (never stop a trial) or >= 2");
     s.concurrent = static_cast<int>(top.integer("concurrent", 0, 0, 4096));
     s.threadsPerRun = static_cast<int>(top.integer("threads_per_run", 0, 0, 256));
+    s.keepRuns = top.boolean("keep_runs", s.keepRuns);
+    s.checkpointInterval = top.number("checkpoint_interval", s.checkpointInterval);
+    if (!(s.checkpointInterval >= 0.0 && s.checkpointInterval <= 86400.0 * 365.0))
+        top.fail("checkpoint_interval", "must be >= 0 s of wall time (0: no checkpoints)");
     if (const toml::array* seeds = top.array("seeds")) {
         std::set<std::uint64_t> seen;
         for (const auto& e : *seeds) {
@@ -481,6 +593,7 @@ Curve grainCurve(const std::vector<corrosion::ConvergenceSample>& fitted,
 struct FitState {
     const CalibrationSpec* spec = nullptr;
     const FixedCurves* fixed = nullptr;
+    const KeptRuns* kept = nullptr;
     std::uint64_t seed = 0;
     int threads = 0;
     SeedFit fit;
@@ -492,20 +605,23 @@ struct FitState {
     /// false (with the message) when one does not complete.
     bool runAll(const std::vector<double>& values,
                 std::vector<std::vector<corrosion::ConvergenceSample>>& samples,
-                std::string& message) const {
+                std::string& message, double& wallSeconds) const {
         const std::size_t n = spec->onTests() ? spec->targets.size() : 1;
         for (std::size_t k = 0; k < n; ++k) {
             ScenarioSpec scene = spec->onTests() ? spec->trialComponent(k, seed, values)
                                                  : spec->trialScene(seed, values);
             if (threads > 0) scene.threads = threads;
-            RunResult run = runScene(scene);
+            KeptRun run =
+                kept->run(scene, spec->onTests() ? spec->trialComponentIdentity(k, seed, values)
+                                                 : spec->trialSceneIdentity(seed, values));
             // The clocks' messages (a stop, a failure) of every run, named by test on tests.
-            if (!run.clock.message.empty())
+            wallSeconds += run.wallSeconds;
+            if (!run.message.empty())
                 message += (message.empty() ? "" : "; ") +
                            (spec->onTests() ? "test " + spec->targets[k].name + ": " : "") +
-                           run.clock.message;
-            if (!run.clock.completed) return false;
-            samples.push_back(std::move(run.clock.samples));
+                           run.message;
+            if (!run.completed) return false;
+            samples.push_back(std::move(run.samples));
         }
         return true;
     }
@@ -517,10 +633,10 @@ struct FitState {
         e.values = values;
         e.objective = kFailedRunObjective;
         e.beta1 = std::numeric_limits<double>::quiet_NaN();
-        const auto t0 = std::chrono::steady_clock::now();
         std::vector<std::vector<corrosion::ConvergenceSample>> samples;
         try {
-            e.completed = runAll(values, samples, e.message);
+            // wall_s: what the runs took when they ran (a kept run costs nothing now).
+            e.completed = runAll(values, samples, e.message, e.wallSeconds);
             if (e.completed && !spec->onTests()) {
                 const Beta1Fit b = fitBeta1(samples.front(), *spec);
                 e.beta1 = b.beta1;
@@ -540,8 +656,6 @@ struct FitState {
             e.completed = false;
             e.message = ex.what();
         }
-        e.wallSeconds =
-            std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
         if (e.completed && e.objective < best) {
             best = e.objective;
             fit.values = values;
@@ -601,13 +715,14 @@ double nloptObjective(unsigned n, const double* x, double* grad, void* data) {
 }  // namespace
 
 SeedFit fitSeed(const CalibrationSpec& spec, std::uint64_t seed, int threads,
-                const FixedCurves& fixed) {
+                const FixedCurves& fixed, const KeptRuns& kept) {
     if (spec.onTests() && fixed.samples.size() != spec.targets.size())
         throw std::invalid_argument(
             "fitSeed: a calibration on tests needs runFixedComponents' curves");
     FitState st;
     st.spec = &spec;
     st.fixed = &fixed;
+    st.kept = &kept;
     st.seed = seed;
     st.threads = threads;
     st.fit.seed = seed;
@@ -686,7 +801,8 @@ SeedFit fitSeed(const CalibrationSpec& spec, std::uint64_t seed, int threads,
     return fit;
 }
 
-FixedCurves runFixedComponents(const CalibrationSpec& spec, int threads, const fs::path& outDir) {
+FixedCurves runFixedComponents(const CalibrationSpec& spec, int threads, const fs::path& outDir,
+                               const KeptRuns& kept) {
     FixedCurves out;
     if (!spec.onTests()) return out;
     const auto t0 = std::chrono::steady_clock::now();
@@ -713,14 +829,26 @@ FixedCurves runFixedComponents(const CalibrationSpec& spec, int threads, const f
         logger()->info("calibrate: the fixed {} of test {} ({}), run once",
                        spec.fittedComponent == GrainComponent::Contact ? "half-grain" : "contact",
                        spec.targets[k].name, scene.file.string());
-        RunResult run = runScene(scene);
-        if (!run.clock.completed)
+        // A kept run has only its curve: the full outputs come with a run of its own.
+        const std::string identity = spec.fixedComponentIdentity(k);
+        KeptRun curve;
+        if (std::optional<KeptRun> found = kept.find(identity)) {
+            curve = std::move(*found);
+        } else {
+            RunResult run = runScene(scene);
+            if (!outDir.empty() && run.clock.completed)
+                writeRunOutputs(scene, run, outDir / ("fixed-" + spec.targets[k].name));
+            curve.completed = run.clock.completed;
+            curve.message = run.clock.message;
+            curve.samples = std::move(run.clock.samples);
+            curve.wallSeconds = run.clock.wallSeconds;
+            kept.keep(identity, curve);
+        }
+        if (!curve.completed)
             throw ScenarioError(spec.file.string() + ": tests: the fixed component " +
                                 scene.file.string() + " of test " + spec.targets[k].name +
-                                " did not complete: " + run.clock.message);
-        if (!outDir.empty())
-            writeRunOutputs(scene, run, outDir / ("fixed-" + spec.targets[k].name));
-        out.samples[k] = std::move(run.clock.samples);
+                                " did not complete: " + curve.message);
+        out.samples[k] = std::move(curve.samples);
     }
     for (std::size_t k = 0; k < spec.targets.size(); ++k)
         if (owner[k] != k) out.samples[k] = out.samples[owner[k]];

@@ -2,6 +2,8 @@
 // file"). The simulation and clock records come from the engine and corrosion libraries; this
 // file adds the scene around them (scenario text, build report) and a checksum, and owns the
 // atomic replacement of DIR/checkpoint.bin.
+#include "Log.hpp"
+
 #include <agedem/engine/BinaryIo.hpp>
 #include <agedem/scene/Checkpoint.hpp>
 #include <agedem/scene/ScenarioParser.hpp>
@@ -217,6 +219,28 @@ ResumedRun resumeScene(const fs::path& dir, const RunHooks& hooks) {
         throw;
     }
     return out;
+}
+
+RunResult runOrResumeScene(const ScenarioSpec& spec, const RunHooks& hooks, bool& resumed) {
+    resumed = false;
+    const fs::path dir = spec.output.dir;
+    if (fs::exists(checkpointPath(dir))) {
+        RunHooks resume = hooks;
+        resume.adjustSpec = [&spec](ScenarioSpec& parsed) { parsed = spec; };
+        try {
+            logger()->info("{}: resuming from its checkpoint", dir.string());
+            RunResult run = resumeScene(dir, resume).run;
+            resumed = true;
+            return run;
+        } catch (const ScenarioError& e) {
+            // A checkpoint cut short (a full disk) or of an older format: the run starts again
+            // and writes its own. The run's own errors are not the checkpoint's: rethrown.
+            if (!std::string(e.what()).starts_with(checkpointPath(dir).string())) throw;
+            logger()->warn("{}; running it again", e.what());
+        }
+    }
+    if (spec.output.checkpointInterval > 0.0) fs::create_directories(dir);
+    return runSceneWithCheckpoints(spec, hooks);
 }
 
 void removeCheckpoint(const fs::path& dir) {

@@ -2,6 +2,7 @@
 // first (nothing is written for a bad sweep file), then run variants as independent scenes.
 #include "CartesianProduct.hpp"
 #include "InputFile.hpp"
+#include "SummaryJson.hpp"
 
 #include <agedem/scene/Output.hpp>
 #include <agedem/scene/Sweep.hpp>
@@ -13,7 +14,9 @@
 #include <atomic>
 #include <chrono>
 #include <exception>
+#include <fstream>
 #include <map>
+#include <optional>
 #include <set>
 #include <sstream>
 #include <thread>
@@ -97,6 +100,9 @@ SweepSpec parseSweepText(const std::string& text, const fs::path& file) {
     s.outDir = top.text("out", "out/" + file.stem().string());
     s.concurrent = static_cast<int>(top.integer("concurrent", 0, 0, 4096));
     s.threadsPerRun = static_cast<int>(top.integer("threads_per_run", 0, 0, 256));
+    s.checkpointInterval = top.number("checkpoint_interval", 0.0);
+    if (!(s.checkpointInterval >= 0.0 && s.checkpointInterval <= 86400.0 * 365.0))
+        top.fail("checkpoint_interval", "must be >= 0 s of wall time (0: the scene's setting)");
     top.text("description", "");
 
     std::set<std::string> names;
@@ -135,8 +141,10 @@ SweepSpec parseSweepText(const std::string& text, const fs::path& file) {
     // Every variant through the scenario parser now, so that a bad override is reported before
     // any run starts or any file is written.
     for (const SweepVariant& v : s.variants) {
-        ScenarioSpec spec =
-            sceneWithOverrides(s.base, v.set, file.string() + ": variant " + v.name);
+        const std::string context = file.string() + ": variant " + v.name;
+        ScenarioSpec spec = sceneWithOverrides(s.base, v.set, context);
+        s.identities.push_back(std::string("agedem ") + kVersion + ", sweep variant\n" +
+                               applyOverrides(s.base, v.set, context));
         spec.name = spec.name + "/" + v.name;
         s.scenes.push_back(std::move(spec));
     }
@@ -154,17 +162,49 @@ SweepSpec parseSweepFile(const fs::path& file) {
     return parseSweepText(detail::fileText(file, "sweep file"), file);
 }
 
-SweepRow runSweepVariant(const SweepSpec& sweep, std::size_t index, int threads) {
+namespace {
+
+/// The row kept in a variant's row.json when it holds this identity.
+std::optional<SweepRow> keptRow(const fs::path& file, const std::string& identity) {
+    std::ifstream in(file);
+    if (!in) return std::nullopt;
+    std::ostringstream os;
+    os << in.rdbuf();
+    try {
+        const nlohmann::json j = nlohmann::json::parse(os.str());
+        if (j.at("identity").get<std::string>() != identity) return std::nullopt;
+        SweepRow row = decodeRow(j.at("row").get<std::string>());
+        row.kept = true;
+        return row;
+    } catch (const std::exception&) {
+        return std::nullopt;  // cut short or of another agedem: run the variant again
+    }
+}
+
+}  // namespace
+
+SweepRow runSweepVariant(const SweepSpec& sweep, std::size_t index, int threads,
+                         const RunHooks& hooks) {
     ScenarioSpec spec = sweep.scenes.at(index);
     if (threads > 0) spec.threads = threads;  // results do not depend on it (ARCHITECTURE.md)
+    if (sweep.checkpointInterval > 0.0) spec.output.checkpointInterval = sweep.checkpointInterval;
+    const std::string& identity = sweep.identities.at(index);
+    const fs::path rowFile = spec.output.dir / "row.json";
+    if (std::optional<SweepRow> kept = keptRow(rowFile, identity)) {
+        kept->index = index;
+        return *kept;
+    }
     SweepRow row;
     row.index = index;
     row.name = sweep.variants[index].name;
     row.overrides = describe(sweep.variants[index].set);
     const auto t0 = std::chrono::steady_clock::now();
+    bool keep = true;
     try {
-        const RunResult run = runScene(spec);
+        bool resumed = false;
+        const RunResult run = runOrResumeScene(spec, hooks, resumed);
         writeRunOutputs(spec, run, spec.output.dir);
+        removeCheckpoint(spec.output.dir);
         row.completed = run.clock.completed;
         row.message = run.clock.message;
         if (!run.clock.samples.empty()) {
@@ -181,8 +221,23 @@ SweepRow runSweepVariant(const SweepSpec& sweep, std::size_t index, int threads)
     } catch (const std::exception& e) {
         row.completed = false;
         row.message = e.what();
+        // The run's own errors would recur; anything else (a full disk, an interruption) is
+        // not the variant's result.
+        keep = dynamic_cast<const std::invalid_argument*>(&e) != nullptr ||
+               dynamic_cast<const ScenarioError*>(&e) != nullptr;
     }
     row.wallSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    if (keep) {
+        try {
+            fs::create_directories(spec.output.dir);
+            writeAtomically(
+                rowFile,
+                nlohmann::json{{"identity", identity}, {"row", encodeRow(row)}}.dump() + "\n");
+        } catch (const std::exception& e) {
+            row.completed = false;
+            row.message = "cannot keep its row: " + std::string(e.what());
+        }
+    }
     return row;
 }
 
@@ -249,6 +304,7 @@ std::string encodeRow(const SweepRow& r) {
     j["bonds"] = r.bonds;
     j["state_hash"] = r.stateHash;
     j["wall"] = r.wallSeconds;
+    j["kept"] = r.kept;
     return j.dump();
 }
 
@@ -271,6 +327,7 @@ SweepRow decodeRow(const std::string& record) {
         r.bonds = j.at("bonds").get<std::size_t>();
         r.stateHash = j.at("state_hash").get<std::uint64_t>();
         r.wallSeconds = j.at("wall").get<double>();
+        r.kept = j.value("kept", false);
         return r;
     } catch (const nlohmann::json::exception& e) {
         throw std::invalid_argument(std::string("sweep row record: ") + e.what());

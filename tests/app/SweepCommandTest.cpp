@@ -161,6 +161,58 @@ TEST(CalibrateCommand, WritesTheFitTheEvaluationsAndThePicture) {
     EXPECT_TRUE(fs::exists(out / "seed-3.json"));
 }
 
+TEST(CalibrateCommand, AGridKeepsEveryRunAndASecondCallRunsNone) {
+    const fs::path out = scratchDir("calibrate-grid");
+    const fs::path err = out.string() + ".err", log = out.string() + ".out";
+    const std::string cmd = "calibrate '" + (kData / "calibration-grid-block.toml").string() +
+                            "' --out '" + out.string() + "'";
+    ASSERT_EQ(agedem(cmd, err), 0) << slurp(err);
+    const std::string fit = slurp(out / "calibration.json"),
+                      evaluations = slurp(out / "evaluations.csv");
+    const nlohmann::json j = nlohmann::json::parse(fit);
+    ASSERT_EQ(j["fits"].size(), 2u);
+    EXPECT_EQ(j["fits"][0]["evaluations"].get<int>(), 3);  // every grid point
+    // Six runs (2 seeds x 3 points), each kept in its own directory.
+    std::size_t kept = 0;
+    for (const auto& d : fs::directory_iterator(out / "runs"))
+        kept += fs::exists(d.path() / "run.json") ? 1 : 0;
+    EXPECT_EQ(kept, 6u);
+
+    // Again: every run is read, none is run, and the fit is the same.
+    std::ostringstream again;  // built by a stream: GCC 12 warns falsely on a + chain here
+    again << "'" << kAgedem.string() << "' " << cmd << " > '" << log.string() << "' 2> '"
+          << err.string() << "'";
+    ASSERT_EQ(std::system(again.str().c_str()), 0) << slurp(err);
+    const std::string printed = slurp(log);
+    std::size_t keptLines = 0;
+    for (std::size_t at = printed.find("completed (kept, "); at != std::string::npos;
+         at = printed.find("completed (kept, ", at + 1))
+        ++keptLines;
+    EXPECT_EQ(keptLines, 6u) << printed;
+    EXPECT_EQ(slurp(out / "calibration.json"), fit);
+    // wall_s is what each run took when it ran, so even it is unchanged.
+    EXPECT_EQ(slurp(out / "evaluations.csv"), evaluations);
+}
+
+#ifdef AGEDEM_MPIEXEC
+TEST(CalibrateCommand, AGridOnTwoMpiRanksGivesTheFitOfOneProcess) {
+    const fs::path one = scratchDir("calibrate-grid-one"), two = scratchDir("calibrate-grid-two");
+    const fs::path err = two.string() + ".err";
+    const std::string cmd =
+        "calibrate '" + (kData / "calibration-grid-block.toml").string() + "' --out ";
+    ASSERT_EQ(agedem(cmd + "'" + one.string() + "'", err), 0) << slurp(err);
+    const std::string mpirun =
+        std::string("OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 '") +
+        AGEDEM_MPIEXEC + "' -n 2 --oversubscribe";
+    ASSERT_EQ(agedem(cmd + "'" + two.string() + "'", err, mpirun), 0) << slurp(err);
+    const std::string a = slurp(one / "calibration.json"), b = slurp(two / "calibration.json");
+    ASSERT_FALSE(a.empty());
+    EXPECT_EQ(a, b);
+    // Each rank kept its share of the runs; rank 0 kept the other's too.
+    EXPECT_EQ(slurp(one / "fitted_curves.dat"), slurp(two / "fitted_curves.dat"));
+}
+#endif
+
 TEST(CalibrateCommand, BadCalibrationFilesExitWithTwoAndDestroyNothing) {
     const fs::path out = scratchDir("calibrate-bad");
     fs::create_directories(out);

@@ -207,3 +207,46 @@ TEST_F(CalibrationOnTests, BadFilesAreOneLineErrors) {
         "schema_version = 1\ntests = [\"unmeasured.toml\"]\n" + std::string(kStrengthParameter),
         "has no [measured] table");
 }
+
+TEST_F(CalibrationOnTests, AGridPlansItsRunsOnceAndTheFitReadsThemFromTheKeptRuns) {
+    const std::string grid =
+        std::string(kStrengthParameter) + "values = [5e9, 7e9]\n[optimizer]\nmethod = \"grid\"\n";
+    const CalibrationSpec s = onTests(s_dir, grid);
+    // Test by test in the file's order, then grid point by grid point.
+    const std::vector<PlannedRun> planned = plannedGridRuns(s);
+    ASSERT_EQ(planned.size(), 4u);
+    EXPECT_EQ(planned[0].label, "test B, seed 6, bonds.tensile_strength = 5000000000");
+    EXPECT_EQ(planned[3].label, "test R, seed 6, bonds.tensile_strength = 7000000000");
+    EXPECT_EQ(planned[1].scene.bonds.tensileStrength, 7e9);
+    EXPECT_DOUBLE_EQ(planned[1].scene.bonds.shearStrengthSd, 1.4e9);
+    EXPECT_EQ(planned[2].identity, s.trialComponentIdentity(1, kSeed, {5e9}));
+    // Identities differ between points and tests, and a `set` override changes them too.
+    EXPECT_NE(planned[0].identity, planned[1].identity);
+    EXPECT_NE(planned[0].identity, planned[2].identity);
+    EXPECT_NE(onTests(s_dir, "set = { \"clock.eps\" = 0.2 }\n" + grid)
+                  .trialComponentIdentity(0, kSeed, {5e9}),
+              planned[0].identity);
+    EXPECT_NE(s.fixedComponentIdentity(0), planned[0].identity);
+    EXPECT_TRUE(plannedGridRuns(onTests(s_dir, kStrengthParameter)).empty());  // an optimiser
+
+    const FixedCurves fixed = runFixedComponents(s, 1, {});
+    const SeedFit fresh = fitSeed(s, kSeed, 1, fixed);
+    ASSERT_EQ(fresh.evaluations.size(), 2u);
+
+    const KeptRuns kept(s_dir / "kept-grid");
+    for (const PlannedRun& p : planned) ASSERT_TRUE(kept.run(p.scene, p.identity).completed);
+    const SeedFit fromKept = fitSeed(s, kSeed, 1, fixed, kept);
+    EXPECT_EQ(fromKept.values, fresh.values);
+    EXPECT_EQ(fromKept.objective, fresh.objective);
+    for (std::size_t k = 0; k < 2; ++k)
+        EXPECT_EQ(fromKept.evaluations[k].objective, fresh.evaluations[k].objective) << k;
+
+    // The fit reads the kept runs instead of running: a doctored record moves its objective.
+    auto [identity, run] =
+        decodeKeptRun(encodeKeptRun(planned[1].identity, *kept.find(planned[1].identity)));
+    for (auto& smp : run.samples) smp.convergence *= 3.0;
+    kept.keep(identity, run);
+    const SeedFit doctored = fitSeed(s, kSeed, 1, fixed, kept);
+    EXPECT_EQ(doctored.evaluations[0].objective, fresh.evaluations[0].objective);
+    EXPECT_NE(doctored.evaluations[1].objective, fresh.evaluations[1].objective);
+}

@@ -201,6 +201,10 @@ TEST(Calibration, BadCalibrationFilesAreOneLineErrors) {
                     "[measured]\ntime_s = [100.0, 10.0]\nconvergence_m = [1e-12, 1e-11]\n",
                 "measured.time_s: must be strictly increasing");
     expectError(head + measured, "nothing to fit");
+    expectError(head + "checkpoint_interval = -1.0\n" + kBeta1Bounds + measured,
+                "checkpoint_interval: must be >= 0 s");
+    expectError(head + "keep_runs = \"yes\"\n" + kBeta1Bounds + measured, "keep_runs");
+    expectError(head + "keep_run = true\n" + kBeta1Bounds + measured, "keep_run: unknown key");
     expectError(head + measured + "[beta1]\nmin = 1e-9\nmax = 1e-11\n", "beta1.max: must be >=");
     expectError(
         head + measured + "[[parameter]]\nkey = \"corrosion.beta1\"\nmin = 1e-11\nmax = 1e-9\n",

@@ -209,3 +209,59 @@ TEST(Sweep, RanksShareTheVariantsRoundRobin) {
     EXPECT_EQ(variantsOfRank(1, 1, 2), std::vector<std::size_t>{});
     EXPECT_EQ(variantsOfRank(3, 0, 1), (std::vector<std::size_t>{0, 1, 2}));
 }
+
+TEST(Sweep, AVariantAskedForAgainIsReadAndAKilledOneResumesToTheSameRow) {
+    const fs::path dir = scratch("kept");
+    SweepSpec s = parse(R"(
+checkpoint_interval = 1e-9   # a checkpoint at every clean point
+[[variant]]
+name = "seed3"
+[[variant]]
+name = "seed4"
+set = { seed = 4 }
+)",
+                        dir);
+    ASSERT_EQ(s.identities.size(), 2u);
+    EXPECT_NE(s.identities[0], s.identities[1]);
+    EXPECT_EQ(s.checkpointInterval, 1e-9);
+
+    const SweepRow first = runSweepVariant(s, 0, 1);
+    ASSERT_TRUE(first.completed) << first.message;
+    EXPECT_FALSE(first.kept);
+    EXPECT_FALSE(fs::exists(dir / "out" / "seed3" / "checkpoint.bin"));
+    const SweepRow again = runSweepVariant(s, 0, 1);
+    EXPECT_TRUE(again.kept);
+    EXPECT_EQ(sweepTable({again}), sweepTable({first}));  // wall time included: read, not run
+
+    // Variant 1 killed at its second checkpoint, then asked for again: it resumes and ends with
+    // the row of the uninterrupted run.
+    const RunResult alone = runScene(s.scenes[1]);
+    std::size_t written = 0;
+    RunHooks kill;
+    kill.checkpointWritten = [&](const fs::path&) {
+        if (++written == 2) throw std::runtime_error("killed");
+    };
+    const SweepRow killed = runSweepVariant(s, 1, 1, kill);
+    EXPECT_FALSE(killed.completed);
+    EXPECT_NE(killed.message.find("killed"), std::string::npos) << killed.message;
+    EXPECT_FALSE(fs::exists(dir / "out" / "seed4" / "row.json"));  // an interruption keeps none
+    ASSERT_TRUE(fs::exists(dir / "out" / "seed4" / "checkpoint.bin"));
+    const SweepRow resumed = runSweepVariant(s, 1, 1);
+    ASSERT_TRUE(resumed.completed) << resumed.message;
+    EXPECT_FALSE(resumed.kept);
+    EXPECT_EQ(resumed.stateHash, alone.stateHash);
+    EXPECT_EQ(resumed.finalConvergence, alone.clock.samples.back().convergence);
+    EXPECT_EQ(resumed.failures, alone.failures.size());
+    EXPECT_FALSE(fs::exists(dir / "out" / "seed4" / "checkpoint.bin"));
+
+    // Another variant under the same name (its overrides changed) is run, not read.
+    SweepSpec changed = parse(R"(
+[[variant]]
+name = "seed3"
+set = { "corrosion.beta2" = 24.0 }
+)",
+                              dir);
+    const SweepRow other = runSweepVariant(changed, 0, 1);
+    EXPECT_FALSE(other.kept);
+    EXPECT_NE(other.stateHash, first.stateHash);
+}

@@ -55,6 +55,7 @@
 
 #include <agedem/corrosion/Clock.hpp>
 #include <agedem/scene/GrainTest.hpp>
+#include <agedem/scene/KeptRuns.hpp>
 #include <agedem/scene/Overrides.hpp>
 #include <agedem/scene/ScenarioSpec.hpp>
 
@@ -124,6 +125,12 @@ struct CalibrationSpec {
     double stopFactor = 3.0;
     int concurrent = 0;
     int threadsPerRun = 0;
+    /// Runs are kept in outDir/runs and reused (KeptRuns.hpp; `keep_runs`, default true).
+    bool keepRuns = true;
+    /// s of wall time between the checkpoints of a kept run (`checkpoint_interval`; 0 = none).
+    double checkpointInterval = 300.0;
+    /// The store the runs of this calibration go through (empty when !keepRuns).
+    KeptRuns keptRuns() const;
     /// The scene of one run: the overrides (set, seed, parameters) plus the fit-run clock: beta1
     /// = beta1Reference and output times covering [t_min beta1Min, t_max beta1Max] /
     /// beta1Reference at samplesPerDecade. Throws ScenarioError for a rejected value.
@@ -134,6 +141,12 @@ struct CalibrationSpec {
                                 const std::vector<double>& values) const;
     /// On tests: the other component of target k as it runs once for the whole calibration.
     const ScenarioSpec& fixedComponent(std::size_t k) const;
+    /// The identities of those runs (KeptRuns.hpp): the scene text after every override, the
+    /// settings a grain test adds, and agedem's version. Equal identities, equal runs.
+    std::string trialSceneIdentity(std::uint64_t seed, const std::vector<double>& values) const;
+    std::string trialComponentIdentity(std::size_t k, std::uint64_t seed,
+                                       const std::vector<double>& values) const;
+    std::string fixedComponentIdentity(std::size_t k) const;
     bool onTests() const { return !targets.empty(); }
 };
 
@@ -148,8 +161,11 @@ struct FixedCurves {
 /// `concurrent`) and, when outDir is not empty, writes each one's outputs into
 /// outDir/fixed-NAME. Throws ScenarioError when one does not complete (nothing to score against).
 /// One-scene calibrations get an empty result.
+/// A component found in `kept` is not run again (its outputs are then not rewritten); one that
+/// runs is kept.
 FixedCurves runFixedComponents(const CalibrationSpec& spec, int threads,
-                               const std::filesystem::path& outDir);
+                               const std::filesystem::path& outDir,
+                               const KeptRuns& kept = KeptRuns{});
 
 /// Parses and validates the file, including a trial scene at the bounds and starts of every
 /// parameter (so a bad key fails before any run). Throws ScenarioError "FILE: KEY: message".
@@ -209,8 +225,24 @@ struct SeedFit {
 /// Fits one seed (runs are sequential; `threads` engine threads each, 0 = the scene's).
 /// A run that throws or does not complete scores kFailedRunObjective. On tests, `fixed` holds
 /// runFixedComponents' curves.
+/// Every run goes through `kept` (KeptRuns.hpp): a run kept by an earlier call, another rank
+/// or a killed calibration is read, not run again.
 SeedFit fitSeed(const CalibrationSpec& spec, std::uint64_t seed, int threads,
-                const FixedCurves& fixed = {});
+                const FixedCurves& fixed = {}, const KeptRuns& kept = KeptRuns{});
+
+/// One trial run of a grid calibration (the fitted component of one test, or the scene), known
+/// before any run: a grid's runs are independent, so they are spread over ranks and cores
+/// first and kept, and the fit then reads them.
+struct PlannedRun {
+    std::string label;     ///< "test E, seed 9, bonds.tensile_strength = 5e+09"
+    std::string identity;  ///< KeptRuns identity
+    ScenarioSpec scene;
+};
+
+/// Every trial run of a grid calibration, test by test in the file's order (list the cheap
+/// tests first: they finish first), then seed by seed, then grid point by grid point in the
+/// order of the parameters' `values`. Empty for an optimiser (its runs depend on each other).
+std::vector<PlannedRun> plannedGridRuns(const CalibrationSpec& spec);
 
 /// The objective of a run that failed: worse than any completed run can score against data
 /// that is not all zero.

@@ -50,6 +50,13 @@ struct ResumedRun {
 /// ("DIR/checkpoint.bin: ...").
 ResumedRun resumeScene(const std::filesystem::path& dir, const RunHooks& hooks = {});
 
+/// The run of spec with checkpoints into spec.output.dir, continued from the checkpoint there
+/// when there is one: spec replaces the scene the checkpoint holds (a variant's or a trial's
+/// overrides are not in its file), so the checkpoint must be of this spec's run, which the
+/// caller's directory naming guarantees. A checkpoint that cannot be read is not trusted: the
+/// run starts again (logged). `resumed` says which happened.
+RunResult runOrResumeScene(const ScenarioSpec& spec, const RunHooks& hooks, bool& resumed);
+
 /// Removes DIR/checkpoint.bin (after a completed run's outputs are written).
 void removeCheckpoint(const std::filesystem::path& dir);
 

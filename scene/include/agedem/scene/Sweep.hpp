@@ -19,6 +19,7 @@
 /// The library parses, validates and runs; distributing the variants over MPI ranks and
 /// printing are app/'s (app/src/SweepCommand.cpp).
 
+#include <agedem/scene/Checkpoint.hpp>
 #include <agedem/scene/Overrides.hpp>
 #include <agedem/scene/ScenarioRunner.hpp>
 
@@ -45,6 +46,12 @@ struct SweepSpec {
     /// One parsed scene per variant, output.dir = outDir / name: every variant is validated
     /// when the sweep is parsed, before anything runs or is written.
     std::vector<ScenarioSpec> scenes;
+    /// Per variant: agedem's version and the scene text after its overrides. A variant whose
+    /// OUT/NAME/row.json holds its identity is not run again (docs/calibration.md, "Sweeps").
+    std::vector<std::string> identities;
+    /// s of wall time between checkpoints of each variant (`checkpoint_interval`; 0 = the
+    /// scene's own setting). A variant killed mid-run resumes from OUT/NAME/checkpoint.bin.
+    double checkpointInterval = 0.0;
 };
 
 /// Parses and validates a sweep file, and every variant's scene. Throws ScenarioError
@@ -72,13 +79,18 @@ struct SweepRow {
     std::size_t particles = 0;
     std::size_t bonds = 0;
     std::uint64_t stateHash = 0;
-    double wallSeconds = 0.0;  ///< s, the whole run (build included)
+    double wallSeconds = 0.0;  ///< s, the whole run (build included; a resumed run: since then)
+    bool kept = false;         ///< read from the variant's row.json, not run by this call
 };
 
-/// Runs variant `index` with `threads` engine threads (0 = the scene's setting) and writes its
-/// outputs (writeRunOutputs) into its subdirectory. An exception from the run becomes a row with
-/// completed = false and the message, so one bad variant never stops the others.
-SweepRow runSweepVariant(const SweepSpec& sweep, std::size_t index, int threads);
+/// Runs variant `index` with `threads` engine threads (0 = the scene's setting), writes its
+/// outputs (writeRunOutputs) into its subdirectory and then its row, with its identity, as
+/// row.json. A variant whose row.json holds its identity is read instead (kept = true); one
+/// with a checkpoint there resumes from it. An exception from the run becomes a row with
+/// completed = false and the message, so one bad variant never stops the others. `hooks` reach
+/// the run (tests interrupt it).
+SweepRow runSweepVariant(const SweepSpec& sweep, std::size_t index, int threads,
+                         const RunHooks& hooks = {});
 
 /// Runs `indices` in this process, `concurrent` at a time (>= 1) with `threadsPerRun` engine
 /// threads each; rows in the order of `indices`.

@@ -1,0 +1,71 @@
+#pragma once
+/// Runs a calibration keeps on disk (docs/calibration.md, "Kept runs"): a paper-scale trial
+/// takes up to hours, so every run of `agedem calibrate` is kept under the calibration's
+/// output directory, reused when the same run is asked for again, and resumed from its
+/// checkpoint when it was killed before it finished.
+///
+/// A run is named by its identity: the text of everything that determines its result (the
+/// scene text after the overrides, the settings a grain test adds, the agedem version and
+/// kKeptRunFormat). DIR/<key>/ holds run.json (the identity and the result, written
+/// atomically when the run ends) and, while the run is under way, checkpoint.bin.
+
+#include <agedem/corrosion/Clock.hpp>
+#include <agedem/scene/Checkpoint.hpp>
+#include <agedem/scene/ScenarioSpec.hpp>
+
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace agedem::scene {
+
+/// Bumped whenever a kept record can no longer be read or a code change alters what a run
+/// computes, so that older records are ignored rather than reused.
+inline constexpr int kKeptRunFormat = 1;
+
+/// What a calibration needs of one run.
+struct KeptRun {
+    bool completed = false;
+    std::string message;  ///< the clock's message (a stop, a failure), or empty
+    std::vector<corrosion::ConvergenceSample> samples;
+    double wallSeconds = 0.0;  ///< of the call that ran it (a resumed run: since it resumed)
+    /// How this call obtained it: from run.json, resumed from a checkpoint, or run afresh.
+    enum class Source : std::uint8_t { Kept, Resumed, Run } source = Source::Run;
+};
+
+/// A record as one line (for gathering over MPI) and back; std::invalid_argument when
+/// malformed. The identity travels with it.
+std::string encodeKeptRun(const std::string& identity, const KeptRun& run);
+std::pair<std::string, KeptRun> decodeKeptRun(const std::string& record);
+
+class KeptRuns {
+  public:
+    /// dir empty: nothing is kept, every run() runs. checkpointInterval: seconds of wall time
+    /// between a running trial's checkpoints (0: none; a killed run then starts again).
+    explicit KeptRuns(std::filesystem::path dir = {}, double checkpointInterval = 0.0);
+
+    /// The run of spec named by identity: the kept result when DIR/<key>/run.json holds this
+    /// identity, else the run resumed from DIR/<key>/checkpoint.bin, else a fresh run; the
+    /// result is kept before it is returned. hooks reach the run (tests interrupt it with
+    /// checkpointWritten). A checkpoint that cannot be resumed is reported by the exception
+    /// resumeScene throws (it names the file); nothing is deleted.
+    KeptRun run(const ScenarioSpec& spec, const std::string& identity,
+                const RunHooks& hooks = {}) const;
+
+    /// The kept result of identity, if any (a record of another identity under the same key,
+    /// or one that does not parse, is not found).
+    std::optional<KeptRun> find(const std::string& identity) const;
+    /// Keeps a result obtained elsewhere (another MPI rank's record).
+    void keep(const std::string& identity, const KeptRun& run) const;
+
+    /// DIR/<16 hex digits of the identity's FNV-1a hash>.
+    std::filesystem::path runDir(const std::string& identity) const;
+    bool enabled() const { return !m_dir.empty(); }
+
+  private:
+    std::filesystem::path m_dir;
+    double m_checkpointInterval = 0.0;
+};
+
+}  // namespace agedem::scene

@@ -1,0 +1,162 @@
+// Kept runs of a calibration (KeptRuns.hpp; docs/calibration.md, "Kept runs").
+#include "Log.hpp"
+
+#include <agedem/engine/Types.hpp>
+#include <agedem/scene/KeptRuns.hpp>
+#include <agedem/scene/Output.hpp>
+#include <agedem/scene/ScenarioRunner.hpp>
+
+#include <nlohmann/json.hpp>
+
+#include <chrono>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+
+namespace agedem::scene {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+std::uint64_t fnv1a(const std::string& bytes) {
+    std::uint64_t h = 1469598103934665603ull;
+    for (const char c : bytes) {
+        h ^= static_cast<unsigned char>(c);
+        h *= 1099511628211ull;
+    }
+    return h;
+}
+
+const char* sourceName(KeptRun::Source s) {
+    switch (s) {
+        case KeptRun::Source::Kept:
+            return "kept";
+        case KeptRun::Source::Resumed:
+            return "resumed";
+        case KeptRun::Source::Run:
+            break;
+    }
+    return "run";
+}
+
+nlohmann::json recordJson(const std::string& identity, const KeptRun& run) {
+    nlohmann::json samples = nlohmann::json::array();
+    for (const corrosion::ConvergenceSample& s : run.samples)
+        samples.push_back(
+            {s.time, s.convergence, s.platenForce, s.failures, s.activeBonds, s.platenContacts});
+    return {{"format", kKeptRunFormat}, {"identity", identity},      {"completed", run.completed},
+            {"message", run.message},   {"wall_s", run.wallSeconds}, {"samples", samples}};
+}
+
+std::pair<std::string, KeptRun> recordOf(const nlohmann::json& j) {
+    if (j.at("format").get<int>() != kKeptRunFormat)
+        throw std::invalid_argument("kept run: format " + j.at("format").dump() +
+                                    " (this agedem writes " + std::to_string(kKeptRunFormat) + ")");
+    KeptRun run;
+    run.completed = j.at("completed").get<bool>();
+    run.message = j.at("message").get<std::string>();
+    run.wallSeconds = j.at("wall_s").get<double>();
+    for (const auto& s : j.at("samples")) {
+        corrosion::ConvergenceSample c;
+        c.time = s.at(0).get<double>();
+        c.convergence = s.at(1).get<double>();
+        c.platenForce = s.at(2).get<double>();
+        c.failures = s.at(3).get<std::size_t>();
+        c.activeBonds = s.at(4).get<std::size_t>();
+        c.platenContacts = s.at(5).get<std::size_t>();
+        run.samples.push_back(c);
+    }
+    run.source = KeptRun::Source::Kept;
+    return {j.at("identity").get<std::string>(), std::move(run)};
+}
+
+}  // namespace
+
+std::string encodeKeptRun(const std::string& identity, const KeptRun& run) {
+    return recordJson(identity, run).dump();
+}
+
+std::pair<std::string, KeptRun> decodeKeptRun(const std::string& record) {
+    try {
+        return recordOf(nlohmann::json::parse(record));
+    } catch (const nlohmann::json::exception& e) {
+        throw std::invalid_argument(std::string("kept run record: ") + e.what());
+    }
+}
+
+KeptRuns::KeptRuns(fs::path dir, double checkpointInterval)
+    : m_dir(std::move(dir)), m_checkpointInterval(checkpointInterval) {}
+
+fs::path KeptRuns::runDir(const std::string& identity) const {
+    char name[17];
+    std::snprintf(name, sizeof name, "%016llx", static_cast<unsigned long long>(fnv1a(identity)));
+    return m_dir / name;
+}
+
+std::optional<KeptRun> KeptRuns::find(const std::string& identity) const {
+    if (!enabled()) return std::nullopt;
+    std::ifstream in(runDir(identity) / "run.json");
+    if (!in) return std::nullopt;
+    std::ostringstream os;
+    os << in.rdbuf();
+    try {
+        auto [kept, run] = decodeKeptRun(os.str());
+        // Another identity under the same hash, or an older format: run it again (the new
+        // record replaces the old one).
+        if (kept != identity) return std::nullopt;
+        return run;
+    } catch (const std::invalid_argument& e) {
+        logger()->warn("kept run {}: {}; running it again", runDir(identity).string(), e.what());
+        return std::nullopt;
+    }
+}
+
+void KeptRuns::keep(const std::string& identity, const KeptRun& run) const {
+    if (!enabled()) return;
+    const fs::path dir = runDir(identity);
+    fs::create_directories(dir);
+    writeAtomically(dir / "run.json", encodeKeptRun(identity, run) + "\n");
+    removeCheckpoint(dir);
+}
+
+KeptRun KeptRuns::run(const ScenarioSpec& spec, const std::string& identity,
+                      const RunHooks& hooks) const {
+    if (std::optional<KeptRun> kept = find(identity)) return *kept;
+    const auto t0 = std::chrono::steady_clock::now();
+    KeptRun out;
+    try {
+        RunResult result;
+        if (!enabled()) {
+            result = runScene(spec);
+        } else {
+            ScenarioSpec s = spec;
+            s.output.dir = runDir(identity);
+            s.output.checkpointInterval = m_checkpointInterval;
+            bool resumed = false;
+            result = runOrResumeScene(s, hooks, resumed);
+            if (resumed) out.source = KeptRun::Source::Resumed;
+        }
+        out.completed = result.clock.completed;
+        out.message = result.clock.message;
+        out.samples = std::move(result.clock.samples);
+    } catch (const std::invalid_argument& e) {
+        // The run's own errors (engine::ParameterError, a rejected value) throw again when it
+        // runs again: kept as a run that did not complete, with the reason. Anything else (no
+        // disk space, an interruption) propagates and keeps nothing.
+        out.completed = false;
+        out.message = e.what();
+        out.samples.clear();
+    } catch (const ScenarioError& e) {
+        out.completed = false;
+        out.message = e.what();
+        out.samples.clear();
+    }
+    out.wallSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    keep(identity, out);
+    logger()->debug("kept run {}: {} in {:.1f} s", runDir(identity).string(),
+                    sourceName(out.source), out.wallSeconds);
+    return out;
+}
+
+}  // namespace agedem::scene

@@ -1,0 +1,194 @@
+// Kept runs (KeptRuns.hpp; docs/calibration.md, "Kept runs"): a run asked for again is read, not
+// run; a run killed at a checkpoint resumes to the curve of the uninterrupted run; a record of
+// another identity, a corrupt one or a run that throws never passes for the run asked for.
+#include <agedem/scene/KeptRuns.hpp>
+#include <agedem/scene/ScenarioParser.hpp>
+#include <agedem/scene/ScenarioRunner.hpp>
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <stdexcept>
+#include <string>
+
+using namespace agedem::scene;
+namespace fs = std::filesystem;
+
+namespace {
+
+// The small bonded box of CheckpointTest.cpp on the event clock (a calibration's clock).
+const char* kScene = R"(schema_version = 1
+name = "kept"
+seed = 3
+[geometry]
+shape = "box"
+size = [6e-6, 6e-6, 4e-6]
+particle_radius = 0.5e-6
+radius_spread = 0.2
+[bonds]
+tensile_strength = 60e6
+tensile_strength_sd = 10e6
+shear_strength = 600e6
+[contacts]
+[platen]
+force = 1e-4
+[corrosion]
+beta1 = 1e-10
+beta2 = 20.0
+activation_stress = 2e6
+[clock]
+kind = "event"
+end_time = 300.0
+[output]
+first_time = 10.0
+count = 4
+)";
+
+class KeptRunsTest : public ::testing::Test {
+  protected:
+    void SetUp() override {
+        m_dir = fs::temp_directory_path() /
+                ("agedem-kept-runs-" + std::to_string(::getpid()) + "-" +
+                 ::testing::UnitTest::GetInstance()->current_test_info()->name());
+        fs::remove_all(m_dir);
+        fs::create_directories(m_dir);
+        std::ofstream(m_dir / "scene.toml") << kScene;
+        m_spec = parseScenarioFile(m_dir / "scene.toml");
+        m_plain = runScene(m_spec);
+        ASSERT_TRUE(m_plain.clock.completed) << m_plain.clock.message;
+        ASSERT_GT(m_plain.clock.failures, 0u);  // the run has events to resume across
+    }
+    void TearDown() override { fs::remove_all(m_dir); }
+
+    void expectThePlainCurve(const KeptRun& run) const {
+        EXPECT_TRUE(run.completed) << run.message;
+        ASSERT_EQ(run.samples.size(), m_plain.clock.samples.size());
+        for (std::size_t k = 0; k < run.samples.size(); ++k) {
+            const auto &a = run.samples[k], &b = m_plain.clock.samples[k];
+            EXPECT_EQ(a.time, b.time) << k;
+            EXPECT_EQ(a.convergence, b.convergence) << k;
+            EXPECT_EQ(a.platenForce, b.platenForce) << k;
+            EXPECT_EQ(a.failures, b.failures) << k;
+            EXPECT_EQ(a.activeBonds, b.activeBonds) << k;
+            EXPECT_EQ(a.platenContacts, b.platenContacts) << k;
+        }
+    }
+
+    fs::path m_dir;
+    ScenarioSpec m_spec;
+    RunResult m_plain;
+};
+
+TEST_F(KeptRunsTest, ARunAskedForAgainIsReadNotRun) {
+    const KeptRuns kept(m_dir / "runs");
+    const KeptRun first = kept.run(m_spec, "identity A");
+    EXPECT_EQ(first.source, KeptRun::Source::Run);
+    expectThePlainCurve(first);
+    EXPECT_TRUE(fs::exists(kept.runDir("identity A") / "run.json"));
+
+    const KeptRun again = kept.run(m_spec, "identity A");
+    EXPECT_EQ(again.source, KeptRun::Source::Kept);
+    expectThePlainCurve(again);
+    EXPECT_EQ(again.wallSeconds, first.wallSeconds);  // what the run took when it ran
+    EXPECT_EQ(again.message, first.message);
+
+    // Another identity is another run, in another directory.
+    EXPECT_NE(kept.runDir("identity B"), kept.runDir("identity A"));
+    EXPECT_FALSE(kept.find("identity B"));
+    EXPECT_EQ(kept.run(m_spec, "identity B").source, KeptRun::Source::Run);
+
+    // Without a directory nothing is kept.
+    const KeptRuns none;
+    EXPECT_FALSE(none.enabled());
+    EXPECT_EQ(none.run(m_spec, "identity A").source, KeptRun::Source::Run);
+    EXPECT_FALSE(none.find("identity A"));
+}
+
+TEST_F(KeptRunsTest, AKilledRunResumesFromItsCheckpointToTheUninterruptedCurve) {
+    const KeptRuns kept(m_dir / "runs", 1e-9);  // a checkpoint at every clean point
+    std::size_t written = 0;
+    RunHooks kill;
+    kill.checkpointWritten = [&](const fs::path&) {
+        if (++written == 2) throw std::runtime_error("killed");
+    };
+    EXPECT_THROW(kept.run(m_spec, "identity", kill), std::runtime_error);
+    // An interruption keeps nothing but the checkpoint.
+    EXPECT_FALSE(kept.find("identity"));
+    ASSERT_TRUE(fs::exists(kept.runDir("identity") / "checkpoint.bin"));
+
+    const KeptRun resumed = kept.run(m_spec, "identity");
+    EXPECT_EQ(resumed.source, KeptRun::Source::Resumed);
+    expectThePlainCurve(resumed);
+    // Kept, and the checkpoint is gone with the finished run.
+    EXPECT_FALSE(fs::exists(kept.runDir("identity") / "checkpoint.bin"));
+    EXPECT_EQ(kept.run(m_spec, "identity").source, KeptRun::Source::Kept);
+}
+
+TEST_F(KeptRunsTest, AnUnreadableCheckpointIsRunAgainNotTrusted) {
+    const KeptRuns kept(m_dir / "runs", 1e-9);
+    fs::create_directories(kept.runDir("identity"));
+    std::ofstream(kept.runDir("identity") / "checkpoint.bin") << "cut short";
+    const KeptRun run = kept.run(m_spec, "identity");
+    EXPECT_EQ(run.source, KeptRun::Source::Run);
+    expectThePlainCurve(run);
+}
+
+TEST_F(KeptRunsTest, ARecordOfAnotherIdentityOrACorruptOneIsNotFound) {
+    const KeptRuns kept(m_dir / "runs");
+    const KeptRun real = kept.run(m_spec, "identity");
+    // A record under this key whose identity differs (a hash collision, or a hand edit).
+    KeptRun fake = real;
+    fake.samples.back().convergence *= 2.0;
+    std::ofstream(kept.runDir("identity") / "run.json", std::ios::trunc)
+        << encodeKeptRun("another identity", fake) << "\n";
+    EXPECT_FALSE(kept.find("identity"));
+    const KeptRun rerun = kept.run(m_spec, "identity");
+    EXPECT_EQ(rerun.source, KeptRun::Source::Run);
+    expectThePlainCurve(rerun);
+
+    std::ofstream(kept.runDir("identity") / "run.json", std::ios::trunc) << "{\"format\": 1, ";
+    EXPECT_FALSE(kept.find("identity"));
+    EXPECT_EQ(kept.run(m_spec, "identity").source, KeptRun::Source::Run);
+
+    // A record of an older format is not read either.
+    std::string record = encodeKeptRun("identity", real);
+    const std::string format = "\"format\":" + std::to_string(kKeptRunFormat);
+    ASSERT_NE(record.find(format), std::string::npos) << record;
+    record.replace(record.find(format), format.size(), "\"format\":0");
+    std::ofstream(kept.runDir("identity") / "run.json", std::ios::trunc) << record << "\n";
+    EXPECT_FALSE(kept.find("identity"));
+}
+
+TEST_F(KeptRunsTest, ARecordTravelsExactlyAsOneLine) {
+    const KeptRuns kept(m_dir / "runs");
+    const KeptRun run = kept.run(m_spec, "identity\nwith two lines");
+    const std::string record = encodeKeptRun("identity\nwith two lines", run);
+    EXPECT_EQ(record.find('\n'), std::string::npos);  // what Ranks::gather needs
+    const auto [identity, back] = decodeKeptRun(record);
+    EXPECT_EQ(identity, "identity\nwith two lines");
+    expectThePlainCurve(back);
+    EXPECT_THROW(decodeKeptRun("[1, 2"), std::invalid_argument);
+
+    // Kept on another machine's behalf: found as if run here.
+    const KeptRuns elsewhere(m_dir / "elsewhere");
+    elsewhere.keep(identity, back);
+    ASSERT_TRUE(elsewhere.find(identity));
+    expectThePlainCurve(*elsewhere.find(identity));
+}
+
+TEST_F(KeptRunsTest, ARunThatThrowsIsKeptAsNotCompletedWithItsReason) {
+    ScenarioSpec bad = m_spec;
+    bad.clock.endTime = -1.0;  // rejected when the clock starts, after the scene is built
+    const KeptRuns kept(m_dir / "runs");
+    const KeptRun run = kept.run(bad, "bad");
+    EXPECT_FALSE(run.completed);
+    EXPECT_NE(run.message.find("endTime"), std::string::npos) << run.message;
+    const auto found = kept.find("bad");
+    ASSERT_TRUE(found);
+    EXPECT_FALSE(found->completed);
+    EXPECT_EQ(found->message, run.message);
+}
+
+}  // namespace
