@@ -8,6 +8,8 @@
 #include <agedem/scene/Output.hpp>
 #include <agedem/scene/Sweep.hpp>
 
+#include <nlohmann/json.hpp>
+
 #include <algorithm>
 #include <iostream>
 
@@ -38,7 +40,9 @@ int sweepCommand(const std::filesystem::path& sweepFile, const std::string& outO
             return a.index < b.index;
         });
         std::filesystem::create_directories(sweep.outDir);
-        scene::writeAtomically(sweep.outDir / "sweep.csv", scene::sweepTable(rows));
+        scene::writeAtomically(sweep.outDir / "sweep.csv", scene::sweepTable(rows, sweep.times));
+        scene::writeAtomically(sweep.outDir / "sweep_summary.json",
+                               scene::sweepSummary(sweep, rows));
         int failed = 0;
         for (const scene::SweepRow& r : rows) {
             std::cout << "agedem: sweep: " << r.name << ": "
@@ -49,6 +53,16 @@ int sweepCommand(const std::filesystem::path& sweepFile, const std::string& outO
                       << (r.kept ? " (kept from an earlier call)" : "") << "\n";
             failed += r.completed ? 0 : 1;
         }
+        // The spread over the variants at each exact output time (seed variants: what the
+        // microstructure alone causes).
+        const nlohmann::json summary = nlohmann::json::parse(scene::sweepSummary(sweep, rows));
+        for (const auto& at : summary["at_times"])
+            if (at["count"].get<int>() > 0)
+                std::cout << "agedem: sweep: at " << at["time_s"].get<double>()
+                          << " s: " << at["mean_m"].get<double>() << " m +- "
+                          << at["sd_m"].get<double>() << " (" << at["min_m"].get<double>() << " to "
+                          << at["max_m"].get<double>() << ", " << at["count"].get<int>()
+                          << " variants)\n";
         std::cout << "agedem: sweep: " << rows.size() << " variants on " << ranks.size()
                   << (ranks.size() == 1 ? " process" : " MPI ranks") << " (" << split.concurrent
                   << " at once x " << split.threads << " threads per process); table in "

@@ -185,6 +185,7 @@ std::string identityOf(const std::string& sceneText, const GrainTestSettings* se
            << "\ncount = " << (settings->count ? *settings->count : -1) << "\ntimes =";
         for (double t : settings->times) os << " " << t;
         os << "\n";
+        if (settings->seed) os << "seed = " << *settings->seed << "\n";
     }
     return os.str();
 }

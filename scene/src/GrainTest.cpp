@@ -10,10 +10,13 @@
 #include <toml++/toml.h>
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <exception>
 #include <fstream>
+#include <limits>
+#include <optional>
 #include <sstream>
 #include <thread>
 
@@ -144,6 +147,9 @@ GrainTestSpec parseGrainTestText(const std::string& text, const fs::path& file) 
         (std::string(key) == "halfgrain" ? g.halfGrainFile : g.contactFile) = p;
     }
     g.concurrent = c.boolean("concurrent", true);
+    if (c.has("seed"))
+        g.settings.seed = static_cast<std::uint64_t>(
+            c.integer("seed", 0, 0, std::numeric_limits<std::int64_t>::max()));
     c.rejectUnknown();
 
     GrainTestSettings& o = g.settings;
@@ -191,6 +197,10 @@ GrainTestSpec parseGrainTestText(const std::string& text, const fs::path& file) 
     top.rejectUnknown();
     g.halfGrain = parseScenarioFile(g.halfGrainFile);
     g.contact = parseScenarioFile(g.contactFile);
+    // One microstructure seed for both (packings and strengths; a surface keeps its own
+    // [surface] seed): the seed variants of a test in a sweep (docs/calibration.md, "Sweeps of
+    // grain tests").
+    if (g.settings.seed) g.halfGrain.seed = g.contact.seed = *g.settings.seed;
     requireCorrosion(g.halfGrain);
     requireCorrosion(g.contact);
     applySettings(g.halfGrain, o, g.outDir / "halfgrain");
@@ -211,6 +221,10 @@ ScenarioSpec grainTestComponent(const GrainTestSpec& test, GrainComponent which,
     ScenarioSpec s = sceneWithOverrides(readSceneSource(file), overrides, context);
     requireCorrosion(s);
     applySettings(s, test.settings, outDir);
+    // The test's seed, unless the overrides give the component its own.
+    const bool ownSeed = std::any_of(overrides.begin(), overrides.end(),
+                                     [](const Override& o) { return o.key == "seed"; });
+    if (test.settings.seed && !ownSeed) s.seed = *test.settings.seed;
     return s;
 }
 

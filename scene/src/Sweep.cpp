@@ -13,8 +13,10 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <cmath>
 #include <exception>
 #include <fstream>
+#include <limits>
 #include <map>
 #include <optional>
 #include <set>
@@ -138,6 +140,32 @@ SweepSpec parseSweepText(const std::string& text, const fs::path& file) {
     top.rejectUnknown();
     if (s.variants.empty()) top.fail("variant", "no variants: add [[variant]] tables or a [grid]");
 
+    if (isGrainTestFile(scenePath)) {
+        // A checkpoint interval goes into each variant's test text, which a resumed test
+        // re-reads (resumeGrainTest).
+        for (SweepVariant& v : s.variants)
+            if (s.checkpointInterval > 0.0)
+                v.set.push_back({"output.checkpoint_interval", s.checkpointInterval});
+        for (const SweepVariant& v : s.variants) {
+            const std::string context = file.string() + ": variant " + v.name;
+            const std::string variantText = applyOverrides(s.base, v.set, context);
+            GrainTestSpec t;
+            try {
+                t = parseGrainTestText(variantText, scenePath);
+            } catch (const ScenarioError& e) {
+                throw ScenarioError(context + ": " + e.what());
+            }
+            t.name = t.name + "/" + v.name;
+            s.identities.push_back(std::string("agedem ") + kVersion +
+                                   ", grain-test sweep variant\n" + variantText +
+                                   "\n# halfgrain\n" + readSceneSource(t.halfGrainFile).text +
+                                   "\n# contact\n" + readSceneSource(t.contactFile).text);
+            s.tests.push_back(std::move(t));
+        }
+        s.times = s.tests.front().settings.times;
+        setSweepOutDir(s, s.outDir);
+        return s;
+    }
     // Every variant through the scenario parser now, so that a bad override is reported before
     // any run starts or any file is written.
     for (const SweepVariant& v : s.variants) {
@@ -148,6 +176,7 @@ SweepSpec parseSweepText(const std::string& text, const fs::path& file) {
         spec.name = spec.name + "/" + v.name;
         s.scenes.push_back(std::move(spec));
     }
+    s.times = s.scenes.front().output.times;
     setSweepOutDir(s, s.outDir);
     return s;
 }
@@ -156,6 +185,12 @@ void setSweepOutDir(SweepSpec& sweep, const fs::path& dir) {
     sweep.outDir = dir;
     for (std::size_t k = 0; k < sweep.scenes.size(); ++k)
         sweep.scenes[k].output.dir = dir / sweep.variants[k].name;
+    for (std::size_t k = 0; k < sweep.tests.size(); ++k) {
+        GrainTestSpec& t = sweep.tests[k];
+        t.outDir = dir / sweep.variants[k].name;
+        t.halfGrain.output.dir = t.outDir / "halfgrain";
+        t.contact.output.dir = t.outDir / "contact";
+    }
 }
 
 SweepSpec parseSweepFile(const fs::path& file) {
@@ -183,13 +218,94 @@ std::optional<SweepRow> keptRow(const fs::path& file, const std::string& identit
 
 }  // namespace
 
+namespace {
+
+/// The convergence at each of `times` from samples at exact times (NaN where there is none).
+template <class Sample, class Value>
+std::vector<double> valuesAt(const std::vector<double>& times, const std::vector<Sample>& samples,
+                             Value value) {
+    std::vector<double> out;
+    for (double t : times) {
+        double v = std::numeric_limits<double>::quiet_NaN();
+        for (const Sample& smp : samples)
+            if (smp.time == t) v = value(smp);
+        out.push_back(v);
+    }
+    return out;
+}
+
+/// A scene variant: run (or resume) it, write its outputs, fill the row.
+void runSceneVariant(const SweepSpec& sweep, ScenarioSpec spec, const RunHooks& hooks,
+                     SweepRow& row) {
+    if (sweep.checkpointInterval > 0.0) spec.output.checkpointInterval = sweep.checkpointInterval;
+    bool resumed = false;
+    const RunResult run = runOrResumeScene(spec, hooks, resumed);
+    writeRunOutputs(spec, run, spec.output.dir);
+    removeCheckpoint(spec.output.dir);
+    row.completed = run.clock.completed;
+    row.message = run.clock.message;
+    if (!run.clock.samples.empty()) {
+        row.finalTime = run.clock.samples.back().time;
+        row.finalConvergence = run.clock.samples.back().convergence;
+    }
+    row.failures = run.failures.size();
+    row.loadApplicationFailures = run.clock.loadApplicationFailures;
+    row.relaxations = run.clock.relaxations;
+    row.relaxCycles = run.clock.relaxCycles;
+    row.particles = run.build.particles;
+    row.bonds = run.build.bonds;
+    row.stateHash = run.stateHash;
+    row.atTimes = valuesAt(sweep.times, run.clock.samples,
+                           [](const corrosion::ConvergenceSample& c) { return c.convergence; });
+}
+
+/// A grain-test variant: run both components (or resume the test from its outputs), write the
+/// test's outputs, fill the row with the grain convergence and both components' counts.
+void runGrainVariant(const SweepSpec& sweep, std::size_t index, int threads, const RunHooks& hooks,
+                     SweepRow& row) {
+    GrainTestSpec test = sweep.tests.at(index);
+    if (threads > 0) test.halfGrain.threads = test.contact.threads = threads;
+    const fs::path kept = test.outDir / "test.toml";
+    GrainTestResult r;
+    std::ifstream in(kept);
+    std::ostringstream text;
+    text << in.rdbuf();
+    // The same test started before (its text is this variant's): resume it, keeping a finished
+    // component and continuing a checkpointed one.
+    if (in && text.str() == test.text)
+        r = resumeGrainTest(test.outDir, test, hooks);
+    else
+        r = runGrainTest(test, hooks);
+    writeGrainTestOutputs(test, r);
+    for (const fs::path& d : {test.halfGrain.output.dir, test.contact.output.dir})
+        removeCheckpoint(d);
+    const RunResult& h = r.halfGrain;
+    const RunResult& c = r.contact;
+    row.completed = h.clock.completed && c.clock.completed;
+    row.message = "half-grain: " + h.clock.message + "; contact: " + c.clock.message;
+    if (!r.samples.empty()) {
+        row.finalTime = r.samples.back().time;
+        row.finalConvergence = r.samples.back().grain;
+    }
+    row.failures = h.failures.size() + c.failures.size();
+    row.loadApplicationFailures = h.clock.loadApplicationFailures + c.clock.loadApplicationFailures;
+    row.relaxations = h.clock.relaxations + c.clock.relaxations;
+    row.relaxCycles = h.clock.relaxCycles + c.clock.relaxCycles;
+    row.particles = h.build.particles + c.build.particles;
+    row.bonds = h.build.bonds + c.build.bonds;
+    // One hash for the pair, order-sensitive.
+    row.stateHash = h.stateHash ^ (c.stateHash * 0x9e3779b97f4a7c15ull + 0x7f4a7c15ull);
+    row.atTimes = valuesAt(sweep.times, r.samples, [](const GrainSample& g) { return g.grain; });
+}
+
+}  // namespace
+
 SweepRow runSweepVariant(const SweepSpec& sweep, std::size_t index, int threads,
                          const RunHooks& hooks) {
-    ScenarioSpec spec = sweep.scenes.at(index);
-    if (threads > 0) spec.threads = threads;  // results do not depend on it (ARCHITECTURE.md)
-    if (sweep.checkpointInterval > 0.0) spec.output.checkpointInterval = sweep.checkpointInterval;
     const std::string& identity = sweep.identities.at(index);
-    const fs::path rowFile = spec.output.dir / "row.json";
+    const fs::path dir =
+        sweep.onGrainTests() ? sweep.tests.at(index).outDir : sweep.scenes.at(index).output.dir;
+    const fs::path rowFile = dir / "row.json";
     if (std::optional<SweepRow> kept = keptRow(rowFile, identity)) {
         kept->index = index;
         return *kept;
@@ -201,23 +317,13 @@ SweepRow runSweepVariant(const SweepSpec& sweep, std::size_t index, int threads,
     const auto t0 = std::chrono::steady_clock::now();
     bool keep = true;
     try {
-        bool resumed = false;
-        const RunResult run = runOrResumeScene(spec, hooks, resumed);
-        writeRunOutputs(spec, run, spec.output.dir);
-        removeCheckpoint(spec.output.dir);
-        row.completed = run.clock.completed;
-        row.message = run.clock.message;
-        if (!run.clock.samples.empty()) {
-            row.finalTime = run.clock.samples.back().time;
-            row.finalConvergence = run.clock.samples.back().convergence;
+        if (sweep.onGrainTests()) {
+            runGrainVariant(sweep, index, threads, hooks, row);
+        } else {
+            ScenarioSpec spec = sweep.scenes.at(index);
+            if (threads > 0) spec.threads = threads;  // results do not depend on it
+            runSceneVariant(sweep, std::move(spec), hooks, row);
         }
-        row.failures = run.failures.size();
-        row.loadApplicationFailures = run.clock.loadApplicationFailures;
-        row.relaxations = run.clock.relaxations;
-        row.relaxCycles = run.clock.relaxCycles;
-        row.particles = run.build.particles;
-        row.bonds = run.build.bonds;
-        row.stateHash = run.stateHash;
     } catch (const std::exception& e) {
         row.completed = false;
         row.message = e.what();
@@ -229,7 +335,7 @@ SweepRow runSweepVariant(const SweepSpec& sweep, std::size_t index, int threads,
     row.wallSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     if (keep) {
         try {
-            fs::create_directories(spec.output.dir);
+            fs::create_directories(dir);
             writeAtomically(
                 rowFile,
                 nlohmann::json{{"identity", identity}, {"row", encodeRow(row)}}.dump() + "\n");
@@ -270,21 +376,65 @@ std::vector<std::size_t> variantsOfRank(std::size_t variants, int rank, int rank
     return out;
 }
 
-std::string sweepTable(std::vector<SweepRow> rows) {
+std::string sweepTable(std::vector<SweepRow> rows, const std::vector<double>& times) {
     std::sort(rows.begin(), rows.end(),
               [](const SweepRow& a, const SweepRow& b) { return a.index < b.index; });
     std::ostringstream os;
     os << "name,overrides,completed,final_time_s,final_convergence_m,failures,"
-          "load_application_failures,relaxations,relax_cycles,particles,bonds,state_hash,"
-          "message,wall_s\n";
-    for (const SweepRow& r : rows)
+          "load_application_failures,relaxations,relax_cycles,particles,bonds,state_hash,";
+    for (double t : times) os << "convergence_at_" << formatNumber(t) << "s_m,";
+    os << "message,wall_s\n";
+    for (const SweepRow& r : rows) {
         os << csvCell(r.name) << "," << csvCell(r.overrides) << "," << (r.completed ? 1 : 0) << ","
            << formatNumber(r.finalTime) << "," << formatNumber(r.finalConvergence) << ","
            << r.failures << "," << r.loadApplicationFailures << "," << r.relaxations << ","
            << r.relaxCycles << "," << r.particles << "," << r.bonds << ","
-           << fmt::format("{:016x}", r.stateHash) << "," << csvCell(r.message) << ","
-           << formatNumber(r.wallSeconds) << "\n";
+           << fmt::format("{:016x}", r.stateHash) << ",";
+        for (std::size_t k = 0; k < times.size(); ++k) {
+            const double v =
+                k < r.atTimes.size() ? r.atTimes[k] : std::numeric_limits<double>::quiet_NaN();
+            os << (std::isfinite(v) ? formatNumber(v) : "") << ",";
+        }
+        os << csvCell(r.message) << "," << formatNumber(r.wallSeconds) << "\n";
+    }
     return os.str();
+}
+
+std::string sweepSummary(const SweepSpec& sweep, const std::vector<SweepRow>& rows) {
+    auto stats = [&](auto valueOf) {
+        std::vector<double> v;
+        for (const SweepRow& r : rows)
+            if (r.completed && std::isfinite(valueOf(r))) v.push_back(valueOf(r));
+        nlohmann::json j;
+        j["count"] = v.size();
+        if (v.empty()) return j;
+        double mean = 0.0;
+        for (double x : v) mean += x / static_cast<double>(v.size());
+        double ss = 0.0;
+        for (double x : v) ss += (x - mean) * (x - mean);
+        j["mean_m"] = mean;
+        j["sd_m"] = v.size() > 1 ? std::sqrt(ss / static_cast<double>(v.size() - 1)) : 0.0;
+        j["min_m"] = *std::min_element(v.begin(), v.end());
+        j["max_m"] = *std::max_element(v.begin(), v.end());
+        return j;
+    };
+    nlohmann::json j;
+    j["sweep_file"] = sweep.file.string();
+    j["variants"] = rows.size();
+    j["what"] = sweep.onGrainTests() ? "grain convergence, 2 x (half-grain + contact)"
+                                     : "convergence of the scene";
+    j["spread"] = "sample standard deviation over the completed variants";
+    nlohmann::json at = nlohmann::json::array();
+    for (std::size_t k = 0; k < sweep.times.size(); ++k) {
+        nlohmann::json e = stats([k](const SweepRow& r) {
+            return k < r.atTimes.size() ? r.atTimes[k] : std::numeric_limits<double>::quiet_NaN();
+        });
+        e["time_s"] = sweep.times[k];
+        at.push_back(e);
+    }
+    j["at_times"] = at;
+    j["final"] = stats([](const SweepRow& r) { return r.finalConvergence; });
+    return j.dump(2) + "\n";
 }
 
 std::string encodeRow(const SweepRow& r) {
@@ -305,6 +455,9 @@ std::string encodeRow(const SweepRow& r) {
     j["state_hash"] = r.stateHash;
     j["wall"] = r.wallSeconds;
     j["kept"] = r.kept;
+    nlohmann::json at = nlohmann::json::array();
+    for (double v : r.atTimes) at.push_back(std::isfinite(v) ? nlohmann::json(v) : nullptr);
+    j["at_times"] = at;
     return j.dump();
 }
 
@@ -328,6 +481,10 @@ SweepRow decodeRow(const std::string& record) {
         r.stateHash = j.at("state_hash").get<std::uint64_t>();
         r.wallSeconds = j.at("wall").get<double>();
         r.kept = j.value("kept", false);
+        if (j.contains("at_times"))
+            for (const auto& v : j.at("at_times"))
+                r.atTimes.push_back(v.is_null() ? std::numeric_limits<double>::quiet_NaN()
+                                                : v.get<double>());
         return r;
     } catch (const nlohmann::json::exception& e) {
         throw std::invalid_argument(std::string("sweep row record: ") + e.what());

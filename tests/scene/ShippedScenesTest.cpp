@@ -49,7 +49,8 @@ TEST(ShippedScenes, EveryShippedSweepParsesWithEveryVariant) {
         SweepSpec s;
         ASSERT_NO_THROW(s = parseSweepFile(file));
         EXPECT_FALSE(s.variants.empty());
-        EXPECT_EQ(s.scenes.size(), s.variants.size());
+        // One parsed scene, or one parsed grain test, per variant.
+        EXPECT_EQ(s.onGrainTests() ? s.tests.size() : s.scenes.size(), s.variants.size());
     }
 }
 

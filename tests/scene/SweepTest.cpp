@@ -1,6 +1,7 @@
 // Sweeps (docs/calibration.md, "Sweeps"): dotted-key overrides reach the scenario parser, bad
 // sweep files are one-line errors before anything is written, and a sweep's table is the
 // table of its variants run one by one.
+#include <agedem/scene/GrainTest.hpp>
 #include <agedem/scene/Overrides.hpp>
 #include <agedem/scene/ScenarioParser.hpp>
 #include <agedem/scene/ScenarioRunner.hpp>
@@ -10,6 +11,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -264,4 +266,92 @@ set = { "corrosion.beta2" = 24.0 }
     const SweepRow other = runSweepVariant(changed, 0, 1);
     EXPECT_FALSE(other.kept);
     EXPECT_NE(other.stateHash, first.stateHash);
+}
+
+TEST(Sweep, OfAGrainTestRunsEachSeedAsTheWholeTestAndGivesTheSpread) {
+    const fs::path dir = scratch("grain");
+    const fs::path quick = fs::path(AGEDEM_SHIPPED_SCENES_DIR) / "quick" / "components";
+    const std::string test =
+        "schema_version = 1\nname = \"tq\"\n[components]\nhalfgrain = \"" +
+        (quick / "halfgrain.toml").string() + "\"\ncontact = \"" +
+        (quick / "contact-B.toml").string() +
+        "\"\nconcurrent = false\n[clock]\nend_time = 432000.0\n"
+        "[output]\nfirst_time = 60.0\ncount = 4\ntimes = [86400.0, 432000.0]\n";
+    std::ofstream(dir / "tq.toml") << test;
+    const std::string sweepText = "schema_version = 1\nscene = \"tq.toml\"\nout = \"" +
+                                  (dir / "out").string() +
+                                  "\"\n[grid]\n\"components.seed\" = [6, 7]\n";
+    const SweepSpec s = parseSweepText(sweepText, dir / "sweep.toml");
+    ASSERT_TRUE(s.onGrainTests());
+    ASSERT_EQ(s.tests.size(), 2u);
+    // A bad override of the test is a one-line error naming the variant and the key.
+    try {
+        parseSweepText(
+            "schema_version = 1\nscene = \"tq.toml\"\n[[variant]]\nname = \"v\"\n"
+            "set = { \"components.sed\" = 6 }\n",
+            dir / "sweep.toml");
+        ADD_FAILURE() << "an unknown key of the test was accepted";
+    } catch (const ScenarioError& e) {
+        const std::string m = e.what();
+        EXPECT_NE(m.find("variant v: "), std::string::npos) << m;
+        EXPECT_NE(m.find("components.sed"), std::string::npos) << m;
+        EXPECT_EQ(m.find('\n'), std::string::npos) << m;
+    }
+    EXPECT_TRUE(s.scenes.empty());
+    EXPECT_EQ(s.times, (std::vector<double>{86400.0, 432000.0}));
+    // The seed reaches both components; the output directories are the variants'.
+    EXPECT_EQ(s.tests[1].halfGrain.seed, 7u);
+    EXPECT_EQ(s.tests[1].contact.seed, 7u);
+    EXPECT_EQ(s.tests[1].contact.output.dir, dir / "out" / "grid-001" / "contact");
+    // A calibration's own seed override still wins over the test's.
+    EXPECT_EQ(grainTestComponent(s.tests[1], GrainComponent::Contact, {{"seed", std::int64_t{3}}},
+                                 "t", {})
+                  .seed,
+              3u);
+    EXPECT_EQ(grainTestComponent(s.tests[1], GrainComponent::Contact, {}, "t", {}).seed, 7u);
+
+    const std::vector<SweepRow> rows = runSweepVariants(s, {0, 1}, 1, 1);
+    ASSERT_EQ(rows.size(), 2u);
+    for (std::size_t k = 0; k < 2; ++k) {
+        SCOPED_TRACE(rows[k].name);
+        ASSERT_TRUE(rows[k].completed) << rows[k].message;
+        // The variant is the test run by hand with its seed: 2 x (half-grain + contact).
+        // The test without the sweep, its seeds set by hand.
+        GrainTestSpec alone = parseGrainTestText(test, dir / "tq.toml");
+        alone.halfGrain.seed = alone.contact.seed = 6 + k;
+        alone.outDir = dir / ("alone-" + std::to_string(k));
+        alone.halfGrain.output.dir = alone.outDir / "halfgrain";
+        alone.contact.output.dir = alone.outDir / "contact";
+        const GrainTestResult r = runGrainTest(alone);
+        ASSERT_EQ(rows[k].atTimes.size(), 2u);
+        for (std::size_t i = 0; i < 2; ++i) {
+            double grain = -1.0;
+            for (const GrainSample& g : r.samples)
+                if (g.time == s.times[i]) grain = g.grain;
+            EXPECT_EQ(rows[k].atTimes[i], grain) << i;
+        }
+        EXPECT_EQ(rows[k].failures, r.halfGrain.failures.size() + r.contact.failures.size());
+        EXPECT_TRUE(fs::exists(dir / "out" / rows[k].name / "convergence.csv"));
+        EXPECT_TRUE(fs::exists(dir / "out" / rows[k].name / "contact" / "summary.json"));
+    }
+    ASSERT_NE(rows[0].atTimes[1], rows[1].atTimes[1]);  // two microstructures
+
+    // The spread: mean and sample standard deviation of the two seeds at each time.
+    const nlohmann::json j = nlohmann::json::parse(sweepSummary(s, rows));
+    for (std::size_t i = 0; i < 2; ++i) {
+        const double a = rows[0].atTimes[i], b = rows[1].atTimes[i];
+        const auto& at = j["at_times"][i];
+        EXPECT_EQ(at["count"].get<int>(), 2);
+        EXPECT_DOUBLE_EQ(at["mean_m"].get<double>(), 0.5 * (a + b));
+        EXPECT_NEAR(at["sd_m"].get<double>(), std::abs(a - b) / std::sqrt(2.0),
+                    1e-12 * std::abs(a));
+    }
+    const std::string table = sweepTable(rows, s.times);
+    EXPECT_NE(table.find("state_hash,convergence_at_86400s_m,convergence_at_432000s_m,message"),
+              std::string::npos)
+        << table;
+    // A row survives the MPI record, at-times included.
+    EXPECT_EQ(decodeRow(encodeRow(rows[1])).atTimes, rows[1].atTimes);
+    // Asked for again: read, not run.
+    EXPECT_TRUE(runSweepVariant(s, 0, 1).kept);
 }

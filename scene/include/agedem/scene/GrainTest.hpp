@@ -38,6 +38,9 @@ struct GrainTestSettings {
     std::vector<double> times;  ///< s: exact output times
     std::optional<bool> paraview;
     std::optional<double> checkpointInterval;  ///< s of wall time
+    /// `[components] seed`: both components' scene seed (packings, strengths), instead of
+    /// their files' own; a [surface] keeps its own seed.
+    std::optional<std::uint64_t> seed;
 };
 
 enum class GrainComponent : std::uint8_t { HalfGrain, Contact };

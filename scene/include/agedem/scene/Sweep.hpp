@@ -15,11 +15,17 @@
 ///     [grid]                                 # cartesian product, after the variants
 ///     "seed" = [1, 2]
 ///     "corrosion.beta2" = [15.0, 20.0]
+///     checkpoint_interval = 300.0            # optional: s of wall time between checkpoints
+///
+/// `scene` may name a grain test (scenarios/testD.toml): the overrides then apply to the test
+/// file (`components.seed` = 19: both components' microstructure), and each variant is the whole
+/// test, both components.
 ///
 /// The library parses, validates and runs; distributing the variants over MPI ranks and
 /// printing are app/'s (app/src/SweepCommand.cpp).
 
 #include <agedem/scene/Checkpoint.hpp>
+#include <agedem/scene/GrainTest.hpp>
 #include <agedem/scene/Overrides.hpp>
 #include <agedem/scene/ScenarioRunner.hpp>
 
@@ -52,6 +58,14 @@ struct SweepSpec {
     /// s of wall time between checkpoints of each variant (`checkpoint_interval`; 0 = the
     /// scene's own setting). A variant killed mid-run resumes from OUT/NAME/checkpoint.bin.
     double checkpointInterval = 0.0;
+    /// The base is a grain test (a [components] table): one test per variant (the overrides
+    /// apply to the test file, e.g. `components.seed`), outputs in OUT/NAME as `agedem run`
+    /// writes them for a test; `scenes` is then empty.
+    std::vector<GrainTestSpec> tests;
+    /// s: the base's exact output times (`output.times`): the table gives each variant's
+    /// convergence there (the grain convergence for grain tests), and the summary its spread.
+    std::vector<double> times;
+    bool onGrainTests() const { return !tests.empty(); }
 };
 
 /// Parses and validates a sweep file, and every variant's scene. Throws ScenarioError
@@ -81,6 +95,8 @@ struct SweepRow {
     std::uint64_t stateHash = 0;
     double wallSeconds = 0.0;  ///< s, the whole run (build included; a resumed run: since then)
     bool kept = false;         ///< read from the variant's row.json, not run by this call
+    /// m: the convergence at each of SweepSpec::times (NaN where the run has no such sample).
+    std::vector<double> atTimes;
 };
 
 /// Runs variant `index` with `threads` engine threads (0 = the scene's setting), writes its
@@ -105,7 +121,13 @@ std::vector<std::size_t> variantsOfRank(std::size_t variants, int rank, int rank
 /// completed, final_time_s, final_convergence_m, failures, load_application_failures,
 /// relaxations, relax_cycles, particles, bonds, state_hash, message, wall_s (last: the only
 /// column that differs between two runs of the same sweep).
-std::string sweepTable(std::vector<SweepRow> rows);
+/// With `times`, one column convergence_at_<t>s_m per time after state_hash.
+std::string sweepTable(std::vector<SweepRow> rows, const std::vector<double>& times = {});
+
+/// sweep_summary.json: over the completed variants, the mean, sample standard deviation, minimum
+/// and maximum of the convergence at each time and of the final convergence, with their count
+/// (for seed variants of one model: the spread the microstructure causes).
+std::string sweepSummary(const SweepSpec& sweep, const std::vector<SweepRow>& rows);
 
 /// One row as a single line (for gathering over MPI) and back. Throws std::invalid_argument
 /// for a malformed record.
