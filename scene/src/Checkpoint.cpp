@@ -2,6 +2,7 @@
 // file"). The simulation and clock records come from the engine and corrosion libraries; this
 // file adds the scene around them (scenario text, build report) and a checksum, and owns the
 // atomic replacement of DIR/checkpoint.bin.
+#include "Hash.hpp"
 #include "Log.hpp"
 
 #include <agedem/engine/BinaryIo.hpp>
@@ -26,14 +27,7 @@ namespace {
 constexpr std::uint64_t kMagic = 0x4b434e4d45474741ull;  // "AGGEMNCK" read little-endian
 constexpr std::uint64_t kVersion = 2;
 
-std::uint64_t fnv1a(const std::string& bytes) {
-    std::uint64_t h = 1469598103934665603ull;
-    for (const char c : bytes) {
-        h ^= static_cast<unsigned char>(c);
-        h *= 1099511628211ull;
-    }
-    return h;
-}
+using detail::fnv1a;
 
 void writeBuild(engine::BinaryWriter& w, const BuildReport& b) {
     w.u64(b.packedParticles);

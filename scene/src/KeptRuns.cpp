@@ -1,4 +1,5 @@
 // Kept runs of a calibration (KeptRuns.hpp; docs/calibration.md, "Kept runs").
+#include "Hash.hpp"
 #include "Log.hpp"
 
 #include <agedem/engine/Types.hpp>
@@ -19,14 +20,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-std::uint64_t fnv1a(const std::string& bytes) {
-    std::uint64_t h = 1469598103934665603ull;
-    for (const char c : bytes) {
-        h ^= static_cast<unsigned char>(c);
-        h *= 1099511628211ull;
-    }
-    return h;
-}
+using detail::fnv1a;
 
 const char* sourceName(KeptRun::Source s) {
     switch (s) {

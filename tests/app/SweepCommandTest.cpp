@@ -100,16 +100,19 @@ TEST(SweepCommand, TheTableMatchesEachVariantsOwnOutputs) {
 }
 
 #ifdef AGEDEM_MPIEXEC
+/// The launcher prefix for two ranks. CI runs as root: Open MPI refuses that unless told, and
+/// two ranks may exceed the slots.
+std::string mpirunTwoRanks() {
+    return std::string("OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 '") +
+           AGEDEM_MPIEXEC + "' -n 2 --oversubscribe";
+}
+
 TEST(SweepCommand, TwoMpiRanksGiveTheTableOfOneProcess) {
     const fs::path one = scratchDir("mpi-one"), two = scratchDir("mpi-two");
     const fs::path err = two.string() + ".err";
     const std::string sweep = "sweep '" + (kData / "sweep-grid.toml").string() + "' --out ";
     ASSERT_EQ(agedem(sweep + "'" + one.string() + "'", err), 0) << slurp(err);
-    // CI runs as root: Open MPI refuses that unless told, and two ranks may exceed the slots.
-    const std::string mpirun =
-        std::string("OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 '") +
-        AGEDEM_MPIEXEC + "' -n 2 --oversubscribe";
-    ASSERT_EQ(agedem(sweep + "'" + two.string() + "'", err, mpirun), 0) << slurp(err);
+    ASSERT_EQ(agedem(sweep + "'" + two.string() + "'", err, mpirunTwoRanks()), 0) << slurp(err);
     const std::string a = slurp(one / "sweep.csv"), b = slurp(two / "sweep.csv");
     ASSERT_FALSE(a.empty());
     EXPECT_EQ(withoutWallTimes(a), withoutWallTimes(b));
@@ -201,15 +204,16 @@ TEST(CalibrateCommand, AGridOnTwoMpiRanksGivesTheFitOfOneProcess) {
     const std::string cmd =
         "calibrate '" + (kData / "calibration-grid-block.toml").string() + "' --out ";
     ASSERT_EQ(agedem(cmd + "'" + one.string() + "'", err), 0) << slurp(err);
-    const std::string mpirun =
-        std::string("OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 '") +
-        AGEDEM_MPIEXEC + "' -n 2 --oversubscribe";
-    ASSERT_EQ(agedem(cmd + "'" + two.string() + "'", err, mpirun), 0) << slurp(err);
+    ASSERT_EQ(agedem(cmd + "'" + two.string() + "'", err, mpirunTwoRanks()), 0) << slurp(err);
     const std::string a = slurp(one / "calibration.json"), b = slurp(two / "calibration.json");
     ASSERT_FALSE(a.empty());
     EXPECT_EQ(a, b);
-    // Each rank kept its share of the runs; rank 0 kept the other's too.
     EXPECT_EQ(slurp(one / "fitted_curves.dat"), slurp(two / "fitted_curves.dat"));
+    // Rank 0 keeps the other rank's runs too: all six, as one process does.
+    std::size_t kept = 0;
+    for (const auto& d : fs::directory_iterator(two / "runs"))
+        kept += fs::exists(d.path() / "run.json") ? 1 : 0;
+    EXPECT_EQ(kept, 6u);
 }
 #endif
 

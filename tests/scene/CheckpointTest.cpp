@@ -1,10 +1,12 @@
 // Checkpoints of scenes (docs/checkpoints.md): the [output] checkpoint_interval key, and a run
 // resumed in-process from a checkpoint file ends as the uninterrupted runScene() does.
 #include <agedem/scene/Checkpoint.hpp>
+#include <agedem/scene/Overrides.hpp>
 #include <agedem/scene/ScenarioParser.hpp>
 #include <agedem/scene/ScenarioRunner.hpp>
 
 #include <gtest/gtest.h>
+#include <agedem/test/SmallScene.hpp>
 
 #include <filesystem>
 #include <fstream>
@@ -15,37 +17,18 @@ namespace fs = std::filesystem;
 
 namespace {
 
-// The small bonded box of ScenarioTest.cpp, on the stepped clock (the app test covers the event
-// clock end to end).
-const char* kScene = R"(schema_version = 1
-name = "checkpointed"
-seed = 3
-[geometry]
-shape = "box"
-size = [6e-6, 6e-6, 4e-6]
-particle_radius = 0.5e-6
-radius_spread = 0.2
-[bonds]
-tensile_strength = 60e6
-tensile_strength_sd = 10e6
-shear_strength = 600e6
-[contacts]
-[platen]
-force = 1e-4
-[corrosion]
-beta1 = 1e-10
-beta2 = 20.0
-activation_stress = 2e6
-[clock]
-kind = "stepped"
-end_time = 300.0
-[output]
-first_time = 10.0
-count = 4
-)";
+// The small bonded box of ScenarioTest.cpp, on the stepped clock for 300 s (the app test covers
+// the event clock end to end).
+const std::string kScene = applyOverrides({"scene.toml", agedem::test::kSmallScene},
+                                          {{"name", std::string("checkpointed")},
+                                           {"clock.kind", std::string("stepped")},
+                                           {"clock.end_time", 300.0},
+                                           {"output.count", std::int64_t{4}}},
+                                          "checkpoint test");
 
 std::string withInterval(const std::string& value) {
-    return std::string(kScene) + "checkpoint_interval = " + value + "\n";
+    return applyOverrides({"scene.toml", kScene},
+                          {{"output.checkpoint_interval", std::stod(value)}}, "checkpoint test");
 }
 
 std::string errorOf(const std::string& text) {

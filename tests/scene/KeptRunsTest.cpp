@@ -7,6 +7,7 @@
 
 #include <gtest/gtest.h>
 #include <unistd.h>
+#include <agedem/test/SmallScene.hpp>
 
 #include <filesystem>
 #include <fstream>
@@ -18,34 +19,6 @@ namespace fs = std::filesystem;
 
 namespace {
 
-// The small bonded box of CheckpointTest.cpp on the event clock (a calibration's clock).
-const char* kScene = R"(schema_version = 1
-name = "kept"
-seed = 3
-[geometry]
-shape = "box"
-size = [6e-6, 6e-6, 4e-6]
-particle_radius = 0.5e-6
-radius_spread = 0.2
-[bonds]
-tensile_strength = 60e6
-tensile_strength_sd = 10e6
-shear_strength = 600e6
-[contacts]
-[platen]
-force = 1e-4
-[corrosion]
-beta1 = 1e-10
-beta2 = 20.0
-activation_stress = 2e6
-[clock]
-kind = "event"
-end_time = 300.0
-[output]
-first_time = 10.0
-count = 4
-)";
-
 class KeptRunsTest : public ::testing::Test {
   protected:
     void SetUp() override {
@@ -54,7 +27,7 @@ class KeptRunsTest : public ::testing::Test {
                  ::testing::UnitTest::GetInstance()->current_test_info()->name());
         fs::remove_all(m_dir);
         fs::create_directories(m_dir);
-        std::ofstream(m_dir / "scene.toml") << kScene;
+        std::ofstream(m_dir / "scene.toml") << agedem::test::kSmallScene;
         m_spec = parseScenarioFile(m_dir / "scene.toml");
         m_plain = runScene(m_spec);
         ASSERT_TRUE(m_plain.clock.completed) << m_plain.clock.message;
