@@ -14,6 +14,7 @@
 #include <agedem/scene/Sweep.hpp>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <iostream>
 #include <mutex>
@@ -51,7 +52,20 @@ int calibrateCommand(const std::filesystem::path& file, const std::string& outOv
                     const scene::PlannedRun& p = planned[mine[k]];
                     scene::ScenarioSpec s = p.scene;
                     if (split.threads > 0) s.threads = split.threads;
-                    const scene::KeptRun run = kept.run(s, p.identity);
+                    // A line per run every few minutes: a paper-scale trial takes hours.
+                    scene::RunHooks hooks;
+                    auto last = std::chrono::steady_clock::now();
+                    hooks.progress = [&, last](const corrosion::ClockProgress& c) mutable {
+                        const auto now = std::chrono::steady_clock::now();
+                        if (now - last < std::chrono::minutes(5)) return;
+                        last = now;
+                        const std::lock_guard<std::mutex> lock(printing);
+                        std::cout << "agedem: calibrate: " << p.label << ": day "
+                                  << c.time / 86400.0 << " of " << c.endTime / 86400.0 << ", "
+                                  << c.failures << " failures, " << c.wallSeconds << " s\n"
+                                  << std::flush;
+                    };
+                    const scene::KeptRun run = kept.run(s, p.identity, hooks);
                     std::ostringstream line;
                     line << "agedem: calibrate: " << p.label << ": "
                          << (run.completed ? "completed" : "did not complete") << " ("
