@@ -18,6 +18,7 @@
 #include <chrono>
 #include <cmath>
 #include <exception>
+#include <functional>
 #include <limits>
 #include <set>
 #include <sstream>
@@ -122,22 +123,32 @@ double peakOf(const Curve& c) {
 
 namespace {
 
+/// The clock of a run at beta1Reference that covers every measured time for every beta1 in the
+/// bounds: c(t; beta1) = c_ref(t beta1 / beta1Reference).
+struct FitRunClock {
+    double end = 0.0, first = 0.0;  ///< s
+    std::int64_t count = 2;
+};
+
+FitRunClock fitRunClock(const CalibrationSpec& spec, const Curve& measured) {
+    FitRunClock c;
+    c.end = measured.time.back() * spec.beta1Max / spec.beta1Reference;
+    c.first = std::min(measured.time.front() * spec.beta1Min / spec.beta1Reference, 0.1 * c.end);
+    const double decades = std::log10(c.end / c.first);
+    c.count = std::max<std::int64_t>(
+        static_cast<std::int64_t>(std::ceil(decades * spec.samplesPerDecade)) + 1, 2);
+    return c;
+}
+
 /// Every override of a one-scene trial: the trial's, plus the fit-run clock.
 std::vector<Override> sceneTrialOverrides(const CalibrationSpec& spec, std::uint64_t seed,
                                           const std::vector<double>& values) {
     std::vector<Override> o = trialOverrides(spec, seed, values);
-    // The run at beta1Reference must cover every measured time for every beta1 in the bounds:
-    // c(t; beta1) = c_ref(t beta1 / beta1Reference).
-    const Curve& measured = spec.measured;
-    const double end = measured.time.back() * spec.beta1Max / spec.beta1Reference;
-    const double first =
-        std::min(measured.time.front() * spec.beta1Min / spec.beta1Reference, 0.1 * end);
-    const double decades = std::log10(end / first);
-    const auto count = static_cast<std::int64_t>(std::ceil(decades * spec.samplesPerDecade)) + 1;
+    const FitRunClock c = fitRunClock(spec, spec.measured);
     o.push_back({"corrosion.beta1", spec.beta1Reference});
-    o.push_back({"clock.end_time", end});
-    o.push_back({"output.first_time", first});
-    o.push_back({"output.count", std::max<std::int64_t>(count, 2)});
+    o.push_back({"clock.end_time", c.end});
+    o.push_back({"output.first_time", c.first});
+    o.push_back({"output.count", c.count});
     // The scene's own exact output times (a component's paper days) would lie outside a
     // shifted run: the trial's log-spaced samples are what the objective interpolates.
     o.push_back({"output.times", std::vector<double>{}});
@@ -146,7 +157,7 @@ std::vector<Override> sceneTrialOverrides(const CalibrationSpec& spec, std::uint
     // (stopFactor - 1) x that value: the rest of the run cannot give the best fit
     // (docs/calibration.md, "Stopping a trial").
     if (spec.stopFactor > 0.0)
-        o.push_back({"clock.stop_convergence", spec.stopFactor * peakOf(measured)});
+        o.push_back({"clock.stop_convergence", spec.stopFactor * peakOf(spec.measured)});
     return o;
 }
 
@@ -155,6 +166,9 @@ std::vector<Override> componentTrialOverrides(const CalibrationSpec& spec, std::
                                               std::uint64_t seed,
                                               const std::vector<double>& values) {
     std::vector<Override> o = trialOverrides(spec, seed, values);
+    // A fitted beta1 of the component: its runs at beta1Reference (the fit-run clock is laid
+    // over the test's settings in trialComponent).
+    if (spec.beta1Fitted) o.push_back({"corrosion.beta1", spec.beta1Reference});
     // grain = 2 x (half-grain + contact) with both parts monotone from 0, so a component past
     // stopFactor x max |measured| / 2 puts the grain past stopFactor x max |measured|.
     if (spec.stopFactor > 0.0)
@@ -201,9 +215,26 @@ ScenarioSpec CalibrationSpec::trialScene(std::uint64_t seed,
 ScenarioSpec CalibrationSpec::trialComponent(std::size_t k, std::uint64_t seed,
                                              const std::vector<double>& values) const {
     const CalibrationTarget& t = targets.at(k);
-    return grainTestComponent(
-        t.test, fittedComponent, componentTrialOverrides(*this, k, seed, values),
-        file.string() + ": test " + t.name + ": seed " + std::to_string(seed), {});
+    const std::string context =
+        file.string() + ": test " + t.name + ": seed " + std::to_string(seed);
+    ScenarioSpec s = grainTestComponent(
+        t.test, fittedComponent, componentTrialOverrides(*this, k, seed, values), context, {});
+    if (beta1Fitted) {
+        // The test's own days would lie outside a shifted run: log-spaced samples over the
+        // whole shift range instead, as on one scene.
+        const FitRunClock c = fitRunClock(*this, t.measured);
+        s.clock.endTime = c.end;
+        s.output.firstTime = c.first;
+        s.output.count = static_cast<int>(c.count);
+        s.output.times.clear();
+        setOutputTimes(s);
+        try {
+            s.clock.validate();
+        } catch (const std::exception& e) {
+            throw ScenarioError(context + ": " + e.what());
+        }
+    }
+    return s;
 }
 
 std::string CalibrationSpec::trialSceneIdentity(std::uint64_t seed,
@@ -216,10 +247,20 @@ std::string CalibrationSpec::trialSceneIdentity(std::uint64_t seed,
 std::string CalibrationSpec::trialComponentIdentity(std::size_t k, std::uint64_t seed,
                                                     const std::vector<double>& values) const {
     const CalibrationTarget& t = targets.at(k);
-    return identityOf(applyOverrides(readSceneSource(componentFile(t.test, fittedComponent)),
-                                     componentTrialOverrides(*this, k, seed, values),
-                                     file.string() + ": test " + t.name),
-                      &t.test.settings);
+    std::string id =
+        identityOf(applyOverrides(readSceneSource(componentFile(t.test, fittedComponent)),
+                                  componentTrialOverrides(*this, k, seed, values),
+                                  file.string() + ": test " + t.name),
+                   &t.test.settings);
+    if (beta1Fitted) {
+        const FitRunClock c = fitRunClock(*this, t.measured);
+        std::ostringstream os;
+        os.precision(17);
+        os << "# fit-run clock\nend_time = " << c.end << "\nfirst_time = " << c.first
+           << "\ncount = " << c.count << "\n";
+        id += os.str();
+    }
+    return id;
 }
 
 std::string CalibrationSpec::fixedComponentIdentity(std::size_t k) const {
@@ -368,9 +409,6 @@ CalibrationSpec parseCalibrationText(const std::string& text, const fs::path& fi
         r.rejectUnknown();
     }
 
-    if (tests && top.has("beta1"))
-        top.fail("beta1",
-                 "is fitted by the time shift of one scene; on tests every scene keeps its beta1");
     if (const toml::table* b = top.table("beta1")) {
         detail::Keys r(*b, "beta1", file);
         s.beta1Fitted = true;
@@ -467,8 +505,13 @@ CalibrationSpec parseCalibrationText(const std::string& text, const fs::path& fi
         if (!s.onTests()) s.trialScene(s.seeds.front(), *v);
         for (std::size_t k = 0; k < s.targets.size(); ++k) s.trialComponent(k, s.seeds.front(), *v);
     }
-    // On tests the reported beta1 is the one the trials run with (after `set`): the first test's.
-    if (s.onTests())
+    if (s.onTests() && s.beta1Fitted)
+        for (const Override& o : s.set)
+            if (o.key == "corrosion.beta1")
+                top.fail("set.corrosion.beta1", "is fitted by the [beta1] table");
+    // On tests without [beta1] the reported beta1 is the one the trials run with (after `set`):
+    // the first test's.
+    if (s.onTests() && !s.beta1Fitted)
         s.beta1Min = s.beta1Max = s.beta1Reference =
             s.trialComponent(0, s.seeds.front(), start).corrosion->beta1;
     return s;
@@ -504,8 +547,14 @@ double curveObjective(const std::vector<corrosion::ConvergenceSample>& samples, 
 
 Beta1Fit fitBeta1(const std::vector<corrosion::ConvergenceSample>& samples,
                   const CalibrationSpec& spec) {
+    return minimiseOverBeta1(
+        [&](double timeScale) { return curveObjective(samples, timeScale, spec.measured); }, spec);
+}
+
+Beta1Fit minimiseOverBeta1(const std::function<double(double)>& objectiveOfTimeScale,
+                           const CalibrationSpec& spec) {
     auto objectiveAt = [&](double logBeta1) {
-        return curveObjective(samples, std::exp(logBeta1) / spec.beta1Reference, spec.measured);
+        return objectiveOfTimeScale(std::exp(logBeta1) / spec.beta1Reference);
     };
     if (!spec.beta1Fitted || spec.beta1Min == spec.beta1Max) {
         const double b = spec.beta1Fitted ? spec.beta1Min : spec.beta1Reference;
@@ -573,20 +622,24 @@ std::string evaluationsCsv(const CalibrationSpec& spec,
 }
 
 /// grain = 2 x (half-grain + contact) at time t (paper section 4.3), the two curves
-/// interpolated on their own samples (a stopped trial holds its last value).
+/// interpolated on their own samples (a stopped trial holds its last value). The fitted
+/// component ran at beta1Reference: with a fitted beta1 it is read at t beta1 / beta1Reference
+/// (timeScale; the time-scale identity), the fixed one at t.
 double grainAt(const std::vector<corrosion::ConvergenceSample>& fitted,
-               const std::vector<corrosion::ConvergenceSample>& fixed, double t) {
-    return 2.0 * (interpolateCurve(fitted, t) + interpolateCurve(fixed, t));
+               const std::vector<corrosion::ConvergenceSample>& fixed, double t, double timeScale) {
+    return 2.0 * (interpolateCurve(fitted, t * timeScale) + interpolateCurve(fixed, t));
 }
 
-/// The grain curve of one trial on the times of its own samples.
+/// The grain curve of one trial on the times of the fitted run's samples (mapped to the data's
+/// time axis).
 Curve grainCurve(const std::vector<corrosion::ConvergenceSample>& fitted,
-                 const std::vector<corrosion::ConvergenceSample>& fixed) {
+                 const std::vector<corrosion::ConvergenceSample>& fixed, double timeScale) {
     Curve c;
     for (const auto& smp : fitted) {
         if (smp.time <= 0.0) continue;
-        c.time.push_back(smp.time);
-        c.convergence.push_back(grainAt(fitted, fixed, smp.time));
+        const double t = smp.time / timeScale;
+        c.time.push_back(t);
+        c.convergence.push_back(grainAt(fitted, fixed, t, timeScale));
     }
     return c;
 }
@@ -644,14 +697,20 @@ struct FitState {
                 e.objective = b.objective;
             } else if (e.completed) {
                 // The RMS of the tests' objectives: each test weighs the same whatever the size
-                // of its convergence.
-                double sum = 0.0;
-                for (std::size_t k = 0; k < samples.size(); ++k) {
-                    const double j = targetObjective(targetResiduals(k, samples[k]), k);
-                    sum += j * j;
-                }
-                e.objective = std::sqrt(sum / static_cast<double>(samples.size()));
-                e.beta1 = spec->beta1Reference;
+                // of its convergence. A fitted beta1 (one for the component of every test) by
+                // the time shift of the runs, as on one scene.
+                const auto objectiveOf = [&](double timeScale) {
+                    double sum = 0.0;
+                    for (std::size_t k = 0; k < samples.size(); ++k) {
+                        const double j =
+                            targetObjective(targetResiduals(k, samples[k], timeScale), k);
+                        sum += j * j;
+                    }
+                    return std::sqrt(sum / static_cast<double>(samples.size()));
+                };
+                const Beta1Fit b = minimiseOverBeta1(objectiveOf, *spec);
+                e.objective = b.objective;
+                e.beta1 = b.beta1;
             }
         } catch (const std::exception& ex) {
             e.completed = false;
@@ -687,12 +746,14 @@ struct FitState {
 
     /// Test k's grain model minus its measurement at the measured times, for a run of its
     /// fitted component (m).
-    std::vector<double> targetResiduals(
-        std::size_t k, const std::vector<corrosion::ConvergenceSample>& run) const {
+    std::vector<double> targetResiduals(std::size_t k,
+                                        const std::vector<corrosion::ConvergenceSample>& run,
+                                        double timeScale) const {
         const Curve& m = spec->targets[k].measured;
         std::vector<double> r;
         for (std::size_t i = 0; i < m.time.size(); ++i)
-            r.push_back(grainAt(run, fixed->samples.at(k), m.time[i]) - m.convergence[i]);
+            r.push_back(grainAt(run, fixed->samples.at(k), m.time[i], timeScale) -
+                        m.convergence[i]);
         return r;
     }
 
@@ -773,12 +834,13 @@ SeedFit fitSeed(const CalibrationSpec& spec, std::uint64_t seed, int threads,
         return fit;
     }
     if (spec.onTests()) {
+        const double timeScale = fit.beta1 / spec.beta1Reference;
         for (std::size_t k = 0; k < spec.targets.size(); ++k) {
             TargetFit t;
             t.name = spec.targets[k].name;
-            t.residuals = st.targetResiduals(k, st.bestSamples[k]);
+            t.residuals = st.targetResiduals(k, st.bestSamples[k], timeScale);
             t.objective = st.targetObjective(t.residuals, k);
-            t.fitted = grainCurve(st.bestSamples[k], fixed.samples[k]);
+            t.fitted = grainCurve(st.bestSamples[k], fixed.samples[k], timeScale);
             fit.targets.push_back(std::move(t));
         }
         return fit;

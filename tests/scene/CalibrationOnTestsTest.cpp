@@ -34,8 +34,8 @@ std::vector<Override> strength(double s) {
 
 /// A grain test in dir on the quick half-grain and a contact disk, whose [measured] is agedem's
 /// own grain convergence at kStrengthTrue on days 1, 5, 20.
-fs::path generatedTest(const fs::path& dir, const std::string& letter,
-                       const fs::path& contactFile) {
+fs::path generatedTest(const fs::path& dir, const std::string& letter, const fs::path& contactFile,
+                       const std::vector<Override>& extra = {}) {
     const std::string head = "schema_version = 1\nname = \"t" + letter + "\"\ntest = \"" + letter +
                              "\"\n[components]\nhalfgrain = \"" +
                              (kQuick / "components/halfgrain.toml").string() + "\"\ncontact = \"" +
@@ -45,8 +45,10 @@ fs::path generatedTest(const fs::path& dir, const std::string& letter,
                              "times = [86400.0, 432000.0, 1728000.0]\n";
     const GrainTestSpec test = parseGrainTestText(head, dir / ("t" + letter + ".toml"));
     const RunResult half = runScene(test.halfGrain);
-    const RunResult contact = runScene(
-        grainTestComponent(test, GrainComponent::Contact, strength(kStrengthTrue), "gen", {}));
+    std::vector<Override> o = strength(kStrengthTrue);
+    o.insert(o.end(), extra.begin(), extra.end());
+    const RunResult contact =
+        runScene(grainTestComponent(test, GrainComponent::Contact, o, "gen", {}));
     EXPECT_TRUE(half.clock.completed) << half.clock.message;
     EXPECT_TRUE(contact.clock.completed) << contact.clock.message;
     std::string measured = "[measured]\ndays = [1, 5, 20]\nconvergence_nm = [";
@@ -176,8 +178,6 @@ TEST_F(CalibrationOnTests, BadFilesAreOneLineErrors) {
         EXPECT_EQ(m.find('\n'), std::string::npos) << m;
     };
     const std::string head = "schema_version = 1\ntests = [\"tB.toml\"]\n";
-    expectError(head + "[beta1]\nmin = 1e-12\nmax = 1e-10\n" + kStrengthParameter,
-                "beta1: is fitted by the time shift of one scene");
     expectError(head + "scene = \"tB.toml\"\n" + kStrengthParameter, "tests: give either scene");
     expectError(head + "component = \"platen\"\n" + kStrengthParameter,
                 "component: must be one of");
@@ -220,6 +220,13 @@ TEST_F(CalibrationOnTests, AGridPlansItsRunsOnceAndTheFitReadsThemFromTheKeptRun
     EXPECT_EQ(planned[1].scene.bonds.tensileStrength, 7e9);
     EXPECT_DOUBLE_EQ(planned[1].scene.bonds.shearStrengthSd, 1.4e9);
     EXPECT_EQ(planned[2].identity, s.trialComponentIdentity(1, kSeed, {5e9}));
+    // The identity's layout is what names kept runs: version and format first, the scene text,
+    // then the test's settings (a change here orphans every kept run of earlier builds).
+    EXPECT_EQ(planned[0].identity.rfind("agedem ", 0), 0u);
+    EXPECT_NE(planned[0].identity.find(", kept-run format 1\n"), std::string::npos);
+    EXPECT_NE(planned[0].identity.find("\n# grain-test settings\nend_time = 1728000\n"),
+              std::string::npos)
+        << planned[0].identity;
     // Identities differ between points and tests, and a `set` override changes them too.
     EXPECT_NE(planned[0].identity, planned[1].identity);
     EXPECT_NE(planned[0].identity, planned[2].identity);
@@ -249,4 +256,58 @@ TEST_F(CalibrationOnTests, AGridPlansItsRunsOnceAndTheFitReadsThemFromTheKeptRun
     const SeedFit doctored = fitSeed(s, kSeed, 1, fixed, kept);
     EXPECT_EQ(doctored.evaluations[0].objective, fresh.evaluations[0].objective);
     EXPECT_NE(doctored.evaluations[1].objective, fresh.evaluations[1].objective);
+}
+
+TEST_F(CalibrationOnTests, TheContactsBeta1IsFittedByTheTimeShiftOfOneRunPerTest) {
+    // Both tests generated with the disk's beta1 at twice the quick disk's own 5e-15 m/s.
+    constexpr double kBeta1True = 1e-14;  // m/s
+    const fs::path dir = s_dir / "beta1";
+    fs::create_directories(dir);
+    const std::vector<Override> beta1 = {{"corrosion.beta1", kBeta1True}};
+    generatedTest(dir, "B", kQuick / "components/contact-B.toml", beta1);
+    generatedTest(dir, "R", s_dir / "contact-R.toml", beta1);
+    const CalibrationSpec s =
+        onTests(dir,
+                "set = { \"bonds.tensile_strength\" = 6e9, \"bonds.shear_strength\" = 6e9, "
+                "\"bonds.tensile_strength_sd\" = 1.2e9, \"bonds.shear_strength_sd\" = 1.2e9 }\n"
+                "[beta1]\nmin = 2e-15\nmax = 5e-14\nreference = 5e-14\n");
+    ASSERT_TRUE(s.beta1Fitted);
+    // The trial runs at the reference over the whole shift range, on log-spaced samples.
+    const ScenarioSpec trial = s.trialComponent(1, kSeed, {});
+    EXPECT_EQ(trial.corrosion->beta1, 5e-14);
+    EXPECT_DOUBLE_EQ(trial.clock.endTime, 1728000.0);
+    EXPECT_DOUBLE_EQ(trial.output.firstTime, 86400.0 * 2e-15 / 5e-14);
+    EXPECT_TRUE(trial.output.times.empty());
+    // ... and only the fitted component: the half-grain keeps its own beta1.
+    EXPECT_NE(s.fixedComponent(1).corrosion->beta1, 5e-14);
+    EXPECT_NE(s.trialComponentIdentity(1, kSeed, {}),
+              onTests(dir, "[beta1]\nmin = 2e-15\nmax = 5e-14\nreference = 2e-14\n")
+                  .trialComponentIdentity(1, kSeed, {}));
+
+    const FixedCurves fixed = runFixedComponents(s, 1, {});
+    const SeedFit f = fitSeed(s, kSeed, 1, fixed);
+    std::printf("contact beta1: %.4g m/s (true %.4g) from %zu run(s) per test, objective %.3g\n",
+                f.beta1, kBeta1True, f.evaluations.size(), f.objective);
+    // One trial: beta1 costs no runs. The curves are agedem's own at kBeta1True, but the
+    // reference run relaxes at other times than the generating run (its own log-spaced outputs),
+    // and when the clock relaxes is part of a run's path: about 1 % of the curve apart, which an
+    // objective this flat near its minimum (the quick half-grain carries most of the grain
+    // convergence) turns into 10-20 % of beta1. The bound, 0.2 in log, is well inside the 0.69
+    // that separates the doubled beta1 from the disk's own 5e-15 m/s.
+    ASSERT_EQ(f.evaluations.size(), 1u);
+    EXPECT_NEAR(std::log(f.beta1 / kBeta1True), 0.0, 0.2);
+    EXPECT_LT(f.objective, 0.02);
+    ASSERT_EQ(f.targets.size(), 2u);
+    // The fitted grain curve is on the data's time axis: it passes the measured days.
+    EXPECT_GT(f.targets[1].fitted.time.back(), 20.0 * 86400.0 * 0.99);
+
+    // set.corrosion.beta1 and a [beta1] table contradict each other.
+    try {
+        onTests(dir, "set = { \"corrosion.beta1\" = 1e-14 }\n[beta1]\nmin = 2e-15\nmax = 5e-14\n");
+        ADD_FAILURE() << "accepted";
+    } catch (const ScenarioError& e) {
+        EXPECT_NE(std::string(e.what()).find("set.corrosion.beta1: is fitted by the [beta1] table"),
+                  std::string::npos)
+            << e.what();
+    }
 }

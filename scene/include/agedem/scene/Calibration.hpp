@@ -51,7 +51,10 @@
 ///
 ///     tests = ["../../testB.toml", "../../testE.toml"]   # relative to this file
 ///     component = "contact"                  # the fitted component ("contact" or "halfgrain")
-///     # no [beta1] table: beta1 is each scene's (it is fitted on one scene by the time shift)
+///     [beta1]                                # optional: the fitted component's beta1, one
+///     min = 3e-15                            # value for every test, by the time shift of one
+///     max = 1e-12                            # run per test at `reference` (then no `set` of
+///     reference = 1e-12                      # corrosion.beta1); absent: each scene's own
 
 #include <agedem/corrosion/Clock.hpp>
 #include <agedem/scene/GrainTest.hpp>
@@ -62,6 +65,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <optional>
 #include <string>
 #include <utility>
@@ -191,6 +195,12 @@ struct Beta1Fit {
 /// but not unimodal when failures make steps in the curve).
 Beta1Fit fitBeta1(const std::vector<corrosion::ConvergenceSample>& samples,
                   const CalibrationSpec& spec);
+
+/// The same search on any objective of the time scale beta1 / beta1Reference (on grain tests:
+/// the RMS of the tests' objectives, every fitted component read on the shifted axis). Without
+/// a fitted beta1 (or min = max): the objective at that one value.
+Beta1Fit minimiseOverBeta1(const std::function<double(double)>& objectiveOfTimeScale,
+                           const CalibrationSpec& spec);
 
 /// One run of the optimiser (evaluations.csv).
 struct Evaluation {
