@@ -31,10 +31,11 @@ int calibrateCommand(const std::filesystem::path& file, const std::string& outOv
         const scene::KeptRuns kept = spec.keptRuns();
         std::vector<std::string> all;
         scene::FixedCurves fixed;
-        if (spec.method == scene::OptimizerMethod::Grid) {
-            // A grid's runs do not depend on each other: spread them over the ranks and cores,
-            // keep each, then fit every seed on rank 0 from the kept runs.
-            const std::vector<scene::PlannedRun> planned = scene::plannedGridRuns(spec);
+        const std::vector<scene::PlannedRun> planned = scene::plannedRuns(spec);
+        if (!planned.empty()) {
+            // A grid's runs (or a beta1-only fit's) do not depend on each other: spread them
+            // over the ranks and cores, keep each, then fit every seed on rank 0 from the kept
+            // runs.
             const std::vector<std::size_t> mine =
                 scene::variantsOfRank(planned.size(), ranks.rank(), ranks.size());
             const CoreSplit split =

@@ -274,12 +274,17 @@ KeptRuns CalibrationSpec::keptRuns() const {
     return KeptRuns(outDir / "runs", checkpointInterval);
 }
 
-std::vector<PlannedRun> plannedGridRuns(const CalibrationSpec& spec) {
+std::vector<PlannedRun> plannedRuns(const CalibrationSpec& spec) {
     std::vector<PlannedRun> out;
-    if (spec.method != OptimizerMethod::Grid) return out;
+    // An optimiser's runs depend on each other; a grid's, or a beta1-only fit's single trial,
+    // do not.
+    if (spec.method != OptimizerMethod::Grid && !spec.parameters.empty()) return out;
     std::vector<std::size_t> sizes;
     for (const CalibrationParameter& p : spec.parameters) sizes.push_back(p.values.size());
-    const auto points = detail::cartesianProduct(sizes);
+    // No parameters: one point, the empty one.
+    const auto points = spec.parameters.empty()
+                            ? std::vector<std::vector<std::size_t>>{std::vector<std::size_t>{}}
+                            : detail::cartesianProduct(sizes);
     const std::size_t tests = spec.onTests() ? spec.targets.size() : 1;
     for (std::size_t k = 0; k < tests; ++k)
         for (std::uint64_t seed : spec.seeds)

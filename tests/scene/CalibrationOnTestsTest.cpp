@@ -213,7 +213,7 @@ TEST_F(CalibrationOnTests, AGridPlansItsRunsOnceAndTheFitReadsThemFromTheKeptRun
         std::string(kStrengthParameter) + "values = [5e9, 7e9]\n[optimizer]\nmethod = \"grid\"\n";
     const CalibrationSpec s = onTests(s_dir, grid);
     // Test by test in the file's order, then grid point by grid point.
-    const std::vector<PlannedRun> planned = plannedGridRuns(s);
+    const std::vector<PlannedRun> planned = plannedRuns(s);
     ASSERT_EQ(planned.size(), 4u);
     EXPECT_EQ(planned[0].label, "test B, seed 6, bonds.tensile_strength = 5000000000");
     EXPECT_EQ(planned[3].label, "test R, seed 6, bonds.tensile_strength = 7000000000");
@@ -234,7 +234,7 @@ TEST_F(CalibrationOnTests, AGridPlansItsRunsOnceAndTheFitReadsThemFromTheKeptRun
                   .trialComponentIdentity(0, kSeed, {5e9}),
               planned[0].identity);
     EXPECT_NE(s.fixedComponentIdentity(0), planned[0].identity);
-    EXPECT_TRUE(plannedGridRuns(onTests(s_dir, kStrengthParameter)).empty());  // an optimiser
+    EXPECT_TRUE(plannedRuns(onTests(s_dir, kStrengthParameter)).empty());  // an optimiser
 
     const FixedCurves fixed = runFixedComponents(s, 1, {});
     const SeedFit fresh = fitSeed(s, kSeed, 1, fixed);
@@ -272,6 +272,9 @@ TEST_F(CalibrationOnTests, TheContactsBeta1IsFittedByTheTimeShiftOfOneRunPerTest
                 "\"bonds.tensile_strength_sd\" = 1.2e9, \"bonds.shear_strength_sd\" = 1.2e9 }\n"
                 "[beta1]\nmin = 2e-15\nmax = 5e-14\nreference = 5e-14\n");
     ASSERT_TRUE(s.beta1Fitted);
+    // Beta1 only: one trial, planned up front as a grid's (one run per test).
+    ASSERT_EQ(plannedRuns(s).size(), 2u);
+    EXPECT_EQ(plannedRuns(s)[1].label, "test R, seed 6");
     // The trial runs at the reference over the whole shift range, on log-spaced samples.
     const ScenarioSpec trial = s.trialComponent(1, kSeed, {});
     EXPECT_EQ(trial.corrosion->beta1, 5e-14);

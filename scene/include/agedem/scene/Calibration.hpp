@@ -240,9 +240,9 @@ struct SeedFit {
 SeedFit fitSeed(const CalibrationSpec& spec, std::uint64_t seed, int threads,
                 const FixedCurves& fixed = {}, const KeptRuns& kept = KeptRuns{});
 
-/// One trial run of a grid calibration (the fitted component of one test, or the scene), known
-/// before any run: a grid's runs are independent, so they are spread over ranks and cores
-/// first and kept, and the fit then reads them.
+/// One trial run of a grid calibration, or of one that fits beta1 only (the fitted component of
+/// one test, or the scene), known before any run: such runs are independent, so they are
+/// spread over ranks and cores first and kept, and the fit then reads them.
 struct PlannedRun {
     std::string label;     ///< "test E, seed 9, bonds.tensile_strength = 5e+09"
     std::string identity;  ///< KeptRuns identity
@@ -251,8 +251,9 @@ struct PlannedRun {
 
 /// Every trial run of a grid calibration, test by test in the file's order (list the cheap
 /// tests first: they finish first), then seed by seed, then grid point by grid point in the
-/// order of the parameters' `values`. Empty for an optimiser (its runs depend on each other).
-std::vector<PlannedRun> plannedGridRuns(const CalibrationSpec& spec);
+/// order of the parameters' `values` (beta1 only: one point per seed). Empty for an optimiser
+/// (its runs depend on each other).
+std::vector<PlannedRun> plannedRuns(const CalibrationSpec& spec);
 
 /// The objective of a run that failed: worse than any completed run can score against data
 /// that is not all zero.
