@@ -270,8 +270,8 @@ std::string CalibrationSpec::fixedComponentIdentity(std::size_t k) const {
 }
 
 KeptRuns CalibrationSpec::keptRuns() const {
-    if (!keepRuns || outDir.empty()) return KeptRuns{};
-    return KeptRuns(outDir / "runs", checkpointInterval);
+    if (!keepRuns || (outDir.empty() && runsDir.empty())) return KeptRuns{};
+    return KeptRuns(runsDir.empty() ? outDir / "runs" : runsDir, checkpointInterval);
 }
 
 std::vector<PlannedRun> plannedRuns(const CalibrationSpec& spec) {
@@ -371,6 +371,7 @@ CalibrationSpec parseCalibrationText(const std::string& text, const fs::path& fi
     s.concurrent = static_cast<int>(top.integer("concurrent", 0, 0, 4096));
     s.threadsPerRun = static_cast<int>(top.integer("threads_per_run", 0, 0, 256));
     s.keepRuns = top.boolean("keep_runs", s.keepRuns);
+    s.runsDir = top.text("runs", "");
     s.checkpointInterval = top.number("checkpoint_interval", s.checkpointInterval);
     if (!(s.checkpointInterval >= 0.0 && s.checkpointInterval <= 86400.0 * 365.0))
         top.fail("checkpoint_interval", "must be >= 0 s of wall time (0: no checkpoints)");

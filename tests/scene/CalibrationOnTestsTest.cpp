@@ -235,6 +235,10 @@ TEST_F(CalibrationOnTests, AGridPlansItsRunsOnceAndTheFitReadsThemFromTheKeptRun
               planned[0].identity);
     EXPECT_NE(s.fixedComponentIdentity(0), planned[0].identity);
     EXPECT_TRUE(plannedRuns(onTests(s_dir, kStrengthParameter)).empty());  // an optimiser
+    // The store: OUT/runs, or a `runs` directory another calibration may share.
+    EXPECT_EQ(s.keptRuns().runDir("x").parent_path(), s.outDir / "runs");
+    EXPECT_EQ(onTests(s_dir, "runs = \"shared/kept\"\n" + grid).keptRuns().runDir("x"),
+              fs::path("shared/kept") / s.keptRuns().runDir("x").filename());
 
     const FixedCurves fixed = runFixedComponents(s, 1, {});
     const SeedFit fresh = fitSeed(s, kSeed, 1, fixed);

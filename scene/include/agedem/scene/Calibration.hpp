@@ -131,6 +131,10 @@ struct CalibrationSpec {
     int threadsPerRun = 0;
     /// Runs are kept in outDir/runs and reused (KeptRuns.hpp; `keep_runs`, default true).
     bool keepRuns = true;
+    /// Where the runs are kept (`runs`, relative to the working directory like `out`; default
+    /// outDir/runs). Calibrations that share a store share their runs: a run is named by its
+    /// identity, so another calibration's half-grain or trial is read, not run again.
+    std::filesystem::path runsDir;
     /// s of wall time between the checkpoints of a kept run (`checkpoint_interval`; 0 = none).
     double checkpointInterval = 300.0;
     /// The store the runs of this calibration go through (empty when !keepRuns).
