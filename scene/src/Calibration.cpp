@@ -895,15 +895,19 @@ FixedCurves runFixedComponents(const CalibrationSpec& spec, int threads, const f
         if (owner[k] != k) continue;
         ScenarioSpec scene = spec.fixedComponent(k);
         if (threads > 0) scene.threads = threads;
-        logger()->info("calibrate: the fixed {} of test {} ({}), run once",
-                       spec.fittedComponent == GrainComponent::Contact ? "half-grain" : "contact",
-                       spec.targets[k].name, scene.file.string());
+        const char* what =
+            spec.fittedComponent == GrainComponent::Contact ? "half-grain" : "contact";
         // A kept run has only its curve: the full outputs come with a run of its own.
         const std::string identity = spec.fixedComponentIdentity(k);
         KeptRun curve;
         if (std::optional<KeptRun> found = kept.find(identity)) {
+            logger()->info("calibrate: the fixed {} of test {} ({}), kept in {}", what,
+                           spec.targets[k].name, scene.file.string(),
+                           kept.runDir(identity).string());
             curve = std::move(*found);
         } else {
+            logger()->info("calibrate: the fixed {} of test {} ({}), run once", what,
+                           spec.targets[k].name, scene.file.string());
             RunResult run = runScene(scene);
             if (!outDir.empty() && run.clock.completed)
                 writeRunOutputs(scene, run, outDir / ("fixed-" + spec.targets[k].name));
