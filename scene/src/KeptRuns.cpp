@@ -119,6 +119,7 @@ KeptRun KeptRuns::run(const ScenarioSpec& spec, const std::string& identity,
     if (std::optional<KeptRun> kept = find(identity)) return *kept;
     const auto t0 = std::chrono::steady_clock::now();
     KeptRun out;
+    double clockWall = 0.0;  // s: the clock's own count, its time before a resumption included
     try {
         RunResult result;
         if (!enabled()) {
@@ -131,6 +132,7 @@ KeptRun KeptRuns::run(const ScenarioSpec& spec, const std::string& identity,
             result = runOrResumeScene(s, hooks, resumed);
             if (resumed) out.source = KeptRun::Source::Resumed;
         }
+        clockWall = result.clock.wallSeconds;
         out.completed = result.clock.completed;
         out.message = result.clock.message;
         out.samples = std::move(result.clock.samples);
@@ -147,6 +149,8 @@ KeptRun KeptRuns::run(const ScenarioSpec& spec, const std::string& identity,
         out.samples.clear();
     }
     out.wallSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    // A resumed run: what the whole run took (its build, done before the checkpoint, aside).
+    if (out.source == KeptRun::Source::Resumed) out.wallSeconds = clockWall;
     keep(identity, out);
     logger()->debug("kept run {}: {} in {:.1f} s", runDir(identity).string(),
                     sourceName(out.source), out.wallSeconds);

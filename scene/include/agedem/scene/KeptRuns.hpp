@@ -29,7 +29,9 @@ struct KeptRun {
     bool completed = false;
     std::string message;  ///< the clock's message (a stop, a failure), or empty
     std::vector<corrosion::ConvergenceSample> samples;
-    double wallSeconds = 0.0;  ///< of the call that ran it (a resumed run: since it resumed)
+    /// s of wall time of the run (a resumed run: its clock's, the part before the checkpoint
+    /// included; its build, done before that, aside).
+    double wallSeconds = 0.0;
     /// How this call obtained it: from run.json, resumed from a checkpoint, or run afresh.
     enum class Source : std::uint8_t { Kept, Resumed, Run } source = Source::Run;
 };
