@@ -31,7 +31,10 @@ int calibrateCommand(const std::filesystem::path& file, const std::string& outOv
         const scene::KeptRuns kept = spec.keptRuns();
         std::vector<std::string> all;
         scene::FixedCurves fixed;
-        const std::vector<scene::PlannedRun> planned = scene::plannedRuns(spec);
+        // Without a store (keep_runs = false) the fit could not read the planned runs back:
+        // each rank then fits its seeds as with an optimiser.
+        const std::vector<scene::PlannedRun> planned =
+            kept.enabled() ? scene::plannedRuns(spec) : std::vector<scene::PlannedRun>{};
         if (!planned.empty()) {
             // A grid's runs (or a beta1-only fit's) do not depend on each other: spread them
             // over the ranks and cores, keep each, then fit every seed on rank 0 from the kept

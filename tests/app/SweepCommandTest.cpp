@@ -195,6 +195,20 @@ TEST(CalibrateCommand, AGridKeepsEveryRunAndASecondCallRunsNone) {
     EXPECT_EQ(slurp(out / "calibration.json"), fit);
     // wall_s is what each run took when it ran, so even it is unchanged.
     EXPECT_EQ(slurp(out / "evaluations.csv"), evaluations);
+
+    // Without a store: the same fit, nothing kept.
+    const fs::path unkept = scratchDir("calibrate-grid-unkept");
+    ASSERT_EQ(agedem("calibrate '" + (kData / "calibration-grid-block-unkept.toml").string() +
+                         "' --out '" + unkept.string() + "'",
+                     err),
+              0)
+        << slurp(err);
+    EXPECT_FALSE(fs::exists(unkept / "runs"));
+    nlohmann::json a = nlohmann::json::parse(fit),
+                   b = nlohmann::json::parse(slurp(unkept / "calibration.json"));
+    a.erase("calibration_file");
+    b.erase("calibration_file");
+    EXPECT_EQ(a, b);
 }
 
 #ifdef AGEDEM_MPIEXEC
