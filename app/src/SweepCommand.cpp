@@ -41,8 +41,8 @@ int sweepCommand(const std::filesystem::path& sweepFile, const std::string& outO
         });
         std::filesystem::create_directories(sweep.outDir);
         scene::writeAtomically(sweep.outDir / "sweep.csv", scene::sweepTable(rows, sweep.times));
-        scene::writeAtomically(sweep.outDir / "sweep_summary.json",
-                               scene::sweepSummary(sweep, rows));
+        const std::string summaryText = scene::sweepSummary(sweep, rows);
+        scene::writeAtomically(sweep.outDir / "sweep_summary.json", summaryText);
         int failed = 0;
         for (const scene::SweepRow& r : rows) {
             std::cout << "agedem: sweep: " << r.name << ": "
@@ -55,7 +55,7 @@ int sweepCommand(const std::filesystem::path& sweepFile, const std::string& outO
         }
         // The spread over the variants at each exact output time (seed variants: what the
         // microstructure alone causes).
-        const nlohmann::json summary = nlohmann::json::parse(scene::sweepSummary(sweep, rows));
+        const nlohmann::json summary = nlohmann::json::parse(summaryText);
         for (const auto& at : summary["at_times"])
             if (at["count"].get<int>() > 0)
                 std::cout << "agedem: sweep: at " << at["time_s"].get<double>()

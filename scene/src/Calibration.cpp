@@ -177,10 +177,6 @@ std::vector<Override> componentTrialOverrides(const CalibrationSpec& spec, std::
     return o;
 }
 
-const fs::path& componentFile(const GrainTestSpec& test, GrainComponent which) {
-    return which == GrainComponent::HalfGrain ? test.halfGrainFile : test.contactFile;
-}
-
 GrainComponent otherComponent(GrainComponent c) {
     return c == GrainComponent::Contact ? GrainComponent::HalfGrain : GrainComponent::Contact;
 }
@@ -248,7 +244,7 @@ std::string CalibrationSpec::trialComponentIdentity(std::size_t k, std::uint64_t
                                                     const std::vector<double>& values) const {
     const CalibrationTarget& t = targets.at(k);
     std::string id =
-        identityOf(applyOverrides(readSceneSource(componentFile(t.test, fittedComponent)),
+        identityOf(applyOverrides(readSceneSource(t.test.componentFile(fittedComponent)),
                                   componentTrialOverrides(*this, k, seed, values),
                                   file.string() + ": test " + t.name),
                    &t.test.settings);
@@ -265,7 +261,7 @@ std::string CalibrationSpec::trialComponentIdentity(std::size_t k, std::uint64_t
 
 std::string CalibrationSpec::fixedComponentIdentity(std::size_t k) const {
     const CalibrationTarget& t = targets.at(k);
-    return identityOf(readSceneSource(componentFile(t.test, otherComponent(fittedComponent))).text,
+    return identityOf(readSceneSource(t.test.componentFile(otherComponent(fittedComponent))).text,
                       &t.test.settings);
 }
 
@@ -311,9 +307,7 @@ std::vector<PlannedRun> plannedRuns(const CalibrationSpec& spec) {
 }
 
 const ScenarioSpec& CalibrationSpec::fixedComponent(std::size_t k) const {
-    return targets.at(k).test.component(fittedComponent == GrainComponent::Contact
-                                            ? GrainComponent::HalfGrain
-                                            : GrainComponent::Contact);
+    return targets.at(k).test.component(otherComponent(fittedComponent));
 }
 
 CalibrationSpec parseCalibrationText(const std::string& text, const fs::path& file) {

@@ -10,7 +10,6 @@
 #include <toml++/toml.h>
 #include <nlohmann/json.hpp>
 
-#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <exception>
@@ -216,15 +215,13 @@ GrainTestSpec parseGrainTestText(const std::string& text, const fs::path& file) 
 ScenarioSpec grainTestComponent(const GrainTestSpec& test, GrainComponent which,
                                 const std::vector<Override>& overrides, const std::string& context,
                                 const fs::path& outDir) {
-    const fs::path& file =
-        which == GrainComponent::HalfGrain ? test.halfGrainFile : test.contactFile;
-    ScenarioSpec s = sceneWithOverrides(readSceneSource(file), overrides, context);
+    // The test's seed first, so that a seed among the overrides (a calibration trial's) wins.
+    std::vector<Override> all;
+    if (test.settings.seed) all.push_back({"seed", static_cast<std::int64_t>(*test.settings.seed)});
+    all.insert(all.end(), overrides.begin(), overrides.end());
+    ScenarioSpec s = sceneWithOverrides(readSceneSource(test.componentFile(which)), all, context);
     requireCorrosion(s);
     applySettings(s, test.settings, outDir);
-    // The test's seed, unless the overrides give the component its own.
-    const bool ownSeed = std::any_of(overrides.begin(), overrides.end(),
-                                     [](const Override& o) { return o.key == "seed"; });
-    if (test.settings.seed && !ownSeed) s.seed = *test.settings.seed;
     return s;
 }
 

@@ -1,8 +1,8 @@
 // Kept runs of a calibration (KeptRuns.hpp; docs/calibration.md, "Kept runs").
 #include "Hash.hpp"
 #include "Log.hpp"
+#include "RunErrors.hpp"
 
-#include <agedem/engine/Types.hpp>
 #include <agedem/scene/KeptRuns.hpp>
 #include <agedem/scene/Output.hpp>
 #include <agedem/scene/ScenarioRunner.hpp>
@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 
 #include <chrono>
+#include <cstdio>
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
@@ -136,14 +137,10 @@ KeptRun KeptRuns::run(const ScenarioSpec& spec, const std::string& identity,
         out.completed = result.clock.completed;
         out.message = result.clock.message;
         out.samples = std::move(result.clock.samples);
-    } catch (const std::invalid_argument& e) {
-        // The run's own errors (engine::ParameterError, a rejected value) throw again when it
-        // runs again: kept as a run that did not complete, with the reason. Anything else (no
-        // disk space, an interruption) propagates and keeps nothing.
-        out.completed = false;
-        out.message = e.what();
-        out.samples.clear();
-    } catch (const ScenarioError& e) {
+    } catch (const std::exception& e) {
+        // The run's own errors are kept as a run that did not complete, with the reason;
+        // anything else propagates and keeps nothing.
+        if (!detail::recursOnRerun(e)) throw;
         out.completed = false;
         out.message = e.what();
         out.samples.clear();

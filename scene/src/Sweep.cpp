@@ -2,6 +2,7 @@
 // first (nothing is written for a bad sweep file), then run variants as independent scenes.
 #include "CartesianProduct.hpp"
 #include "InputFile.hpp"
+#include "RunErrors.hpp"
 #include "SummaryJson.hpp"
 
 #include <agedem/scene/Output.hpp>
@@ -216,10 +217,6 @@ std::optional<SweepRow> keptRow(const fs::path& file, const std::string& identit
     }
 }
 
-}  // namespace
-
-namespace {
-
 /// The convergence at each of `times` from samples at exact times (NaN where there is none).
 template <class Sample, class Value>
 std::vector<double> valuesAt(const std::vector<double>& times, const std::vector<Sample>& samples,
@@ -327,10 +324,8 @@ SweepRow runSweepVariant(const SweepSpec& sweep, std::size_t index, int threads,
     } catch (const std::exception& e) {
         row.completed = false;
         row.message = e.what();
-        // The run's own errors would recur; anything else (a full disk, an interruption) is
-        // not the variant's result.
-        keep = dynamic_cast<const std::invalid_argument*>(&e) != nullptr ||
-               dynamic_cast<const ScenarioError*>(&e) != nullptr;
+        // The run's own errors are the variant's result; a full disk or an interruption is not.
+        keep = detail::recursOnRerun(e);
     }
     row.wallSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     if (keep) {

@@ -63,6 +63,9 @@ struct GrainTestSpec {
     const ScenarioSpec& component(GrainComponent which) const {
         return which == GrainComponent::HalfGrain ? halfGrain : contact;
     }
+    const std::filesystem::path& componentFile(GrainComponent which) const {
+        return which == GrainComponent::HalfGrain ? halfGrainFile : contactFile;
+    }
 };
 
 /// True when the TOML file at path is a grain test (it has a [components] table). Throws

@@ -50,8 +50,8 @@ class KeptRuns {
     /// The run of spec named by identity: the kept result when DIR/<key>/run.json holds this
     /// identity, else the run resumed from DIR/<key>/checkpoint.bin, else a fresh run; the
     /// result is kept before it is returned. hooks reach the run (tests interrupt it with
-    /// checkpointWritten). A checkpoint that cannot be resumed is reported by the exception
-    /// resumeScene throws (it names the file); nothing is deleted.
+    /// checkpointWritten). A checkpoint that cannot be read is not trusted: the run starts
+    /// again (runOrResumeScene). A run that throws its own error is kept as not completed.
     KeptRun run(const ScenarioSpec& spec, const std::string& identity,
                 const RunHooks& hooks = {}) const;
 
