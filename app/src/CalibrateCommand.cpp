@@ -66,8 +66,12 @@ int calibrateCommand(const std::filesystem::path& file, const std::string& outOv
                         const std::lock_guard<std::mutex> lock(printing);
                         std::cout << "agedem: calibrate: " << p.label << ": day "
                                   << c.time / 86400.0 << " of " << c.endTime / 86400.0 << ", "
-                                  << c.failures << " failures, " << c.wallSeconds << " s\n"
-                                  << std::flush;
+                                  << c.failures << " failures, convergence " << c.convergence * 1e9
+                                  << " nm";
+                        // A trial ends at its stop as well as at its end time.
+                        if (c.stopConvergence > 0.0)
+                            std::cout << " (stop " << c.stopConvergence * 1e9 << " nm)";
+                        std::cout << ", " << c.wallSeconds << " s\n" << std::flush;
                     };
                     const scene::KeptRun run = kept.run(s, p.identity, hooks);
                     std::ostringstream line;

@@ -52,9 +52,11 @@ void ProgressLine::update(const corrosion::ClockProgress& p) {
     const double eta = done > 0.0 ? elapsed * (p.endTime - p.time) / done : -1.0;
     char line[256];
     std::snprintf(line, sizeof line,
-                  "t = %.3g d of %.3g d (%.1f %%), %zu failures, wall %s, ETA %s", p.time / 86400.0,
-                  p.endTime / 86400.0, p.endTime > 0.0 ? 100.0 * p.time / p.endTime : 0.0,
-                  p.failures, clockText(p.wallSeconds).c_str(), clockText(eta).c_str());
+                  "t = %.3g d of %.3g d (%.1f %%), %zu failures, convergence %.4g nm, wall %s, "
+                  "ETA %s",
+                  p.time / 86400.0, p.endTime / 86400.0,
+                  p.endTime > 0.0 ? 100.0 * p.time / p.endTime : 0.0, p.failures,
+                  p.convergence * 1e9, clockText(p.wallSeconds).c_str(), clockText(eta).c_str());
     if (m_tty) {
         std::cerr << "\r\033[K" << line << std::flush;
         m_drawn = true;

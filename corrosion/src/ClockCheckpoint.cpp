@@ -300,6 +300,8 @@ void ClockRun::cleanPoint(const std::function<void(ClockResumeState&)>& fill) {
         p.time = sim.time();
         p.endTime = settings.endTime;
         p.failures = sim.failures().size() - m_failuresAfterLoad;
+        p.convergence = convergenceNow();
+        p.stopConvergence = settings.stopConvergence;
         p.samples = report.samples.size();
         p.wallSeconds = wallSeconds();
         p.checkpoints = m_checkpointsWritten;

@@ -193,7 +193,10 @@ std::string identityOf(const std::string& sceneText, const GrainTestSettings* se
            << "\nkind = " << (settings->kind ? static_cast<int>(*settings->kind) : -1)
            << "\nfirst_time = " << (settings->firstTime ? *settings->firstTime : -1.0)
            << "\ncount = " << (settings->count ? *settings->count : -1) << "\ntimes =";
-        for (double t : settings->times) os << " " << t;
+        // Unset and set-but-empty differ (an empty list clears the components' own times);
+        // unset keeps the layout of the records kept before the distinction existed.
+        if (settings->times && settings->times->empty()) os << " []";
+        for (double t : settings->times.value_or(std::vector<double>{})) os << " " << t;
         os << "\n";
         if (settings->seed) os << "seed = " << *settings->seed << "\n";
     }

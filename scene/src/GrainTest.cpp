@@ -39,7 +39,7 @@ void applySettings(ScenarioSpec& s, const GrainTestSettings& o, const fs::path& 
     if (o.kind) s.clock.kind = *o.kind;
     if (o.firstTime) s.output.firstTime = *o.firstTime;
     if (o.count) s.output.count = *o.count;
-    if (!o.times.empty()) s.output.times = o.times;
+    if (o.times) s.output.times = *o.times;
     if (o.paraview) s.output.paraview = *o.paraview;
     if (o.checkpointInterval) s.output.checkpointInterval = *o.checkpointInterval;
     s.output.dir = outDir;
@@ -170,10 +170,13 @@ GrainTestSpec parseGrainTestText(const std::string& text, const fs::path& file) 
         o.firstTime = k.number("first_time");
         if (o.firstTime && !(*o.firstTime > 0.0)) k.fail("first_time", "must be > 0 s");
         if (k.has("count")) o.count = static_cast<int>(k.integer("count", 1, 1, 100000));
-        o.times = k.numbers("times");
-        for (std::size_t i = 0; i < o.times.size(); ++i)
-            if (!(o.times[i] > 0.0) || (i > 0 && !(o.times[i] > o.times[i - 1])))
-                k.fail("times", "must be > 0 s and strictly increasing");
+        if (k.has("times")) {
+            o.times = k.numbers("times");
+            const std::vector<double>& list = *o.times;
+            for (std::size_t i = 0; i < list.size(); ++i)
+                if (!(list[i] > 0.0) || (i > 0 && !(list[i] > list[i - 1])))
+                    k.fail("times", "must be > 0 s and strictly increasing");
+        }
         if (k.has("paraview")) o.paraview = k.boolean("paraview", false);
         o.checkpointInterval = k.number("checkpoint_interval");
         if (o.checkpointInterval && !(*o.checkpointInterval > 0.0))

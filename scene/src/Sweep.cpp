@@ -163,7 +163,7 @@ SweepSpec parseSweepText(const std::string& text, const fs::path& file) {
                                    "\n# contact\n" + readSceneSource(t.contactFile).text);
             s.tests.push_back(std::move(t));
         }
-        s.times = s.tests.front().settings.times;
+        s.times = s.tests.front().settings.times.value_or(std::vector<double>{});
         setSweepOutDir(s, s.outDir);
         return s;
     }

@@ -76,12 +76,24 @@ void checkResume(ClockSettings settings, const CorrosionLaw& law) {
         checkpoints.push_back({a.str(), b.str(), s.time});
     };
     std::size_t progressCalls = 0;
+    std::vector<std::pair<double, double>> progressConvergence;  // (time, convergence)
     settings.progress = [&](const ClockProgress& p) {
         EXPECT_LE(p.time, p.endTime);
+        EXPECT_EQ(p.stopConvergence, settings.stopConvergence);
+        progressConvergence.emplace_back(p.time, p.convergence);
         ++progressCalls;
     };
     engine::Simulation sim = test::ClockScene::block();
     const Run full = finish(sim, runClock(sim, law, settings));
+    // A clean point at an output time follows that sample's equilibrium: same convergence.
+    std::size_t atSamples = 0;
+    for (const auto& [t, c] : progressConvergence)
+        for (const ConvergenceSample& s : full.report.samples)
+            if (s.time == t) {
+                EXPECT_EQ(c, s.convergence) << "at t = " << t;
+                ++atSamples;
+            }
+    EXPECT_GE(atSamples, 2u);  // the t = 0 equilibrium and at least one output time
     ASSERT_TRUE(full.report.completed) << full.report.message;
     ASSERT_GE(checkpoints.size(), 3u);
     EXPECT_GT(full.failures.size(), 0u);

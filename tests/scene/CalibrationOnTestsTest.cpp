@@ -32,17 +32,29 @@ std::vector<Override> strength(double s) {
             {"bonds.shear_strength_sd", 0.2 * s}};
 }
 
+/// How a generated test samples its curves: the test's clock and output, and the output
+/// samples (by index, the t = 0 equilibrium being 0) that become its measured days.
+struct GeneratedSchedule {
+    std::string clockAndOutput;
+    std::vector<std::size_t> measuredSamples;
+};
+
+/// Days 1, 5 and 20 among log-spaced samples from 60 s.
+const GeneratedSchedule kPaperDays = {
+    "[clock]\nend_time = 1728000.0\n[output]\nfirst_time = 60.0\ncount = 6\n"
+    "times = [86400.0, 432000.0, 1728000.0]\n",
+    {}};
+
 /// A grain test in dir on the quick half-grain and a contact disk, whose [measured] is agedem's
-/// own grain convergence at kStrengthTrue on days 1, 5, 20.
+/// own grain convergence at kStrengthTrue (on days 1, 5, 20 unless `schedule` says otherwise).
 fs::path generatedTest(const fs::path& dir, const std::string& letter, const fs::path& contactFile,
-                       const std::vector<Override>& extra = {}) {
+                       const std::vector<Override>& extra = {},
+                       const GeneratedSchedule& schedule = kPaperDays) {
     const std::string head = "schema_version = 1\nname = \"t" + letter + "\"\ntest = \"" + letter +
                              "\"\n[components]\nhalfgrain = \"" +
                              (kQuick / "components/halfgrain.toml").string() + "\"\ncontact = \"" +
-                             contactFile.string() +
-                             "\"\nconcurrent = false\n[clock]\nend_time = 1728000.0\n"
-                             "[output]\nfirst_time = 60.0\ncount = 6\n"
-                             "times = [86400.0, 432000.0, 1728000.0]\n";
+                             contactFile.string() + "\"\nconcurrent = false\n" +
+                             schedule.clockAndOutput;
     const GrainTestSpec test = parseGrainTestText(head, dir / ("t" + letter + ".toml"));
     const RunResult half = runScene(test.halfGrain);
     std::vector<Override> o = strength(kStrengthTrue);
@@ -51,19 +63,30 @@ fs::path generatedTest(const fs::path& dir, const std::string& letter, const fs:
         runScene(grainTestComponent(test, GrainComponent::Contact, o, "gen", {}));
     EXPECT_TRUE(half.clock.completed) << half.clock.message;
     EXPECT_TRUE(contact.clock.completed) << contact.clock.message;
-    std::string measured = "[measured]\ndays = [1, 5, 20]\nconvergence_nm = [";
-    for (double day : {1.0, 5.0, 20.0}) {
-        double h = 0.0, c = 0.0;
-        for (const auto& s : half.clock.samples)
-            if (s.time == day * 86400.0) h = s.convergence;
-        for (const auto& s : contact.clock.samples)
-            if (s.time == day * 86400.0) c = s.convergence;
-        char v[64];
-        std::snprintf(v, sizeof v, "%.17g", 2.0 * (h + c) * 1e9);
-        measured += (day == 1.0 ? "" : ", ") + std::string(v);
+    EXPECT_EQ(half.clock.samples.size(), contact.clock.samples.size());
+    std::vector<std::size_t> picked = schedule.measuredSamples;
+    if (picked.empty())
+        for (std::size_t k = 0; k < half.clock.samples.size(); ++k)
+            for (double day : {1.0, 5.0, 20.0})
+                if (half.clock.samples[k].time == day * 86400.0) picked.push_back(k);
+    EXPECT_EQ(picked.size(), 3u);
+    std::string days = "[measured]\ndays = [", values = "]\nconvergence_nm = [";
+    for (std::size_t n = 0; n < picked.size(); ++n) {
+        const auto& h = half.clock.samples.at(picked[n]);
+        const auto& c = contact.clock.samples.at(picked[n]);
+        EXPECT_EQ(h.time, c.time);
+        char d[64], v[64];
+        std::snprintf(d, sizeof d, "%.17g", h.time / 86400.0);
+        std::snprintf(v, sizeof v, "%.17g", 2.0 * (h.convergence + c.convergence) * 1e9);
+        if (n) {
+            days += ", ";
+            values += ", ";
+        }
+        days += d;
+        values += v;
     }
     const fs::path file = dir / ("t" + letter + ".toml");
-    std::ofstream(file) << head << measured << "]\n";
+    std::ofstream(file) << head << days << values << "]\n";
     return file;
 }
 
@@ -263,13 +286,24 @@ TEST_F(CalibrationOnTests, AGridPlansItsRunsOnceAndTheFitReadsThemFromTheKeptRun
 }
 
 TEST_F(CalibrationOnTests, TheContactsBeta1IsFittedByTheTimeShiftOfOneRunPerTest) {
-    // Both tests generated with the disk's beta1 at twice the quick disk's own 5e-15 m/s.
+    // Both tests generated with the disk's beta1 at twice the quick disk's own 5e-15 m/s, on the
+    // time-scaled copy of the fit run's output schedule, so that the generating run and the fit
+    // run relax at the same scaled times and are the same run (the time-scale identity): the fit
+    // must then find beta1 to within the equilibrium noise, not the path difference of two
+    // output schedules. With bounds [2e-15, 5e-14] m/s, reference 5e-14 and measured days 1 to 5,
+    // the fit run samples 22 times log-spaced from 0.04 to 5 days (10 per decade), 0.04 x 5^(k/7)
+    // days; at the true beta1 (a time scale of 1/5) the generating run's samples 0.2 x 5^(k/7)
+    // days (k = 0..14, the first 15 of the fit run's, times 5) are the same run, and the measured
+    // days 1, 5^(4/7) and 5 (its samples k = 7, 11, 14) map onto the fit run's samples 7, 11, 14.
     constexpr double kBeta1True = 1e-14;  // m/s
     const fs::path dir = s_dir / "beta1";
     fs::create_directories(dir);
     const std::vector<Override> beta1 = {{"corrosion.beta1", kBeta1True}};
-    generatedTest(dir, "B", kQuick / "components/contact-B.toml", beta1);
-    generatedTest(dir, "R", s_dir / "contact-R.toml", beta1);
+    const GeneratedSchedule scaled = {
+        "[clock]\nend_time = 432000.0\n[output]\nfirst_time = 17280.0\ncount = 15\ntimes = []\n",
+        {8, 12, 15}};
+    generatedTest(dir, "B", kQuick / "components/contact-B.toml", beta1, scaled);
+    generatedTest(dir, "R", s_dir / "contact-R.toml", beta1, scaled);
     const CalibrationSpec s =
         onTests(dir,
                 "set = { \"bonds.tensile_strength\" = 6e9, \"bonds.shear_strength\" = 6e9, "
@@ -282,9 +316,15 @@ TEST_F(CalibrationOnTests, TheContactsBeta1IsFittedByTheTimeShiftOfOneRunPerTest
     // The trial runs at the reference over the whole shift range, on log-spaced samples.
     const ScenarioSpec trial = s.trialComponent(1, kSeed, {});
     EXPECT_EQ(trial.corrosion->beta1, 5e-14);
-    EXPECT_DOUBLE_EQ(trial.clock.endTime, 1728000.0);
-    EXPECT_DOUBLE_EQ(trial.output.firstTime, 86400.0 * 2e-15 / 5e-14);
+    EXPECT_DOUBLE_EQ(trial.clock.endTime, 432000.0);
+    EXPECT_NEAR(trial.output.firstTime, 86400.0 * 2e-15 / 5e-14, 1e-12 * 86400.0);
     EXPECT_TRUE(trial.output.times.empty());
+    // The alignment the generated tests rely on (see the top of this test).
+    ASSERT_EQ(trial.clock.outputTimes.size(), 22u);
+    for (std::size_t k = 0; k < 15; ++k)
+        EXPECT_NEAR(trial.clock.outputTimes[k] * 5.0,
+                    17280.0 * std::pow(25.0, static_cast<double>(k) / 14.0), 1e-12 * 432000.0)
+            << "output " << k;
     // ... and only the fitted component: the half-grain keeps its own beta1.
     EXPECT_NE(s.fixedComponent(1).corrosion->beta1, 5e-14);
     EXPECT_NE(s.trialComponentIdentity(1, kSeed, {}),
@@ -295,15 +335,16 @@ TEST_F(CalibrationOnTests, TheContactsBeta1IsFittedByTheTimeShiftOfOneRunPerTest
     const SeedFit f = fitSeed(s, kSeed, 1, fixed);
     std::printf("contact beta1: %.4g m/s (true %.4g) from %zu run(s) per test, objective %.3g\n",
                 f.beta1, kBeta1True, f.evaluations.size(), f.objective);
-    // One trial: beta1 costs no runs. The curves are agedem's own at kBeta1True, but the
-    // reference run relaxes at other times than the generating run (its own log-spaced outputs),
-    // and when the clock relaxes is part of a run's path: about 1 % of the curve apart, which an
-    // objective this flat near its minimum (the quick half-grain carries most of the grain
-    // convergence) turns into 10-20 % of beta1. The bound, 0.2 in log, is well inside the 0.69
-    // that separates the doubled beta1 from the disk's own 5e-15 m/s.
+    // One trial: beta1 costs no runs. What is left between the two runs is the equilibrium
+    // noise of the time-scale identity (the servo's displacement resolution, TimeScaleTest.cpp),
+    // which this flat objective (the quick half-grain carries most of the grain convergence)
+    // turns into a fraction of a per cent of beta1. The bounds leave room for that noise to
+    // differ between builds; an output schedule that is not the scaled copy moves the fit by
+    // 10-20 %, past them, and so would a time shift applied the wrong way.
+    constexpr double kBeta1LogBound = 0.02, kObjectiveBound = 0.003;
     ASSERT_EQ(f.evaluations.size(), 1u);
-    EXPECT_NEAR(std::log(f.beta1 / kBeta1True), 0.0, 0.2);
-    EXPECT_LT(f.objective, 0.02);
+    EXPECT_NEAR(std::log(f.beta1 / kBeta1True), 0.0, kBeta1LogBound);
+    EXPECT_LT(f.objective, kObjectiveBound);
     ASSERT_EQ(f.targets.size(), 2u);
     // The fitted grain curve is on the data's time axis: it passes the measured days.
     EXPECT_GT(f.targets[1].fitted.time.back(), 20.0 * 86400.0 * 0.99);

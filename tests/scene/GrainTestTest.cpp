@@ -110,6 +110,27 @@ TEST(GrainTestFile, ComponentsGetTheTestsTimesAndDirectories) {
     EXPECT_EQ(g.halfGrain.geometry.count, 13080u);
 }
 
+TEST(GrainTestFile, AnEmptyTimesListClearsTheComponentsOwnTimes) {
+    const std::string head =
+        "schema_version = 1\nname = \"short\"\ntest = \"D\"\n[components]\n"
+        "halfgrain = \"components/halfgrain-1.3N.toml\"\ncontact = \"components/contact-D.toml\"\n"
+        "[clock]\nend_time = 3600.0\n";
+    // The components' own paper days lie beyond an hour: kept, they are refused ...
+    try {
+        parseGrainTestText(head, kScenes / "short.toml");
+        ADD_FAILURE() << "accepted output times beyond the end time";
+    } catch (const ScenarioError& e) {
+        EXPECT_NE(std::string(e.what()).find("output.times"), std::string::npos) << e.what();
+    }
+    // ... and an empty list in the test replaces them: only the log-spaced times remain.
+    const GrainTestSpec g =
+        parseGrainTestText(head + "[output]\ntimes = []\n", kScenes / "short.toml");
+    EXPECT_TRUE(g.settings.times && g.settings.times->empty());
+    EXPECT_EQ(g.halfGrain.clock.outputTimes, g.contact.clock.outputTimes);
+    EXPECT_EQ(g.contact.clock.outputTimes.back(), 3600.0);
+    EXPECT_EQ(g.contact.clock.outputTimes.size(), static_cast<std::size_t>(g.contact.output.count));
+}
+
 TEST(GrainTestFile, ErrorsNameTheFileAndTheKey) {
     const fs::path file = kScenes / "testB.toml";
     const std::string good = slurp(file);

@@ -170,12 +170,14 @@ struct ClockReport {
 
 /// What the progress callback receives (ClockSettings::progress).
 struct ClockProgress {
-    double time = 0.0;            ///< simulated time reached, s
-    double endTime = 0.0;         ///< s
-    std::size_t failures = 0;     ///< bonds broken since the t = 0 equilibrium
-    std::size_t samples = 0;      ///< convergence samples so far (the t = 0 one included)
-    double wallSeconds = 0.0;     ///< s of wall time of the run, before a resume included
-    std::size_t checkpoints = 0;  ///< checkpoints written by this process
+    double time = 0.0;             ///< simulated time reached, s
+    double endTime = 0.0;          ///< s
+    std::size_t failures = 0;      ///< bonds broken since the t = 0 equilibrium
+    double convergence = 0.0;      ///< m, at the last equilibrium (ConvergenceSample's sign)
+    double stopConvergence = 0.0;  ///< m, ClockSettings::stopConvergence (0 = none)
+    std::size_t samples = 0;       ///< convergence samples so far (the t = 0 one included)
+    double wallSeconds = 0.0;      ///< s of wall time of the run, before a resume included
+    std::size_t checkpoints = 0;   ///< checkpoints written by this process
 };
 
 /// The state of a clock's loop at a clean point (docs/checkpoints.md, "Clock state"): with the

@@ -35,7 +35,8 @@ struct GrainTestSettings {
     std::optional<corrosion::ClockKind> kind;
     std::optional<double> firstTime;  ///< s
     std::optional<int> count;
-    std::vector<double> times;  ///< s: exact output times
+    /// s: exact output times; given (even empty) they replace the components' own
+    std::optional<std::vector<double>> times;
     std::optional<bool> paraview;
     std::optional<double> checkpointInterval;  ///< s of wall time
     /// `[components] seed`: both components' scene seed (packings, strengths), instead of
