@@ -55,6 +55,10 @@ int main(int argc, char** argv) {
         "calibrate", "fit scene parameters to a measured curve (mpirun shares the seeds)");
     calCmd->add_option("calibration", calFile, "calibration TOML file")->required();
     calCmd->add_option("--out", calOut, "output directory (overrides `out`)");
+    bool calStatus = false;
+    calCmd->add_flag("--status", calStatus,
+                     "where each run stands in the store (kept, in progress, not started); runs "
+                     "nothing");
 
     agedem::app::BenchOptions bench;
     auto* benchCmd = app.add_subcommand("bench", "engine throughput (1 and 2 threads)");
@@ -88,7 +92,9 @@ int main(int argc, char** argv) {
     if (*resumeCmd) return agedem::app::resumeCommand(resumeDir);
     if (*cmpCmd) return agedem::app::compareCommand(cmpScene, cmpOut, cmpQuick);
     if (*sweepCmd) return agedem::app::sweepCommand(sweepFile, sweepOut);
-    if (*calCmd) return agedem::app::calibrateCommand(calFile, calOut);
+    if (*calCmd)
+        return calStatus ? agedem::app::calibrationStatusCommand(calFile, calOut)
+                         : agedem::app::calibrateCommand(calFile, calOut);
     if (*benchCmd) return agedem::app::runBench(bench);
     if (*surfCmd) {
         surf.rmsTarget = rmsTarget == "crop" ? agedem::surface::RmsTarget::Crop

@@ -163,4 +163,63 @@ int calibrateCommand(const std::filesystem::path& file, const std::string& outOv
     });
 }
 
+int calibrationStatusCommand(const std::filesystem::path& file, const std::string& outOverride) {
+    return exitCodeOf(file.string(), [&] {
+        scene::CalibrationSpec spec = scene::parseCalibrationFile(file);
+        if (!outOverride.empty()) spec.outDir = outOverride;
+        const scene::KeptRuns kept = spec.keptRuns();
+        if (!kept.enabled())
+            throw scene::ScenarioError(file.string() +
+                                       ": keep_runs: is false, so no run is kept to report on");
+        const std::vector<scene::CalibrationRunStatus> runs = scene::calibrationStatus(spec);
+        std::cout << "agedem: calibrate: " << file.string() << ": runs kept in "
+                  << kept.dir().string() << "\n";
+        std::size_t done = 0, going = 0;
+        using State = scene::KeptRunStatus::State;
+        for (const scene::CalibrationRunStatus& r : runs) {
+            std::ostringstream line;
+            line << "  " << r.label << ": ";
+            switch (r.status.state) {
+                case State::Completed:
+                case State::Failed: {
+                    ++done;
+                    const scene::KeptRun& k = *r.status.kept;
+                    line << (r.status.state == State::Completed ? "completed" : "did not complete");
+                    if (!k.samples.empty())
+                        line << ", day " << k.samples.back().time / 86400.0 << ", convergence "
+                             << k.samples.back().convergence * 1e9 << " nm";
+                    line << ", " << k.wallSeconds << " s";
+                    if (!k.message.empty()) line << " (" << k.message << ")";
+                    break;
+                }
+                case State::InProgress: {
+                    ++going;
+                    const scene::CheckpointStatus& c = *r.status.checkpoint;
+                    line << "in progress at its last checkpoint: day " << c.time / 86400.0 << " of "
+                         << c.endTime / 86400.0 << ", " << c.failures << " failures, convergence "
+                         << c.convergence * 1e9 << " nm";
+                    if (r.stopConvergence > 0.0)
+                        line << " (stop " << r.stopConvergence * 1e9 << " nm)";
+                    line << ", " << c.wallSeconds << " s";
+                    break;
+                }
+                case State::NotStarted:
+                    line << "not started";
+                    if (!r.status.note.empty()) line << " (" << r.status.note << ")";
+                    break;
+            }
+            std::cout << line.str() << "\n";
+        }
+        std::cout << "agedem: calibrate: " << done << " of " << runs.size() << " runs kept, "
+                  << going << " in progress";
+        if (scene::plannedRuns(spec).empty() && spec.onTests())
+            std::cout << " (an optimiser plans its trials as it goes: only the fixed components"
+                         " are listed)";
+        else if (scene::plannedRuns(spec).empty())
+            std::cout << " (an optimiser plans its trials as it goes: none is listed)";
+        std::cout << "\n";
+        return 0;
+    });
+}
+
 }  // namespace agedem::app

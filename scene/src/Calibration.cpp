@@ -867,6 +867,23 @@ SeedFit fitSeed(const CalibrationSpec& spec, std::uint64_t seed, int threads,
     return fit;
 }
 
+std::vector<CalibrationRunStatus> calibrationStatus(const CalibrationSpec& spec) {
+    const KeptRuns kept = spec.keptRuns();
+    std::vector<CalibrationRunStatus> out;
+    std::vector<std::string> seen;
+    const char* what = spec.fittedComponent == GrainComponent::Contact ? "half-grain" : "contact";
+    for (std::size_t k = 0; k < spec.targets.size(); ++k) {
+        const std::string identity = spec.fixedComponentIdentity(k);
+        if (std::find(seen.begin(), seen.end(), identity) != seen.end()) continue;
+        seen.push_back(identity);
+        out.push_back({std::string("fixed ") + what + " of test " + spec.targets[k].name,
+                       spec.fixedComponent(k).clock.stopConvergence, kept.status(identity)});
+    }
+    for (const PlannedRun& p : plannedRuns(spec))
+        out.push_back({p.label, p.scene.clock.stopConvergence, kept.status(p.identity)});
+    return out;
+}
+
 FixedCurves runFixedComponents(const CalibrationSpec& spec, int threads, const fs::path& outDir,
                                const KeptRuns& kept) {
     FixedCurves out;

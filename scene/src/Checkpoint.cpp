@@ -156,8 +156,21 @@ RunResult runSceneWithCheckpoints(const ScenarioSpec& spec, const RunHooks& hook
     return resultOf(scene.report, scene.sim, std::move(report));
 }
 
-ResumedRun resumeScene(const fs::path& dir, const RunHooks& hooks) {
-    const fs::path path = checkpointPath(dir);
+namespace {
+
+/// A checkpoint file read and checked up to its two library records, which follow in `body`.
+struct CheckpointFile {
+    fs::path path;
+    Header header;
+    std::istringstream body;
+    ScenarioError bad(const std::string& why) const {
+        return ScenarioError(path.string() + ": " + why);
+    }
+};
+
+void openCheckpoint(const fs::path& dir, CheckpointFile& f) {
+    f.path = checkpointPath(dir);
+    const fs::path& path = f.path;
     std::string bytes;
     {
         std::ifstream in(path, std::ios::binary);
@@ -176,22 +189,59 @@ ResumedRun resumeScene(const fs::path& dir, const RunHooks& hooks) {
         if (engine::BinaryReader(tail).u64() != fnv1a(body))
             throw bad("corrupt checkpoint (checksum mismatch)");
     }
-    std::istringstream is(body);
-    engine::BinaryReader r(is);
-    Header header;
-    ResumedRun out;
+    f.body.str(body);
+    engine::BinaryReader r(f.body);
     try {
         if (r.u64() != kMagic) throw bad("not an agedem checkpoint");
         const std::uint64_t version = r.u64();
         if (version != kVersion)
             throw bad("checkpoint version " + std::to_string(version) +
                       " (this agedem reads version " + std::to_string(kVersion) + ")");
-        header.scenarioPath = r.text();
-        header.scenarioText = r.text();
-        header.build = readBuild(r);
-        out.spec = parseScenarioText(header.scenarioText, header.scenarioPath);
+        f.header.scenarioPath = r.text();
+        f.header.scenarioText = r.text();
+        f.header.build = readBuild(r);
     } catch (const engine::ParameterError& e) {
         throw bad(e.what());
+    }
+}
+
+/// The simulation and the clock state that follow the header; record errors name the file.
+std::pair<engine::Simulation, corrosion::ClockResumeState> readRecords(CheckpointFile& f) {
+    try {
+        engine::Simulation sim = engine::Simulation::loadState(f.body);
+        corrosion::ClockResumeState state = corrosion::ClockResumeState::load(f.body);
+        if (f.body.peek() != std::char_traits<char>::eof()) throw f.bad("trailing bytes");
+        return {std::move(sim), std::move(state)};
+    } catch (const engine::ParameterError& e) {
+        throw f.bad(e.what());
+    }
+}
+
+}  // namespace
+
+CheckpointStatus readCheckpointStatus(const fs::path& dir) {
+    CheckpointFile f;
+    openCheckpoint(dir, f);
+    auto [sim, state] = readRecords(f);
+    CheckpointStatus s;
+    s.time = state.time;
+    s.endTime = state.endTime;
+    s.failures = sim.failures().size() - state.failuresAfterLoad;
+    if (sim.hasServo())
+        s.convergence = (sim.wall(sim.servo().wall).point - state.platen0).dot(state.normal);
+    s.wallSeconds = state.report.wallSeconds;
+    return s;
+}
+
+ResumedRun resumeScene(const fs::path& dir, const RunHooks& hooks) {
+    CheckpointFile f;
+    openCheckpoint(dir, f);
+    const auto bad = [&](const std::string& why) { return f.bad(why); };
+    const Header& header = f.header;
+    std::istringstream& is = f.body;
+    ResumedRun out;
+    try {
+        out.spec = parseScenarioText(header.scenarioText, header.scenarioPath);
     } catch (const ScenarioError& e) {
         throw bad(std::string("the scenario it holds: ") + e.what());
     }

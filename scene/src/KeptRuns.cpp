@@ -107,6 +107,23 @@ std::optional<KeptRun> KeptRuns::find(const std::string& identity) const {
     }
 }
 
+KeptRunStatus KeptRuns::status(const std::string& identity) const {
+    KeptRunStatus st;
+    if (std::optional<KeptRun> kept = find(identity)) {
+        st.state = kept->completed ? KeptRunStatus::State::Completed : KeptRunStatus::State::Failed;
+        st.kept = std::move(kept);
+        return st;
+    }
+    if (!enabled() || !fs::exists(checkpointPath(runDir(identity)))) return st;
+    try {
+        st.checkpoint = readCheckpointStatus(runDir(identity));
+        st.state = KeptRunStatus::State::InProgress;
+    } catch (const ScenarioError& e) {
+        st.note = e.what();
+    }
+    return st;
+}
+
 void KeptRuns::keep(const std::string& identity, const KeptRun& run) const {
     if (!enabled()) return;
     const fs::path dir = runDir(identity);

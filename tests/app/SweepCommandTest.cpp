@@ -169,7 +169,21 @@ TEST(CalibrateCommand, AGridKeepsEveryRunAndASecondCallRunsNone) {
     const fs::path err = out.string() + ".err", log = out.string() + ".out";
     const std::string cmd = "calibrate '" + (kData / "calibration-grid-block.toml").string() +
                             "' --out '" + out.string() + "'";
+    // --status runs nothing and says where every planned run stands.
+    const auto status = [&] {
+        std::ostringstream call;
+        call << "'" << kAgedem.string() << "' " << cmd << " --status > '" << log.string()
+             << "' 2> '" << err.string() << "'";
+        EXPECT_EQ(std::system(call.str().c_str()), 0) << slurp(err);
+        return slurp(log);
+    };
+    const std::string before = status();
+    EXPECT_NE(before.find("0 of 6 runs kept, 0 in progress"), std::string::npos) << before;
+    EXPECT_FALSE(fs::exists(out / "runs"));
     ASSERT_EQ(agedem(cmd, err), 0) << slurp(err);
+    const std::string after = status();
+    EXPECT_NE(after.find("6 of 6 runs kept, 0 in progress"), std::string::npos) << after;
+    EXPECT_NE(after.find("seed 4"), std::string::npos) << after;  // a line per run
     const std::string fit = slurp(out / "calibration.json"),
                       evaluations = slurp(out / "evaluations.csv");
     const nlohmann::json j = nlohmann::json::parse(fit);
@@ -204,6 +218,12 @@ TEST(CalibrateCommand, AGridKeepsEveryRunAndASecondCallRunsNone) {
               0)
         << slurp(err);
     EXPECT_FALSE(fs::exists(unkept / "runs"));
+    // Nothing kept, nothing to report on: a one-line error naming the key.
+    EXPECT_EQ(agedem("calibrate '" + (kData / "calibration-grid-block-unkept.toml").string() +
+                         "' --status",
+                     err),
+              2);
+    EXPECT_NE(slurp(err).find("keep_runs"), std::string::npos) << slurp(err);
     nlohmann::json a = nlohmann::json::parse(fit),
                    b = nlohmann::json::parse(slurp(unkept / "calibration.json"));
     a.erase("calibration_file");

@@ -86,10 +86,23 @@ TEST_F(KeptRunsTest, AKilledRunResumesFromItsCheckpointToTheUninterruptedCurve) 
     kill.checkpointWritten = [&](const fs::path&) {
         if (++written == 2) throw std::runtime_error("killed");
     };
+    EXPECT_EQ(kept.status("identity").state, KeptRunStatus::State::NotStarted);
     EXPECT_THROW(kept.run(m_spec, "identity", kill), std::runtime_error);
     // An interruption keeps nothing but the checkpoint.
     EXPECT_FALSE(kept.find("identity"));
     ASSERT_TRUE(fs::exists(kept.runDir("identity") / "checkpoint.bin"));
+    // Its status is read from the checkpoint: part-way along the uninterrupted run, whose
+    // curve passes through the checkpoint's equilibrium at its time.
+    const KeptRunStatus going = kept.status("identity");
+    ASSERT_EQ(going.state, KeptRunStatus::State::InProgress);
+    ASSERT_TRUE(going.checkpoint);
+    const CheckpointStatus& c = *going.checkpoint;
+    EXPECT_GT(c.time, 0.0);
+    EXPECT_LT(c.time, m_spec.clock.endTime);
+    EXPECT_EQ(c.endTime, m_spec.clock.endTime);
+    EXPECT_LE(c.failures, m_plain.clock.failures);
+    EXPECT_GE(c.convergence, 0.0);
+    EXPECT_LE(c.convergence, m_plain.clock.samples.back().convergence);
 
     const KeptRun resumed = kept.run(m_spec, "identity");
     EXPECT_EQ(resumed.source, KeptRun::Source::Resumed);
@@ -97,12 +110,20 @@ TEST_F(KeptRunsTest, AKilledRunResumesFromItsCheckpointToTheUninterruptedCurve) 
     // Kept, and the checkpoint is gone with the finished run.
     EXPECT_FALSE(fs::exists(kept.runDir("identity") / "checkpoint.bin"));
     EXPECT_EQ(kept.run(m_spec, "identity").source, KeptRun::Source::Kept);
+    const KeptRunStatus done = kept.status("identity");
+    EXPECT_EQ(done.state, KeptRunStatus::State::Completed);
+    ASSERT_TRUE(done.kept);
+    expectThePlainCurve(*done.kept);
 }
 
 TEST_F(KeptRunsTest, AnUnreadableCheckpointIsRunAgainNotTrusted) {
     const KeptRuns kept(m_dir / "runs", 1e-9);
     fs::create_directories(kept.runDir("identity"));
     std::ofstream(kept.runDir("identity") / "checkpoint.bin") << "cut short";
+    // Reported as not started, with the reason naming the file.
+    const KeptRunStatus st = kept.status("identity");
+    EXPECT_EQ(st.state, KeptRunStatus::State::NotStarted);
+    EXPECT_NE(st.note.find("checkpoint.bin"), std::string::npos) << st.note;
     const KeptRun run = kept.run(m_spec, "identity");
     EXPECT_EQ(run.source, KeptRun::Source::Run);
     expectThePlainCurve(run);

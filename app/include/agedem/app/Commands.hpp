@@ -39,6 +39,10 @@ int sweepCommand(const std::filesystem::path& sweepFile, const std::string& outO
 /// measured.csv, fitted_curves.dat, calibration.gp and calibration.png (gnuplot). 1 when a seed
 /// had no completed run, 2 for a bad calibration file (nothing is run or written).
 int calibrateCommand(const std::filesystem::path& file, const std::string& outOverride);
+/// `agedem calibrate --status FILE`: where each run of the calibration stands in its store
+/// (kept, in progress at its last checkpoint, not started), running and writing nothing. 2 for a
+/// bad calibration file or one that keeps no runs.
+int calibrationStatusCommand(const std::filesystem::path& file, const std::string& outOverride);
 
 /// Options of `agedem bench`.
 struct BenchOptions {

@@ -259,6 +259,18 @@ struct PlannedRun {
 /// (its runs depend on each other).
 std::vector<PlannedRun> plannedRuns(const CalibrationSpec& spec);
 
+/// One run of a calibration and where it stands in the calibration's store.
+struct CalibrationRunStatus {
+    std::string label;             ///< "test C, seed 6", "fixed half-grain of test B"
+    double stopConvergence = 0.0;  ///< m: the run ends there too (0 = only at its end time)
+    KeptRunStatus status;
+};
+
+/// The fixed components (each distinct run once) and then plannedRuns(spec), each with its
+/// status in spec.keptRuns(), running nothing (`agedem calibrate --status`). An optimiser's
+/// runs are not planned up front: only the fixed components are listed for it.
+std::vector<CalibrationRunStatus> calibrationStatus(const CalibrationSpec& spec);
+
 /// The objective of a run that failed: worse than any completed run can score against data
 /// that is not all zero.
 inline constexpr double kFailedRunObjective = 10.0;

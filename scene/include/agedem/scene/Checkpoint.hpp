@@ -57,6 +57,19 @@ ResumedRun resumeScene(const std::filesystem::path& dir, const RunHooks& hooks =
 /// run starts again (logged). `resumed` says which happened.
 RunResult runOrResumeScene(const ScenarioSpec& spec, const RunHooks& hooks, bool& resumed);
 
+/// Where a checkpointed run stands, read from DIR/checkpoint.bin without resuming it.
+struct CheckpointStatus {
+    double time = 0.0;         ///< s, simulated time at the checkpoint
+    double endTime = 0.0;      ///< s
+    std::size_t failures = 0;  ///< bonds broken since the t = 0 equilibrium
+    double convergence = 0.0;  ///< m, at the checkpoint's equilibrium (ConvergenceSample's sign)
+    double wallSeconds = 0.0;  ///< s of the clock's wall time up to the checkpoint
+};
+
+/// Throws ScenarioError naming the file for a missing, truncated, corrupt or foreign
+/// checkpoint, as resumeScene() does.
+CheckpointStatus readCheckpointStatus(const std::filesystem::path& dir);
+
 /// Removes DIR/checkpoint.bin (after a completed run's outputs are written).
 void removeCheckpoint(const std::filesystem::path& dir);
 

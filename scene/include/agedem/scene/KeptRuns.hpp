@@ -41,6 +41,17 @@ struct KeptRun {
 std::string encodeKeptRun(const std::string& identity, const KeptRun& run);
 std::pair<std::string, KeptRun> decodeKeptRun(const std::string& record);
 
+/// Where a run stands in the store, read without running anything.
+struct KeptRunStatus {
+    enum class State : std::uint8_t { Completed, Failed, InProgress, NotStarted };
+    State state = State::NotStarted;
+    std::optional<KeptRun> kept;                 ///< Completed and Failed: the kept record
+    std::optional<CheckpointStatus> checkpoint;  ///< InProgress: its last checkpoint
+    /// NotStarted: why a checkpoint that is there does not count (it cannot be read, so the
+    /// run would start again), or empty.
+    std::string note;
+};
+
 class KeptRuns {
   public:
     /// dir empty: nothing is kept, every run() runs. checkpointInterval: seconds of wall time
@@ -58,12 +69,16 @@ class KeptRuns {
     /// The kept result of identity, if any (a record of another identity under the same key,
     /// or one that does not parse, is not found).
     std::optional<KeptRun> find(const std::string& identity) const;
+    /// Where the run named by identity stands: kept (completed or failed), checkpointed, or
+    /// not started (also when nothing is kept).
+    KeptRunStatus status(const std::string& identity) const;
     /// Keeps a result obtained elsewhere (another MPI rank's record).
     void keep(const std::string& identity, const KeptRun& run) const;
 
     /// DIR/<16 hex digits of the identity's FNV-1a hash>.
     std::filesystem::path runDir(const std::string& identity) const;
     bool enabled() const { return !m_dir.empty(); }
+    const std::filesystem::path& dir() const { return m_dir; }
 
   private:
     std::filesystem::path m_dir;
