@@ -147,6 +147,14 @@ constexpr double kBondRefreshAreaFraction = 0.9;
 /// refactored locally (downdate the old modes, update the current ones), so the factor follows
 /// the geometry without a global refactorization.
 constexpr double kFrameRefreshCosine = 0.9998;
+/// Rank updates walk the elimination tree once per mode, a factorization sweeps it once for all:
+/// past this many modes per degree of freedom a fresh factorization is the cheaper way to bring
+/// the factor up to date (after a damped fallback, or a load application, most interactions
+/// changed).
+constexpr double kMaxUpdateModesPerDof = 0.05;
+/// ... but a few modes are always updated: on a small model a factorization is cheap anyway,
+/// and an event's own modes (a bond, the contacts around it) must not refactor it.
+constexpr double kMinUpdateModes = 64.0;
 /// Newton iterations (each one solve and one force evaluation) before giving up on the implicit
 /// solve and finishing with damped relaxation.
 constexpr int kMaxNewtonIterations = 40;
@@ -531,6 +539,11 @@ bool QuasiStaticSolver::synchronise(Simulation& sim) {
         cholmod_free_sparse(&C, &c);
         return ok && c.status == CHOLMOD_OK && m_cm->L->minor >= m_cm->L->n;
     };
+    const double modes = static_cast<double>(added.size() + removed.size());
+    if (modes > std::max(kMinUpdateModes, kMaxUpdateModesPerDof * m_dofs)) {
+        engineLog().debug("implicit factor upkeep: {} modes changed, refactoring instead", modes);
+        return false;
+    }
     // Updates first: the intermediate matrix stays positive definite.
     const auto t0 = std::chrono::steady_clock::now();
     const bool ok = modify(added, true) && modify(removed, false);

@@ -185,3 +185,36 @@ TEST(ImplicitEquilibrium, LaterFailuresReuseTheFactor) {
         EXPECT_NEAR(lidPosition(sim) - before, moveD, 1e-3 * std::abs(moveD)) << "event " << event;
     }
 }
+
+TEST(ImplicitEquilibrium, AChangeTooLargeForRankUpdatesIsRefactored) {
+    // Rank updates cost a walk of the elimination tree per mode: when most of the factor is out
+    // of date (here a tenth of the bonds broken at once) a fresh factorization is cheaper, and
+    // must give the same equilibrium as the updates would (frictionless: unique).
+    Simulation sim = loadedBlock(6, 0.05, false, 0.0);
+    ASSERT_TRUE(sim.relax(tight(EquilibriumMethod::DampedRelaxation, 1e-8)).converged);
+    // A first event factors the stiffness (an equilibrium needs no factor).
+    sim.breakBond(0, FailureCause::StressCorrosion);
+    const RelaxResult first = sim.relax(tight(EquilibriumMethod::Implicit, 1e-8));
+    ASSERT_TRUE(first.converged) << first.message;
+    EXPECT_EQ(first.factorizations, 1);
+    // Every tenth bond, each of its 6 modes downdated: past the update budget.
+    Simulation damped = sim.clone();
+    const BondStore& bs = *sim.bonds();
+    std::size_t broken = 0;
+    for (std::size_t b = 5; b < bs.size(); b += 10) {
+        if (!bs.isActive(static_cast<BondIndex>(b))) continue;
+        sim.breakBond(static_cast<BondIndex>(b), FailureCause::StressCorrosion);
+        damped.breakBond(static_cast<BondIndex>(b), FailureCause::StressCorrosion);
+        ++broken;
+    }
+    ASSERT_GT(6 * broken, 64u);
+    const double before = lidPosition(sim);
+    const RelaxResult ri = sim.relax(tight(EquilibriumMethod::Implicit, 1e-8));
+    const RelaxResult rd = damped.relax(tight(EquilibriumMethod::DampedRelaxation, 1e-8));
+    ASSERT_TRUE(ri.converged && rd.converged) << ri.message << " / " << rd.message;
+    EXPECT_EQ(ri.cycles, 0) << "needed the damped fallback";
+    EXPECT_GE(ri.factorizations, 1);
+    const double moveD = lidPosition(damped) - before;
+    ASSERT_GT(std::abs(moveD), 0.0);
+    EXPECT_NEAR(lidPosition(sim) - before, moveD, 1e-3 * std::abs(moveD));
+}
