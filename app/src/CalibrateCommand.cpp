@@ -212,11 +212,10 @@ int calibrationStatusCommand(const std::filesystem::path& file, const std::strin
         }
         std::cout << "agedem: calibrate: " << done << " of " << runs.size() << " runs kept, "
                   << going << " in progress";
-        if (scene::plannedRuns(spec).empty() && spec.onTests())
-            std::cout << " (an optimiser plans its trials as it goes: only the fixed components"
-                         " are listed)";
-        else if (scene::plannedRuns(spec).empty())
-            std::cout << " (an optimiser plans its trials as it goes: none is listed)";
+        if (scene::plannedRuns(spec).empty())
+            std::cout << " (an optimiser plans its trials as it goes: "
+                      << (spec.onTests() ? "only the fixed components are listed)"
+                                         : "none is listed)");
         std::cout << "\n";
         return 0;
     });
