@@ -689,9 +689,15 @@ RelaxResult QuasiStaticSolver::solve(Simulation& sim, const RelaxSettings& s) {
         if (m_platenDof >= 0) maxStep = std::max(maxStep, std::abs(xx[m_platenDof]));
         if (!finite || maxStep > 0.1 * meanRadius) {
             cholmod_free_dense(&x, &c);
-            r.message = finite ? "implicit solve: a step of " + std::to_string(maxStep) +
-                                     " m leaves the small-displacement range"
-                               : "implicit solve: non-finite displacement";
+            // Stream formatting: a step of tens of nanometres must not print as 0.000000.
+            std::ostringstream os;
+            os << "implicit solve: ";
+            if (finite)
+                os << "a step of " << maxStep << " m leaves the small-displacement range ("
+                   << 0.1 * meanRadius << " m, a tenth of the mean radius)";
+            else
+                os << "non-finite displacement";
+            r.message = os.str();
             break;
         }
         sim.applyDisplacement(
