@@ -163,6 +163,54 @@ int calibrateCommand(const std::filesystem::path& file, const std::string& outOv
     });
 }
 
+namespace {
+
+/// "1.2e-12 m/s, objective 0.05", flagged when the best lies where the scored range was cut
+/// short by a run still under way.
+std::string provisionalBest(const scene::Beta1Fit& fit, bool atEdge) {
+    std::ostringstream os;
+    os << "best beta1 " << fit.beta1 << " m/s"
+       << (atEdge ? " (at the top of the scored range: may be larger)" : "") << ", objective "
+       << fit.objective;
+    return os.str();
+}
+
+/// What the runs so far already say (docs/calibration.md, "Provisional fits").
+void printProvisionalFit(const scene::ProvisionalFit& f, const scene::CalibrationSpec& spec) {
+    std::cout << "agedem: calibrate: provisional fit of seed " << f.seed
+              << " from the runs so far (beta1 in [" << spec.beta1Min << ", " << spec.beta1Max
+              << "] m/s):\n";
+    for (const scene::ProvisionalTarget& t : f.targets) {
+        std::ostringstream line;
+        line << "  " << (spec.onTests() ? "test " + t.name : t.name) << ": ";
+        if (t.coveredBeta1 >= spec.beta1Max)
+            line << "every beta1 scored";
+        else if (t.reachedTime <= 0.0)
+            line << "no sample yet";
+        else
+            line << "run at day " << t.reachedTime / 86400.0 << " of its clock, beta1 up to "
+                 << t.coveredBeta1 << " m/s scored";
+        if (t.alone)
+            line << "; alone: " << provisionalBest(*t.alone, t.aloneAtCoverageEdge);
+        else if (t.coveredBeta1 > 0.0 && t.coveredBeta1 < spec.beta1Min)
+            line << " (below the lower bound: nothing scored yet)";
+        std::cout << line.str() << "\n";
+    }
+    std::ostringstream line;
+    line << "  " << (spec.onTests() ? "all tests" : "the fit") << ": ";
+    if (!f.unavailable.empty())
+        line << "nothing scored (" << f.unavailable << ")";
+    else if (!f.joint)
+        line << "nothing scored yet (beta1 up to " << f.coveredBeta1
+             << " m/s is covered by every run)";
+    else
+        line << provisionalBest(*f.joint, f.jointAtCoverageEdge) << " (beta1 up to "
+             << f.coveredBeta1 << " m/s scored on every curve)";
+    std::cout << line.str() << "\n";
+}
+
+}  // namespace
+
 int calibrationStatusCommand(const std::filesystem::path& file, const std::string& outOverride) {
     return exitCodeOf(file.string(), [&] {
         scene::CalibrationSpec spec = scene::parseCalibrationFile(file);
@@ -217,6 +265,9 @@ int calibrationStatusCommand(const std::filesystem::path& file, const std::strin
                       << (spec.onTests() ? "only the fixed components are listed)"
                                          : "none is listed)");
         std::cout << "\n";
+        if (spec.beta1Fitted && spec.parameters.empty() && spec.beta1Min < spec.beta1Max)
+            for (const scene::ProvisionalFit& f : scene::provisionalFits(spec))
+                printProvisionalFit(f, spec);
         return 0;
     });
 }

@@ -554,16 +554,32 @@ Beta1Fit fitBeta1(const std::vector<corrosion::ConvergenceSample>& samples,
         [&](double timeScale) { return curveObjective(samples, timeScale, spec.measured); }, spec);
 }
 
+namespace {
+
+/// The search of minimiseOverBeta1 on [beta1Min, beta1Max] (m/s, 0 < min < max).
+Beta1Fit minimiseOverBeta1Range(const std::function<double(double)>& objectiveOfTimeScale,
+                                double beta1Min, double beta1Max, double beta1Reference);
+
+}  // namespace
+
 Beta1Fit minimiseOverBeta1(const std::function<double(double)>& objectiveOfTimeScale,
                            const CalibrationSpec& spec) {
-    auto objectiveAt = [&](double logBeta1) {
-        return objectiveOfTimeScale(std::exp(logBeta1) / spec.beta1Reference);
-    };
     if (!spec.beta1Fitted || spec.beta1Min == spec.beta1Max) {
         const double b = spec.beta1Fitted ? spec.beta1Min : spec.beta1Reference;
-        return {b, objectiveAt(std::log(b))};
+        return {b, objectiveOfTimeScale(b / spec.beta1Reference)};
     }
-    const double lo = std::log(spec.beta1Min), hi = std::log(spec.beta1Max);
+    return minimiseOverBeta1Range(objectiveOfTimeScale, spec.beta1Min, spec.beta1Max,
+                                  spec.beta1Reference);
+}
+
+namespace {
+
+Beta1Fit minimiseOverBeta1Range(const std::function<double(double)>& objectiveOfTimeScale,
+                                double beta1Min, double beta1Max, double beta1Reference) {
+    auto objectiveAt = [&](double logBeta1) {
+        return objectiveOfTimeScale(std::exp(logBeta1) / beta1Reference);
+    };
+    const double lo = std::log(beta1Min), hi = std::log(beta1Max);
     const double h = (hi - lo) / (kBeta1ScanPoints - 1);
     int best = 0;
     double bestF = std::numeric_limits<double>::infinity();
@@ -606,6 +622,14 @@ Beta1Fit minimiseOverBeta1(const std::function<double(double)>& objectiveOfTimeS
     return {std::exp(bestX), bestF};
 }
 
+/// A best beta1 at the top of a range cut short by a run still under way (within the golden
+/// section's resolution of it): the objective was still falling there.
+bool atCoverageEdge(const Beta1Fit& fit, double coveredBeta1, const CalibrationSpec& spec) {
+    return coveredBeta1 < spec.beta1Max && std::log(coveredBeta1 / fit.beta1) < 1e-3;
+}
+
+}  // namespace
+
 namespace {
 
 std::string evaluationsCsv(const CalibrationSpec& spec,
@@ -645,6 +669,43 @@ Curve grainCurve(const std::vector<corrosion::ConvergenceSample>& fitted,
         c.convergence.push_back(grainAt(fitted, fixed, t, timeScale));
     }
     return c;
+}
+
+/// Test k's grain model minus its measurement at the measured times, for a run of its fitted
+/// component (m).
+std::vector<double> testResiduals(const CalibrationSpec& spec, std::size_t k,
+                                  const std::vector<corrosion::ConvergenceSample>& run,
+                                  const std::vector<corrosion::ConvergenceSample>& fixed,
+                                  double timeScale) {
+    const Curve& m = spec.targets[k].measured;
+    std::vector<double> r;
+    for (std::size_t i = 0; i < m.time.size(); ++i)
+        r.push_back(grainAt(run, fixed, m.time[i], timeScale) - m.convergence[i]);
+    return r;
+}
+
+/// Test k's objective: the RMS of its residuals over max |measured|.
+double testObjective(const CalibrationSpec& spec, const std::vector<double>& residuals,
+                     std::size_t k) {
+    double sum = 0.0;
+    for (double d : residuals) sum += d * d;
+    return std::sqrt(sum / static_cast<double>(residuals.size())) /
+           peakOf(spec.targets[k].measured);
+}
+
+/// The RMS of the tests' objectives: each test weighs the same whatever the size of its
+/// convergence. runs[k] is test k's fitted component at beta1Reference, read at timeScale.
+double testsObjective(const CalibrationSpec& spec,
+                      const std::vector<std::vector<corrosion::ConvergenceSample>>& runs,
+                      const std::vector<std::vector<corrosion::ConvergenceSample>>& fixed,
+                      double timeScale) {
+    double sum = 0.0;
+    for (std::size_t k = 0; k < runs.size(); ++k) {
+        const double j =
+            testObjective(spec, testResiduals(spec, k, runs[k], fixed[k], timeScale), k);
+        sum += j * j;
+    }
+    return std::sqrt(sum / static_cast<double>(runs.size()));
 }
 
 struct FitState {
@@ -703,13 +764,7 @@ struct FitState {
                 // of its convergence. A fitted beta1 (one for the component of every test) by
                 // the time shift of the runs, as on one scene.
                 const auto objectiveOf = [&](double timeScale) {
-                    double sum = 0.0;
-                    for (std::size_t k = 0; k < samples.size(); ++k) {
-                        const double j =
-                            targetObjective(targetResiduals(k, samples[k], timeScale), k);
-                        sum += j * j;
-                    }
-                    return std::sqrt(sum / static_cast<double>(samples.size()));
+                    return testsObjective(*spec, samples, fixed->samples, timeScale);
                 };
                 const Beta1Fit b = minimiseOverBeta1(objectiveOf, *spec);
                 e.objective = b.objective;
@@ -747,25 +802,13 @@ struct FitState {
         return e.objective;
     }
 
-    /// Test k's grain model minus its measurement at the measured times, for a run of its
-    /// fitted component (m).
     std::vector<double> targetResiduals(std::size_t k,
                                         const std::vector<corrosion::ConvergenceSample>& run,
                                         double timeScale) const {
-        const Curve& m = spec->targets[k].measured;
-        std::vector<double> r;
-        for (std::size_t i = 0; i < m.time.size(); ++i)
-            r.push_back(grainAt(run, fixed->samples.at(k), m.time[i], timeScale) -
-                        m.convergence[i]);
-        return r;
+        return testResiduals(*spec, k, run, fixed->samples.at(k), timeScale);
     }
-
-    /// Test k's objective: the RMS of its residuals over max |measured|.
     double targetObjective(const std::vector<double>& residuals, std::size_t k) const {
-        double sum = 0.0;
-        for (double d : residuals) sum += d * d;
-        return std::sqrt(sum / static_cast<double>(residuals.size())) /
-               peakOf(spec->targets[k].measured);
+        return testObjective(*spec, residuals, k);
     }
 };
 
@@ -881,6 +924,93 @@ std::vector<CalibrationRunStatus> calibrationStatus(const CalibrationSpec& spec)
     }
     for (const PlannedRun& p : plannedRuns(spec))
         out.push_back({p.label, p.scene.clock.stopConvergence, kept.status(p.identity)});
+    return out;
+}
+
+std::vector<ProvisionalFit> provisionalFits(const CalibrationSpec& spec) {
+    if (!spec.beta1Fitted || spec.beta1Min == spec.beta1Max)
+        throw ScenarioError(spec.file.string() +
+                            ": beta1: a provisional fit needs a fitted range (the time shift is "
+                            "what scores a run part-way)");
+    if (!spec.parameters.empty())
+        throw ScenarioError(spec.file.string() +
+                            ": parameter: a provisional fit scores beta1 only (a trial of other "
+                            "parameters is scored once all its runs have completed)");
+    const KeptRuns kept = spec.keptRuns();
+    const std::size_t n = spec.onTests() ? spec.targets.size() : 1;
+    std::vector<std::vector<corrosion::ConvergenceSample>> fixed(n);
+    std::string fixedMissing;
+    for (std::size_t k = 0; k < n && spec.onTests(); ++k) {
+        const std::optional<KeptRun> f = kept.find(spec.fixedComponentIdentity(k));
+        if (!f || !f->completed) {
+            fixedMissing =
+                std::string("the fixed ") +
+                (spec.fittedComponent == GrainComponent::Contact ? "half-grain" : "contact") +
+                " of test " + spec.targets[k].name + " has not completed";
+            break;
+        }
+        fixed[k] = f->samples;
+    }
+    std::vector<ProvisionalFit> out;
+    for (std::uint64_t seed : spec.seeds) {
+        ProvisionalFit pf;
+        pf.seed = seed;
+        pf.unavailable = fixedMissing;
+        pf.coveredBeta1 = spec.beta1Max;
+        std::vector<std::vector<corrosion::ConvergenceSample>> runs(n);
+        for (std::size_t k = 0; k < n; ++k) {
+            ProvisionalTarget t;
+            t.name = spec.onTests() ? spec.targets[k].name : "scene";
+            const Curve& measured = spec.onTests() ? spec.targets[k].measured : spec.measured;
+            const double lastMeasured =
+                *std::max_element(measured.time.begin(), measured.time.end());
+            const KeptRunStatus st =
+                kept.status(spec.onTests() ? spec.trialComponentIdentity(k, seed, {})
+                                           : spec.trialSceneIdentity(seed, {}));
+            bool finished = false;
+            if (st.state == KeptRunStatus::State::Completed) {
+                runs[k] = st.kept->samples;
+                finished = true;
+            } else if (st.state == KeptRunStatus::State::Failed) {
+                if (pf.unavailable.empty())
+                    pf.unavailable = (spec.onTests() ? "test " + t.name + ": " : std::string()) +
+                                     "its run did not complete (" + st.kept->message + ")";
+            } else if (st.state == KeptRunStatus::State::InProgress) {
+                runs[k] = st.checkpoint->samples;
+            }
+            if (!runs[k].empty()) t.reachedTime = runs[k].back().time;
+            // The measured times t map to t beta1 / beta1Reference on the run's clock
+            // (docs/calibration.md, "The time-scale identity"); a completed run (or one stopped
+            // past the fit's reach) scores every beta1 as the final fit will.
+            t.coveredBeta1 =
+                finished
+                    ? spec.beta1Max
+                    : std::min(spec.beta1Max, spec.beta1Reference * t.reachedTime / lastMeasured);
+            if (st.state == KeptRunStatus::State::Failed) t.coveredBeta1 = 0.0;
+            pf.coveredBeta1 = std::min(pf.coveredBeta1, t.coveredBeta1);
+            if (pf.unavailable.empty() && t.coveredBeta1 >= spec.beta1Min) {
+                const auto alone = [&](double timeScale) {
+                    if (!spec.onTests()) return curveObjective(runs[k], timeScale, measured);
+                    return testObjective(spec, testResiduals(spec, k, runs[k], fixed[k], timeScale),
+                                         k);
+                };
+                t.alone = minimiseOverBeta1Range(alone, spec.beta1Min, t.coveredBeta1,
+                                                 spec.beta1Reference);
+                t.aloneAtCoverageEdge = atCoverageEdge(*t.alone, t.coveredBeta1, spec);
+            }
+            pf.targets.push_back(std::move(t));
+        }
+        if (pf.unavailable.empty() && pf.coveredBeta1 >= spec.beta1Min) {
+            const auto joint = [&](double timeScale) {
+                if (!spec.onTests()) return curveObjective(runs[0], timeScale, spec.measured);
+                return testsObjective(spec, runs, fixed, timeScale);
+            };
+            pf.joint =
+                minimiseOverBeta1Range(joint, spec.beta1Min, pf.coveredBeta1, spec.beta1Reference);
+            pf.jointAtCoverageEdge = atCoverageEdge(*pf.joint, pf.coveredBeta1, spec);
+        }
+        out.push_back(std::move(pf));
+    }
     return out;
 }
 

@@ -230,6 +230,7 @@ CheckpointStatus readCheckpointStatus(const fs::path& dir) {
     if (sim.hasServo())
         s.convergence = (sim.wall(sim.servo().wall).point - state.platen0).dot(state.normal);
     s.wallSeconds = state.report.wallSeconds;
+    s.samples = state.report.samples;
     return s;
 }
 

@@ -162,6 +162,27 @@ TEST(CalibrateCommand, WritesTheFitTheEvaluationsAndThePicture) {
     EXPECT_EQ(ev[0][0], "seed");
     EXPECT_TRUE(fs::exists(out / "calibration.gp"));
     EXPECT_TRUE(fs::exists(out / "seed-3.json"));
+
+    // --status of the finished beta1-only fit: every run kept, and the provisional fit of each
+    // seed, every beta1 scored, is the fit itself (Calibration.AProvisionalFit... tests it
+    // part-way).
+    const fs::path log = out.string() + ".status";
+    std::ostringstream call;
+    call << "'" << kAgedem.string() << "' calibrate '"
+         << (kData / "calibration-block.toml").string() << "' --out '" << out.string()
+         << "' --status > '" << log.string() << "' 2> '" << err.string() << "'";
+    ASSERT_EQ(std::system(call.str().c_str()), 0) << slurp(err);
+    const std::string status = slurp(log);
+    EXPECT_NE(status.find("2 of 2 runs kept"), std::string::npos) << status;
+    for (const char* seed : {"3", "4"})
+        EXPECT_NE(status.find(std::string("provisional fit of seed ") + seed), std::string::npos)
+            << status;
+    EXPECT_NE(status.find("  scene: every beta1 scored"), std::string::npos) << status;
+    std::ostringstream best;
+    best << "  the fit: best beta1 " << j["fits"][0]["values"]["corrosion.beta1"].get<double>()
+         << " m/s, objective";
+    EXPECT_NE(status.find(best.str()), std::string::npos) << best.str() << " in\n" << status;
+    EXPECT_EQ(status.find("may be larger"), std::string::npos) << status;
 }
 
 TEST(CalibrateCommand, AGridKeepsEveryRunAndASecondCallRunsNone) {

@@ -12,6 +12,7 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <stdexcept>
 #include <string>
 
 using namespace agedem::test;
@@ -182,6 +183,94 @@ TEST(Calibration, AGridRunsEveryValueAndKeepsTheTrueOne) {
     }
     std::printf("grid over beta2 {30, 20, 12}: objectives %.3g %.3g %.3g\n",
                 f.evaluations[0].objective, f.evaluations[1].objective, f.evaluations[2].objective);
+}
+
+/// A beta1-only calibration scored part-way (docs/calibration.md, "Provisional fits"): a run at
+/// the reference that has reached u scores exactly every beta1 up to beta1_ref u / t_max, so the
+/// provisional fit over that range is the completed run's fit over the same range, to the bit;
+/// cut short below the true beta1 it ends at the top of its range and says so; complete, it is
+/// the calibration's own fit.
+TEST(Calibration, AProvisionalFitScoresTheBeta1RangeThatARunPartWayAlreadyCovers) {
+    const fs::path dir = fs::path(AGEDEM_BINARY_DIR) / "test-output" / "calibration-provisional";
+    fs::remove_all(dir);
+    const Curve measured = generated(kBeta1True, kBeta2True, 3);
+    const double lastMeasured = measured.time.back();
+    const CalibrationSpec s = spec(measured, "runs = \"" + (dir / "runs").string() +
+                                                 "\"\ncheckpoint_interval = 1e-9\n" + kBeta1Bounds);
+    const KeptRuns kept = s.keptRuns();
+    const ScenarioSpec trial = s.trialScene(3, {});
+    const std::string identity = s.trialSceneIdentity(3, {});
+
+    // Nothing run: nothing covered, nothing scored.
+    {
+        const std::vector<ProvisionalFit> p = provisionalFits(s);
+        ASSERT_EQ(p.size(), 1u);
+        ASSERT_EQ(p[0].targets.size(), 1u);
+        EXPECT_EQ(p[0].targets[0].reachedTime, 0.0);
+        EXPECT_EQ(p[0].coveredBeta1, 0.0);
+        EXPECT_FALSE(p[0].joint);
+        EXPECT_FALSE(p[0].targets[0].alone);
+    }
+    // Kills the run at the first checkpoint whose samples reach past `reach` s of its clock.
+    const auto killPast = [&](double reach) {
+        RunHooks kill;
+        kill.checkpointWritten = [reach](const fs::path& file) {
+            const CheckpointStatus c = readCheckpointStatus(file.parent_path());
+            if (!c.samples.empty() && c.samples.back().time > reach)
+                throw std::runtime_error("killed");
+        };
+        EXPECT_THROW(kept.run(trial, identity, kill), std::runtime_error);
+        ASSERT_EQ(kept.status(identity).state, KeptRunStatus::State::InProgress);
+    };
+    // The measured times map to t beta1 / beta1_ref on the run's clock: the true beta1 needs
+    // the run up to trueReach.
+    const double trueReach = lastMeasured * kBeta1True / s.beta1Reference;
+    killPast(0.5 * trueReach);
+    const std::vector<ProvisionalFit> early = provisionalFits(s);
+    const ProvisionalTarget& e = early.at(0).targets.at(0);
+    EXPECT_GT(e.reachedTime, 0.5 * trueReach);
+    EXPECT_LT(e.reachedTime, trueReach) << "the kill must stop the run below the true beta1";
+    EXPECT_DOUBLE_EQ(e.coveredBeta1, s.beta1Reference * e.reachedTime / lastMeasured);
+    ASSERT_TRUE(e.alone) << "covered " << e.coveredBeta1 << " below the lower bound";
+    // The curve still falls towards the true beta1 beyond the covered range.
+    EXPECT_TRUE(e.aloneAtCoverageEdge) << e.alone->beta1 << " of " << e.coveredBeta1;
+    ASSERT_TRUE(early[0].joint);
+    EXPECT_TRUE(early[0].jointAtCoverageEdge);
+
+    killPast(1.3 * trueReach);
+    const std::vector<ProvisionalFit> late = provisionalFits(s);
+    const ProvisionalTarget& l = late.at(0).targets.at(0);
+    EXPECT_GT(l.coveredBeta1, 1.3 * kBeta1True);
+    EXPECT_LT(l.coveredBeta1, s.beta1Max);
+    ASSERT_TRUE(l.alone);
+    EXPECT_FALSE(l.aloneAtCoverageEdge);
+    // The same bounds as RecoversBeta1FromOneRunOfAgedemsOwnCurve: the run is the same one.
+    EXPECT_NEAR(std::log(l.alone->beta1 / kBeta1True), 0.0, 0.02);
+    ASSERT_TRUE(late[0].joint);
+    EXPECT_EQ(late[0].joint->beta1, l.alone->beta1);  // one curve: the joint fit is its own
+
+    // Completed: the provisional fit over the late run's range is the completed run's fit over
+    // that range, bit for bit (the samples so far are the first samples of the whole run) ...
+    const KeptRun whole = kept.run(trial, identity);
+    ASSERT_TRUE(whole.completed) << whole.message;
+    CalibrationSpec cut = s;
+    cut.beta1Max = l.coveredBeta1;
+    const Beta1Fit sameRange = fitBeta1(whole.samples, cut);
+    EXPECT_EQ(sameRange.beta1, l.alone->beta1);
+    EXPECT_EQ(sameRange.objective, l.alone->objective);
+    // ... and, with every beta1 covered, the calibration's own fit.
+    const std::vector<ProvisionalFit> done = provisionalFits(s);
+    EXPECT_EQ(done.at(0).coveredBeta1, s.beta1Max);
+    const SeedFit f = fitSeed(s, 3, 1, {}, kept);
+    ASSERT_TRUE(done[0].joint);
+    EXPECT_EQ(done[0].joint->beta1, f.beta1);
+    EXPECT_EQ(done[0].joint->objective, f.objective);
+    EXPECT_FALSE(done[0].jointAtCoverageEdge);
+
+    // Only beta1-only calibrations can be scored part-way.
+    EXPECT_THROW(provisionalFits(spec(measured, std::string(kBeta1Bounds) + kBeta2Parameter)),
+                 ScenarioError);
+    fs::remove_all(dir);
 }
 
 TEST(Calibration, BadCalibrationFilesAreOneLineErrors) {

@@ -271,6 +271,45 @@ struct CalibrationRunStatus {
 /// runs are not planned up front: only the fixed components are listed for it.
 std::vector<CalibrationRunStatus> calibrationStatus(const CalibrationSpec& spec);
 
+/// One measured curve in a provisional fit.
+struct ProvisionalTarget {
+    std::string name;  ///< "scene", or the test's name
+    /// s on the fit run's clock: the last output sample of its run so far (its end time once
+    /// completed; 0 when it has not started).
+    double reachedTime = 0.0;
+    /// m/s: every measured time of this curve maps onto the run's samples so far for beta1 up
+    /// to this (beta1Max once the run has completed; 0 before its first sample).
+    double coveredBeta1 = 0.0;
+    /// This curve's own best beta1 over [beta1Min, min(beta1Max, coveredBeta1)], when that
+    /// range is not empty.
+    std::optional<Beta1Fit> alone;
+    /// The best lies at the upper end of a range that the run has not finished: a larger beta1
+    /// may fit better once the run reaches further.
+    bool aloneAtCoverageEdge = false;
+};
+
+/// What the runs kept so far already say about a calibration that fits beta1 only (no
+/// [[parameter]]): by the time-scale identity a reference run that has reached t_run scores
+/// every beta1 up to beta1Reference t_run / t_measured exactly as its completed run will
+/// (docs/calibration.md, "Provisional fits").
+struct ProvisionalFit {
+    std::uint64_t seed = 0;
+    std::vector<ProvisionalTarget> targets;  ///< one per measured curve
+    double coveredBeta1 = 0.0;               ///< m/s: the smallest of the targets' (0: none)
+    /// The calibration's own objective (every curve) over [beta1Min, min(beta1Max,
+    /// coveredBeta1)]: the final fit when every run has completed.
+    std::optional<Beta1Fit> joint;
+    bool jointAtCoverageEdge = false;
+    /// Why nothing can be scored for this seed yet (a fixed component that has not completed,
+    /// a trial that failed), or empty.
+    std::string unavailable;
+};
+
+/// One provisional fit per seed from the runs in spec's store, running nothing. Throws
+/// ScenarioError naming the file when the calibration fits other parameters than beta1 (their
+/// runs are not planned up front) or does not fit beta1.
+std::vector<ProvisionalFit> provisionalFits(const CalibrationSpec& spec);
+
 /// The objective of a run that failed: worse than any completed run can score against data
 /// that is not all zero.
 inline constexpr double kFailedRunObjective = 10.0;

@@ -14,6 +14,7 @@
 
 #include <filesystem>
 #include <functional>
+#include <vector>
 
 namespace agedem::scene {
 
@@ -64,6 +65,9 @@ struct CheckpointStatus {
     std::size_t failures = 0;  ///< bonds broken since the t = 0 equilibrium
     double convergence = 0.0;  ///< m, at the checkpoint's equilibrium (ConvergenceSample's sign)
     double wallSeconds = 0.0;  ///< s of the clock's wall time up to the checkpoint
+    /// The output samples written so far (the t = 0 one first): the first part of the
+    /// uninterrupted run's curve, which a calibration can already score (provisionalFits).
+    std::vector<corrosion::ConvergenceSample> samples;
 };
 
 /// Throws ScenarioError naming the file for a missing, truncated, corrupt or foreign
