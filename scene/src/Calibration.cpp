@@ -1020,21 +1020,16 @@ FixedCurves runFixedComponents(const CalibrationSpec& spec, int threads, const f
     if (!spec.onTests()) return out;
     const auto t0 = std::chrono::steady_clock::now();
     out.samples.resize(spec.targets.size());
-    // Targets whose fixed component is the same file at the same times share its run (Tests B,
-    // C and E share one half-grain at 2.4 N).
+    // Targets whose fixed component is the same run share it (Tests B, C and E share one
+    // half-grain at 2.4 N): the same identity, as in the store, so that a test's own seed or
+    // clock kind makes its component a run of its own.
+    std::vector<std::string> identities;
+    for (std::size_t k = 0; k < spec.targets.size(); ++k)
+        identities.push_back(spec.fixedComponentIdentity(k));
     std::vector<std::size_t> owner(spec.targets.size());
-    for (std::size_t k = 0; k < spec.targets.size(); ++k) {
-        owner[k] = k;
-        const ScenarioSpec& a = spec.fixedComponent(k);
-        for (std::size_t j = 0; j < k; ++j) {
-            const ScenarioSpec& b = spec.fixedComponent(j);
-            if (owner[j] == j && fs::absolute(a.file) == fs::absolute(b.file) &&
-                a.clock.outputTimes == b.clock.outputTimes && a.clock.endTime == b.clock.endTime) {
-                owner[k] = j;
-                break;
-            }
-        }
-    }
+    for (std::size_t k = 0; k < spec.targets.size(); ++k)
+        owner[k] = static_cast<std::size_t>(
+            std::find(identities.begin(), identities.end(), identities[k]) - identities.begin());
     for (std::size_t k = 0; k < spec.targets.size(); ++k) {
         if (owner[k] != k) continue;
         ScenarioSpec scene = spec.fixedComponent(k);
@@ -1042,7 +1037,7 @@ FixedCurves runFixedComponents(const CalibrationSpec& spec, int threads, const f
         const char* what =
             spec.fittedComponent == GrainComponent::Contact ? "half-grain" : "contact";
         // A kept run has only its curve: the full outputs come with a run of its own.
-        const std::string identity = spec.fixedComponentIdentity(k);
+        const std::string& identity = identities[k];
         KeptRun curve;
         if (std::optional<KeptRun> found = kept.find(identity)) {
             logger()->info("calibrate: the fixed {} of test {} ({}), kept in {}", what,

@@ -151,6 +151,45 @@ TEST_F(CalibrationOnTests, TiedKeysFollowTheParameterIntoTheFittedComponentOnly)
     EXPECT_NE(withBeta1.fixedComponent(0).corrosion->beta1, 3e-14);
 }
 
+TEST_F(CalibrationOnTests, AFixedComponentIsSharedOnlyByTestsThatRunItTheSameWay) {
+    // A copy of test B whose [components] seed is its own (12; the half-grain file has 11): the
+    // same half-grain file at the same times, but another packing, so another run. Sharing is by
+    // the run's identity (the store's name for it), not by the file and its times.
+    const fs::path dir = s_dir / "own-seed";
+    fs::create_directories(dir);
+    std::ifstream in(s_dir / "tB.toml");
+    std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    const std::string at = "concurrent = false\n";
+    ASSERT_NE(text.find(at), std::string::npos);
+    fs::copy_file(s_dir / "tB.toml", dir / "tB.toml", fs::copy_options::overwrite_existing);
+    text.insert(text.find(at) + at.size(), "seed = 12\n");
+    for (const auto& [from, to] :
+         {std::pair<std::string, std::string>{"name = \"tB\"", "name = \"tR\""},
+          {"test = \"B\"", "test = \"R\""}}) {
+        ASSERT_NE(text.find(from), std::string::npos) << from;
+        text.replace(text.find(from), from.size(), to);
+    }
+    std::ofstream(dir / "tR.toml") << text;
+    const CalibrationSpec s = onTests(dir, kStrengthParameter);
+    EXPECT_EQ(s.fixedComponent(0).file, s.fixedComponent(1).file);
+    EXPECT_EQ(s.fixedComponent(0).clock.outputTimes, s.fixedComponent(1).clock.outputTimes);
+    EXPECT_NE(s.fixedComponentIdentity(0), s.fixedComponentIdentity(1));
+    const FixedCurves fixed = runFixedComponents(s, 1, {});
+    ASSERT_EQ(fixed.samples.size(), 2u);
+    ASSERT_EQ(fixed.samples[0].size(), fixed.samples[1].size());
+    bool differ = false;
+    for (std::size_t k = 0; k < fixed.samples[0].size(); ++k)
+        differ = differ || fixed.samples[0][k].convergence != fixed.samples[1][k].convergence;
+    EXPECT_TRUE(differ) << "the seed-12 half-grain was given test B's curve";
+    // The status lists the two runs.
+    const CalibrationSpec kept = onTests(
+        dir, std::string("out = \"") + (dir / "out").string() + "\"\n" + kStrengthParameter);
+    std::size_t fixedRuns = 0;
+    for (const CalibrationRunStatus& r : calibrationStatus(kept))
+        fixedRuns += r.label.rfind("fixed ", 0) == 0 ? 1 : 0;
+    EXPECT_EQ(fixedRuns, 2u);
+}
+
 TEST_F(CalibrationOnTests, RecoversTheContactStrengthFromTwoTestsWithOneHalfGrainRun) {
     const CalibrationSpec s =
         onTests(s_dir, std::string(kStrengthParameter) +
