@@ -5,6 +5,7 @@
 
 #include "Effects.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace agedem::engine::detail {
@@ -61,13 +62,59 @@ void fireUpdate(State& st, ParticleStore& ps) {
 
 void resetFire(State& st) {
     st.fire = State::Fire{};
+    st.viscous = State::Viscous{};
 }
+
+namespace {
+
+/// The damping rate of adaptive dynamic relaxation: c = 2 omega, omega^2 the Rayleigh quotient
+/// -(dx . dF) / (dx . M dx) of the last step (dx = v dt, the move between the two force
+/// evaluations; rotations with their inertia). Kept from the step before when the quotient is
+/// not positive (a sliding contact, a step with no motion), capped at the stability limit
+/// c dt < 2. Serial sums in particle order: independent of the thread count.
+void updateViscousRate(State& st, const ParticleStore& ps) {
+    State::Viscous& v = st.viscous;
+    const std::size_t n = ps.size();
+    const auto& force = ps.force();
+    const auto& torque = ps.torque();
+    if (v.force.size() == n) {
+        const auto& vel = ps.velocity();
+        const auto& omg = ps.angularVelocity();
+        double work = 0.0, inertia = 0.0;
+        for (std::size_t p = 0; p < n; ++p) {
+            if (st.invMass[p] == 0.0) continue;
+            work -= vel[p].dot(force[p] - v.force[p]) + omg[p].dot(torque[p] - v.torque[p]);
+            inertia +=
+                vel[p].squaredNorm() / st.invMass[p] + omg[p].squaredNorm() / st.invInertia[p];
+        }
+        // work and inertia carry dt and dt^2 less than dx . dF and dx . M dx: omega^2 = work /
+        // (inertia dt).
+        if (work > 0.0 && inertia > 0.0) v.rate = 2.0 * std::sqrt(work / (inertia * st.dt));
+        v.rate = std::min(v.rate, 1.9 / st.dt);
+    }
+    v.force = force;
+    v.torque = torque;
+}
+
+}  // namespace
 
 void leapfrog(State& st, ParticleStore& ps, const IntegratorSettings& is) {
     double alpha = is.localDamping;
     if (is.damping == Damping::Fire) {
         fireUpdate(st, ps);
         alpha = 0.0;
+    }
+    // Adaptive viscous: v <- ((1 - c dt / 2) v + dt F / m) / (1 + c dt / 2), the central
+    // difference of m dv/dt = F - c m v; local damping until a first rate is known.
+    double keep = 1.0, gain = 1.0;
+    if (is.damping == Damping::AdaptiveViscous) {
+        updateViscousRate(st, ps);
+        if (st.viscous.rate > 0.0) {
+            const double h = 0.5 * st.viscous.rate * st.dt;
+            keep = (1.0 - h) / (1.0 + h);
+            gain = 1.0 / (1.0 + h);
+            alpha = 0.0;
+        }
     }
     const std::size_t n = ps.size();
     const double dt = st.dt;
@@ -92,8 +139,8 @@ void leapfrog(State& st, ParticleStore& ps, const IntegratorSettings& is) {
                     t[d] -= alpha * std::abs(t[d]) * std::copysign(1.0, omg[p][d]);
             }
         }
-        vel[p] += f * (st.invMass[p] * dt);
-        omg[p] += t * (st.invInertia[p] * dt);
+        vel[p] = keep * vel[p] + f * (gain * st.invMass[p] * dt);
+        omg[p] = keep * omg[p] + t * (gain * st.invInertia[p] * dt);
         pos[p] += vel[p] * dt;
     }
     for (auto& wd : st.walls) wd.wall.point += wd.wall.velocity * dt;

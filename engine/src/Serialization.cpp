@@ -214,7 +214,7 @@ struct StateIo {
         is.densityScaling = r.boolean();
         is.localDamping = r.f64();
         const std::uint64_t damping = r.u64();
-        if (damping > static_cast<std::uint64_t>(Damping::Fire))
+        if (damping > static_cast<std::uint64_t>(Damping::AdaptiveViscous))
             throw ParameterError("checkpoint: unknown damping " + std::to_string(damping));
         is.damping = static_cast<Damping>(damping);
         const double fireMixing = r.f64();

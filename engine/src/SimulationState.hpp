@@ -185,6 +185,12 @@ struct State {
         double mixing = kFireMixingStart;  // alpha: weight of the force direction in the velocity
         long downhillSteps = 0;            // consecutive steps with F . v > 0
     } fire;
+    // Adaptive viscous damping (only with Damping::AdaptiveViscous; reset at the start of every
+    // relaxation): the forces of the previous step and the damping rate in use.
+    struct Viscous {
+        std::vector<Vec3> force, torque;  // at the previous step (empty: none yet)
+        double rate = 0.0;                // c, 1/s (pseudo-time): F_d = -c m v
+    } viscous;
 
     // Integration.
     std::vector<double> invMass, invInertia;  // scaled (or physical) inverses; 0 = fixed

@@ -252,8 +252,10 @@ void parseRelax(TableReader& r, engine::RelaxSettings& s, engine::Damping& dampi
     s.method = r.text("method", "damped", {"damped", "implicit"}) == "implicit"
                    ? engine::EquilibriumMethod::Implicit
                    : engine::EquilibriumMethod::DampedRelaxation;
-    damping = r.text("damping", "local", {"local", "fire"}) == "fire" ? engine::Damping::Fire
-                                                                      : engine::Damping::Local;
+    const std::string d = r.text("damping", "local", {"local", "fire", "adaptive-viscous"});
+    damping = d == "fire"               ? engine::Damping::Fire
+              : d == "adaptive-viscous" ? engine::Damping::AdaptiveViscous
+                                        : engine::Damping::Local;
     r.rejectUnknown();
 }
 

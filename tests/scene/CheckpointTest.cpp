@@ -10,6 +10,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <stdexcept>
 #include <string>
 
 using namespace agedem::scene;
@@ -98,6 +99,43 @@ TEST(CheckpointScene, ResumedFromTheLastCheckpointEndsAsTheUninterruptedRun) {
                   std::string::npos)
             << e.what();
     }
+}
+
+TEST(CheckpointScene, AnAdaptiveViscousRunResumedMidwayEndsAsTheUninterruptedRun) {
+    // The adaptive viscous damping's rate and previous forces are not in a checkpoint: they
+    // start afresh in every relaxation, and the clock's checkpoints lie between relaxations, so
+    // a run killed at an early checkpoint still resumes to the uninterrupted run's state.
+    const fs::path dir = fs::temp_directory_path() / "agedem_test_checkpoint_viscous";
+    fs::remove_all(dir);
+    fs::create_directories(dir);
+    const fs::path file = dir / "scene.toml";
+    std::ofstream(file) << applyOverrides(
+        {"scene.toml", agedem::test::kSmallScene},
+        {{"relax.damping", std::string("adaptive-viscous")}, {"output.checkpoint_interval", 1e-9}},
+        "checkpoint test");
+    ScenarioSpec spec = parseScenarioFile(file);
+    ASSERT_EQ(spec.damping, agedem::engine::Damping::AdaptiveViscous);
+    spec.output.dir = dir / "run";
+    const RunResult plain = runScene(spec);
+    ASSERT_TRUE(plain.clock.completed) << plain.clock.message;
+    ASSERT_GT(plain.clock.relaxations, 3u);
+    // The damping is in use: local damping takes another path.
+    ScenarioSpec local = spec;
+    local.damping = agedem::engine::Damping::Local;
+    EXPECT_NE(runScene(local).stateHash, plain.stateHash);
+
+    std::size_t written = 0;
+    RunHooks kill;
+    kill.checkpointWritten = [&](const fs::path&) {
+        if (++written == 2) throw std::runtime_error("killed");
+    };
+    EXPECT_THROW(runSceneWithCheckpoints(spec, kill), std::runtime_error);
+    const ResumedRun resumed = resumeScene(spec.output.dir);
+    EXPECT_EQ(resumed.run.stateHash, plain.stateHash);
+    ASSERT_EQ(resumed.run.clock.samples.size(), plain.clock.samples.size());
+    for (std::size_t k = 0; k < plain.clock.samples.size(); ++k)
+        EXPECT_EQ(resumed.run.clock.samples[k].convergence, plain.clock.samples[k].convergence);
+    fs::remove_all(dir);
 }
 
 }  // namespace

@@ -34,7 +34,11 @@ struct StateIo;           // checkpoint serialization (engine/src/Serialization.
 /// How damped relaxation takes the kinetic energy out (docs/physics.md, "Damping").
 enum class Damping : std::uint8_t {
     Local,  ///< Cundall local damping per degree of freedom (PFC's default)
-    Fire    ///< FIRE (Bitzek et al. 2006): inertial descent, velocities zeroed when going uphill
+    Fire,   ///< FIRE (Bitzek et al. 2006): inertial descent, velocities zeroed when going uphill
+    /// Viscous damping at twice the frequency of the current motion, estimated each step from
+    /// the Rayleigh quotient of the last step's force change (adaptive dynamic relaxation,
+    /// Underwood 1983): near-critical damping of the slowest mode left.
+    AdaptiveViscous
 };
 
 struct IntegratorSettings {

@@ -133,7 +133,8 @@ struct ScenarioSpec {
     BaseSpec base;
     std::optional<LateralSpec> lateral;  ///< absent: the side is free
     engine::RelaxSettings relax;
-    /// [relax] damping: how damped relaxation removes kinetic energy ("local" or "fire").
+    /// [relax] damping: how damped relaxation removes kinetic energy ("local", "fire" or
+    /// "adaptive-viscous").
     engine::Damping damping = engine::Damping::Local;
     std::optional<corrosion::CorrosionLaw> corrosion;  ///< absent: no time evolution at all
     corrosion::ClockSettings clock;
