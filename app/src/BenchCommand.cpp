@@ -49,6 +49,14 @@ void print(const BenchOptions& o, const scene::BenchReport& b) {
                       << "x; platen position difference " << b.equilibriumErrorOfMove
                       << " of the failure's platen move, " << b.equilibriumErrorOfPosition
                       << " of the position" << std::endl;
+            std::cout << "  to max ratio " << b.equilibriumRatio
+                      << ": after one failure adaptive viscous damping "
+                      << b.afterFailureViscousSeconds * 1e3 << " ms ("
+                      << b.afterFailureViscous.cycles << " cycles, "
+                      << outcome(b.afterFailureViscous) << "): ratio "
+                      << b.afterFailureGlobalSeconds / b.afterFailureViscousSeconds
+                      << "x against local damping; platen position difference "
+                      << b.viscousErrorOfMove << " of the failure's platen move" << std::endl;
             if (const auto& f = b.frictionless)
                 std::cout << "  frictionless copy (unique equilibrium): set-up "
                           << f->implicitSetupSeconds * 1e3 << " ms; after one failure implicit "
@@ -60,6 +68,8 @@ void print(const BenchOptions& o, const scene::BenchReport& b) {
                           << "x; platen position difference " << f->errorOfMove
                           << " of the failure's platen move; against a tight reference: implicit "
                           << f->implicitErrorOfMove << ", damped global " << f->globalErrorOfMove
+                          << ", adaptive viscous " << f->viscousErrorOfTight << " ("
+                          << f->viscous.cycles << " cycles against " << f->global.cycles << ")"
                           << std::endl;
             if (const auto& d = b.disturbance) {
                 std::cout << "  reach of that failure at max ratio " << d->tolerance << ": "
@@ -110,6 +120,11 @@ int runBench(const BenchOptions& o) {
         out["relax_after_failure_global_cycles"] = b.afterFailureGlobal.cycles;
         out["relax_after_failure_implicit_speedup"] =
             b.afterFailureGlobalSeconds / b.afterFailureImplicitSeconds;
+        out["relax_after_failure_adaptive_viscous_ms"] = b.afterFailureViscousSeconds * 1e3;
+        out["relax_after_failure_adaptive_viscous_cycles"] = b.afterFailureViscous.cycles;
+        out["relax_after_failure_adaptive_viscous_speedup"] =
+            b.afterFailureGlobalSeconds / b.afterFailureViscousSeconds;
+        out["relax_after_failure_adaptive_viscous_equilibrium_error"] = b.viscousErrorOfMove;
         out["relax_after_failure_equilibrium_error"] = b.equilibriumErrorOfMove;
         out["relax_after_failure_equilibrium_error_of_position"] = b.equilibriumErrorOfPosition;
         out["relax_after_failure_implicit_factorizations"] = b.afterFailureImplicit.factorizations;
@@ -124,6 +139,10 @@ int runBench(const BenchOptions& o) {
             out["frictionless_relax_after_failure_implicit_error_vs_tight"] =
                 f->implicitErrorOfMove;
             out["frictionless_relax_after_failure_global_error_vs_tight"] = f->globalErrorOfMove;
+            out["frictionless_relax_after_failure_global_cycles"] = f->global.cycles;
+            out["frictionless_relax_after_failure_adaptive_viscous_cycles"] = f->viscous.cycles;
+            out["frictionless_relax_after_failure_adaptive_viscous_error_vs_tight"] =
+                f->viscousErrorOfTight;
         }
         if (const auto& d = b.disturbance) {
             out["disturbance_extent_particles"] = d->extent;

@@ -114,6 +114,12 @@ BenchAfterFailure compareAfterFailure(const Simulation& loaded, BondIndex worst,
     out.implicitSetup = implicit.relax(tight);
     out.implicitSetupSeconds = secondsSince(t0);
     Simulation global = implicit.clone();
+    Simulation viscous = implicit.clone();
+    {
+        IntegratorSettings is = viscous.integrator();
+        is.damping = Damping::AdaptiveViscous;
+        viscous.setIntegrator(is);
+    }
     const double before = implicit.wall(1).point.z();
     implicit.breakBond(worst, FailureCause::StressCorrosion);
     t0 = Clock::now();
@@ -124,8 +130,14 @@ BenchAfterFailure compareAfterFailure(const Simulation& loaded, BondIndex worst,
     t0 = Clock::now();
     out.global = global.relax(tight);
     out.globalSeconds = secondsSince(t0);
+    viscous.breakBond(worst, FailureCause::StressCorrosion);
+    t0 = Clock::now();
+    out.viscous = viscous.relax(tight);
+    out.viscousSeconds = secondsSince(t0);
     const double zi = implicit.wall(1).point.z(), zg = global.wall(1).point.z();
+    const double zv = viscous.wall(1).point.z();
     out.errorOfMove = std::abs(zi - zg) / std::abs(zg - before);
+    out.viscousErrorOfMove = std::abs(zv - zg) / std::abs(zg - before);
     out.errorOfPosition = std::abs(zi - zg) / std::abs(zg);
     if (tightReference) {
         // Damped relaxation continued far below the criterion, platen force included: the
@@ -140,6 +152,7 @@ BenchAfterFailure compareAfterFailure(const Simulation& loaded, BondIndex worst,
         const double zr = reference.wall(1).point.z(), move = std::abs(zr - before);
         out.implicitErrorOfMove = std::abs(zi - zr) / move;
         out.globalErrorOfMove = std::abs(zg - zr) / move;
+        out.viscousErrorOfTight = std::abs(zv - zr) / move;
     }
     return out;
 }
@@ -415,6 +428,9 @@ BenchReport runBench(const BenchSettings& o) {
             out.afterFailureImplicitSeconds = f.implicitSeconds;
             out.afterFailureGlobal = f.global;
             out.afterFailureGlobalSeconds = f.globalSeconds;
+            out.afterFailureViscous = f.viscous;
+            out.afterFailureViscousSeconds = f.viscousSeconds;
+            out.viscousErrorOfMove = f.viscousErrorOfMove;
             out.equilibriumErrorOfMove = f.errorOfMove;
             out.equilibriumErrorOfPosition = f.errorOfPosition;
             if (o.frictionless) {
