@@ -1,5 +1,8 @@
-// Adaptive viscous relaxation (docs/physics.md, "Damping") against Cundall local damping: the
-// same equilibrium where it is unique, fewer cycles after a failure, thread-count independent.
+// The alternatives to Cundall local damping (docs/physics.md, "Damping and density scaling"):
+// FIRE and adaptive viscous damping each find local damping's equilibrium where it is unique,
+// in fewer cycles after a failure on a block, independently of the thread count; FIRE's state
+// is kept by a checkpoint (adaptive damping starts afresh in every relaxation: its resume is
+// CheckpointScene.AnAdaptiveViscousRunResumedMidwayEndsAsTheUninterruptedRun).
 #include <agedem/test/Blocks.hpp>
 
 #include <agedem/engine/Simulation.hpp>
@@ -8,6 +11,7 @@
 
 #include <cmath>
 #include <sstream>
+#include <string>
 
 using namespace agedem::engine;
 using agedem::test::addServoPlatens;
@@ -52,58 +56,82 @@ BondIndex mostLoadedBond(const Simulation& sim) {
 
 }  // namespace
 
-TEST(AdaptiveViscousRelaxation, FindsTheSameUniqueEquilibriumAsLocalDampingInFewerCycles) {
+class AlternativeDamping : public ::testing::TestWithParam<Damping> {};
+
+TEST_P(AlternativeDamping, FindsTheSameUniqueEquilibriumAsLocalDampingInFewerCycles) {
     // Load application from rest both ways: the same platen compression, to the path-dependent
     // part (shear and moments are stored incrementally, so the block's free rigid motion on
     // frictionless platens, which the two paths take differently, leaves a part of about 6e-6
     // in the compression, bounded here at 5x that, and 1e-3 of the largest bond stress).
     Simulation local = frictionlessBlock(Damping::Local);
-    Simulation fire = frictionlessBlock(Damping::AdaptiveViscous);
+    Simulation other = frictionlessBlock(GetParam());
     const double lid0 = local.wall(1).point.z();
-    const RelaxResult l0 = local.relax(tight()), f0 = fire.relax(tight());
+    const RelaxResult l0 = local.relax(tight()), f0 = other.relax(tight());
     ASSERT_TRUE(l0.converged && f0.converged) << l0.message << " / " << f0.message;
     const double compressionL = lid0 - local.wall(1).point.z();
-    const double compressionF = lid0 - fire.wall(1).point.z();
+    const double compressionF = lid0 - other.wall(1).point.z();
     EXPECT_NEAR(compressionF, compressionL, 3e-5 * compressionL);
     // The response to the most loaded bond's failure from one equilibrium, both ways: the
     // platen move and every bond stress agree to a small fraction of the response.
     const BondIndex worst = mostLoadedBond(local);
-    Simulation viaLocal = local.clone(), viaFire = local.clone();
-    IntegratorSettings is = viaFire.integrator();
-    is.damping = Damping::AdaptiveViscous;
-    viaFire.setIntegrator(is);
+    Simulation viaLocal = local.clone(), viaOther = local.clone();
+    IntegratorSettings is = viaOther.integrator();
+    is.damping = GetParam();
+    viaOther.setIntegrator(is);
     viaLocal.breakBond(worst, FailureCause::StressCorrosion);
-    viaFire.breakBond(worst, FailureCause::StressCorrosion);
-    const RelaxResult l1 = viaLocal.relax(tight()), f1 = viaFire.relax(tight());
+    viaOther.breakBond(worst, FailureCause::StressCorrosion);
+    const RelaxResult l1 = viaLocal.relax(tight()), f1 = viaOther.relax(tight());
     ASSERT_TRUE(l1.converged && f1.converged) << l1.message << " / " << f1.message;
     std::printf(
-        "cycles: load application local %ld, adaptive viscous %ld; after the failure local %ld, "
-        "adaptive viscous %ld\n",
+        "cycles: load application local %ld, other %ld; after the failure local %ld, "
+        "other %ld\n",
         l0.cycles, f0.cycles, l1.cycles, f1.cycles);
-    // Critical damping of the slowest mode left takes its energy out in a fraction of its
-    // period; local damping removes a fixed fraction per oscillation, so it needs several.
+    // FIRE keeps momentum along the descent and adaptive damping damps the dominant mode near
+    // critically; local damping removes a fixed fraction of energy per oscillation, so on this
+    // block both need fewer cycles than it.
     EXPECT_LT(f1.cycles, l1.cycles);
     const double moveL = viaLocal.wall(1).point.z() - local.wall(1).point.z();
-    const double moveF = viaFire.wall(1).point.z() - local.wall(1).point.z();
+    const double moveF = viaOther.wall(1).point.z() - local.wall(1).point.z();
     EXPECT_NEAR(moveF, moveL, 1e-3 * std::abs(moveL));
     double difference = 0.0, change = 0.0;
     for (std::size_t b = 0; b < local.bonds()->size(); ++b) {
         const auto k = static_cast<BondIndex>(b);
         if (!viaLocal.bonds()->isActive(k)) continue;
-        difference = std::max(difference,
-                              std::abs(viaLocal.bondStress(k).sigma - viaFire.bondStress(k).sigma));
+        difference = std::max(
+            difference, std::abs(viaLocal.bondStress(k).sigma - viaOther.bondStress(k).sigma));
         change =
             std::max(change, std::abs(viaLocal.bondStress(k).sigma - local.bondStress(k).sigma));
     }
     EXPECT_LT(difference, 1e-3 * change);
 }
 
-TEST(AdaptiveViscousRelaxation, OneAndTwoThreadsGiveTheSameState) {
-    Simulation one = frictionlessBlock(Damping::AdaptiveViscous, 1);
-    Simulation two = frictionlessBlock(Damping::AdaptiveViscous, 2);
+TEST_P(AlternativeDamping, OneAndTwoThreadsGiveTheSameState) {
+    Simulation one = frictionlessBlock(GetParam(), 1);
+    Simulation two = frictionlessBlock(GetParam(), 2);
     RelaxSettings s = tight();
     s.ratio = 1e-5;
     ASSERT_TRUE(one.relax(s).converged);
     ASSERT_TRUE(two.relax(s).converged);
     EXPECT_EQ(one.stateHash(), two.stateHash());
+}
+
+INSTANTIATE_TEST_SUITE_P(Dampings, AlternativeDamping,
+                         ::testing::Values(Damping::Fire, Damping::AdaptiveViscous),
+                         [](const ::testing::TestParamInfo<Damping>& param) {
+                             return std::string(param.param == Damping::Fire ? "Fire"
+                                                                             : "AdaptiveViscous");
+                         });
+
+TEST(FireRelaxation, ACheckpointKeepsTheDampingAndContinuesBitForBit) {
+    Simulation sim = frictionlessBlock(Damping::Fire);
+    for (int c = 0; c < 120; ++c) sim.cycle();  // mid-descent: FIRE's mixing is not at its start
+    std::stringstream buffer;
+    sim.saveState(buffer);
+    Simulation back = Simulation::loadState(buffer);
+    EXPECT_EQ(back.integrator().damping, Damping::Fire);
+    for (int c = 0; c < 80; ++c) {
+        sim.cycle();
+        back.cycle();
+    }
+    EXPECT_EQ(sim.stateHash(), back.stateHash());
 }
