@@ -60,7 +60,7 @@ void fireUpdate(State& st, ParticleStore& ps) {
 
 }  // namespace
 
-void resetFire(State& st) {
+void resetDampingState(State& st) {
     st.fire = State::Fire{};
     st.viscous = State::Viscous{};
 }

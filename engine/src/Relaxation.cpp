@@ -129,7 +129,7 @@ RelaxResult Simulation::relaxDamped(const RelaxSettings& s) {
     };
     RelaxResult r;
     const std::size_t failuresBefore = m_failures.size();
-    detail::resetFire(*m_state);
+    detail::resetDampingState(*m_state);
     // A quasi-static relaxation moves particles by far less than the model's size. A particle
     // that leaves the model's box by more than its size is driven by a load with nothing to
     // resist it (a loose particle under a side or applied load): no equilibrium exists, and
