@@ -84,8 +84,7 @@ void refreshInertia(State& st, const ParticleStore& ps, const BondStore* bonds,
 // ---- integrator (Integrator.cpp) ---------------------------------------------------------------
 
 /// One leapfrog step of every particle, with Cundall local damping, FIRE or adaptive viscous
-/// damping (is.damping), then
-/// the walls move with their velocities.
+/// damping (is.damping), then the walls move with their velocities.
 void leapfrog(State& st, ParticleStore& ps, const IntegratorSettings& is);
 /// FIRE and adaptive viscous damping start every relaxation afresh (FIRE from its initial
 /// mixing, adaptive damping with no rate and no previous forces).
