@@ -195,6 +195,20 @@ void printProvisionalFit(const scene::ProvisionalFit& f, const scene::Calibratio
         else if (t.coveredBeta1 > 0.0 && t.coveredBeta1 < spec.beta1Min)
             line << " (below the lower bound: nothing scored yet)";
         std::cout << line.str() << "\n";
+        // Each measured point on its own: the earlier ones are covered further (and a point
+        // missed by far over the whole bounds cannot be fitted by any beta1 in them).
+        for (const scene::ProvisionalPoint& p : t.points) {
+            std::ostringstream pl;
+            pl << "    day " << p.time / 86400.0 << " (" << p.measured * 1e9 << " nm): ";
+            if (p.coveredBeta1 >= spec.beta1Max)
+                pl << "every beta1 scored";
+            else
+                pl << "beta1 up to " << p.coveredBeta1 << " m/s scored";
+            if (p.closestBeta1)
+                pl << "; closest at " << *p.closestBeta1 << " m/s, model - measured "
+                   << p.missAtClosest * 1e9 << " nm";
+            std::cout << pl.str() << "\n";
+        }
     }
     std::ostringstream line;
     line << "  " << (spec.onTests() ? "all tests" : "the fit") << ": ";

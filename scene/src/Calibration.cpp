@@ -998,6 +998,31 @@ std::vector<ProvisionalFit> provisionalFits(const CalibrationSpec& spec) {
                                                  spec.beta1Reference);
                 t.aloneAtCoverageEdge = atCoverageEdge(*t.alone, t.coveredBeta1, spec);
             }
+            for (std::size_t i = 0; i < measured.time.size(); ++i) {
+                ProvisionalPoint pt;
+                pt.time = measured.time[i];
+                pt.measured = measured.convergence[i];
+                pt.coveredBeta1 =
+                    finished ? spec.beta1Max
+                             : std::min(spec.beta1Max,
+                                        spec.beta1Reference * t.reachedTime / measured.time[i]);
+                if (st.state == KeptRunStatus::State::Failed) pt.coveredBeta1 = 0.0;
+                if (pf.unavailable.empty() && pt.coveredBeta1 >= spec.beta1Min) {
+                    const auto miss = [&](double timeScale) {
+                        if (!spec.onTests())
+                            return interpolateCurve(runs[k], measured.time[i] * timeScale) -
+                                   measured.convergence[i];
+                        return grainAt(runs[k], fixed[k], measured.time[i], timeScale) -
+                               measured.convergence[i];
+                    };
+                    const Beta1Fit closest =
+                        minimiseOverBeta1Range([&](double ts) { return std::abs(miss(ts)); },
+                                               spec.beta1Min, pt.coveredBeta1, spec.beta1Reference);
+                    pt.closestBeta1 = closest.beta1;
+                    pt.missAtClosest = miss(closest.beta1 / spec.beta1Reference);
+                }
+                t.points.push_back(pt);
+            }
             pf.targets.push_back(std::move(t));
         }
         if (pf.unavailable.empty() && pf.coveredBeta1 >= spec.beta1Min) {

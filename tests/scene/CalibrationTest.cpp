@@ -234,6 +234,21 @@ TEST(Calibration, AProvisionalFitScoresTheBeta1RangeThatARunPartWayAlreadyCovers
     ASSERT_TRUE(e.alone) << "covered " << e.coveredBeta1 << " below the lower bound";
     // The curve still falls towards the true beta1 beyond the covered range.
     EXPECT_TRUE(e.aloneAtCoverageEdge) << e.alone->beta1 << " of " << e.coveredBeta1;
+    // Point by point the earlier measured times are covered further, the last one as far as the
+    // curve; within its range each point's closest beta1 misses it by no more than the curve's
+    // own best does.
+    ASSERT_EQ(e.points.size(), measured.time.size());
+    EXPECT_DOUBLE_EQ(e.points.back().coveredBeta1, e.coveredBeta1);
+    EXPECT_GT(e.points.front().coveredBeta1, e.coveredBeta1);
+    for (std::size_t i = 0; i < e.points.size(); ++i) {
+        const ProvisionalPoint& pt = e.points[i];
+        ASSERT_TRUE(pt.closestBeta1) << i;
+        EXPECT_LE(*pt.closestBeta1, pt.coveredBeta1 * (1.0 + 1e-12)) << i;
+        const double atAlone = interpolateCurve(kept.status(identity).checkpoint->samples,
+                                                pt.time * e.alone->beta1 / s.beta1Reference) -
+                               pt.measured;
+        EXPECT_LE(std::abs(pt.missAtClosest), std::abs(atAlone) * (1.0 + 1e-9) + 1e-18) << i;
+    }
     ASSERT_TRUE(early[0].joint);
     EXPECT_TRUE(early[0].jointAtCoverageEdge);
 
@@ -266,6 +281,13 @@ TEST(Calibration, AProvisionalFitScoresTheBeta1RangeThatARunPartWayAlreadyCovers
     EXPECT_EQ(done[0].joint->beta1, f.beta1);
     EXPECT_EQ(done[0].joint->objective, f.objective);
     EXPECT_FALSE(done[0].jointAtCoverageEdge);
+    // Every point covered, and met closely somewhere in the bounds (the curve is agedem's own).
+    double peak = 0.0;
+    for (double c : measured.convergence) peak = std::max(peak, std::abs(c));
+    for (const ProvisionalPoint& pt : done[0].targets.at(0).points) {
+        EXPECT_EQ(pt.coveredBeta1, s.beta1Max);
+        EXPECT_LT(std::abs(pt.missAtClosest), 0.01 * peak) << pt.time;
+    }
 
     // Only beta1-only calibrations can be scored part-way.
     EXPECT_THROW(provisionalFits(spec(measured, std::string(kBeta1Bounds) + kBeta2Parameter)),

@@ -271,6 +271,19 @@ struct CalibrationRunStatus {
 /// runs are not planned up front: only the fixed components are listed for it.
 std::vector<CalibrationRunStatus> calibrationStatus(const CalibrationSpec& spec);
 
+/// One measured point in a provisional fit: the beta1 range its run covers on its own (wider
+/// than its curve's for the earlier points) and how close the model comes to it there.
+struct ProvisionalPoint {
+    double time = 0.0;          ///< s, the measured time
+    double measured = 0.0;      ///< m
+    double coveredBeta1 = 0.0;  ///< m/s: beta1Reference x reachedTime / time, at most beta1Max
+    /// The beta1 in [beta1Min, min(beta1Max, coveredBeta1)] whose model comes closest to this
+    /// point, and model - measured there (m; on tests the grain's), when that range is not
+    /// empty. A large miss over the whole bounds means no beta1 in them fits this point.
+    std::optional<double> closestBeta1;
+    double missAtClosest = 0.0;
+};
+
 /// One measured curve in a provisional fit.
 struct ProvisionalTarget {
     std::string name;  ///< "scene", or the test's name
@@ -286,6 +299,7 @@ struct ProvisionalTarget {
     /// The best lies at the upper end of a range that the run has not finished: a larger beta1
     /// may fit better once the run reaches further.
     bool aloneAtCoverageEdge = false;
+    std::vector<ProvisionalPoint> points;  ///< in the measured order
 };
 
 /// What the runs kept so far already say about a calibration that fits beta1 only (no
