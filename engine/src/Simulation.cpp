@@ -244,6 +244,14 @@ void Simulation::setIntegrator(const IntegratorSettings& s) {
     m_state->setUp = false;
 }
 
+void Simulation::setThreads(int threads) {
+    if (threads < 0) throw ParameterError("integrator.threads: must be >= 0");
+    m_integrator.threads = threads;
+#ifdef _OPENMP
+    m_state->threads = threads > 0 ? threads : omp_get_max_threads();
+#endif
+}
+
 void Simulation::setup() {
     State& st = *m_state;
     const std::size_t n = m_particles.size();

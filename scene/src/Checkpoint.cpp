@@ -253,6 +253,9 @@ ResumedRun resumeScene(const fs::path& dir, const RunHooks& hooks) {
         engine::Simulation sim = engine::Simulation::loadState(is);
         const corrosion::ClockResumeState state = corrosion::ClockResumeState::load(is);
         if (is.peek() != std::char_traits<char>::eof()) throw bad("trailing bytes");
+        // The checkpoint holds the thread count of the interrupted run; the resumed one uses
+        // what its spec asks for now (a calibration's threads_per_run, another machine's cores).
+        sim.setThreads(out.spec.threads);
         const corrosion::ClockSettings clock = clockWithHooks(out.spec, header, hooks);
         corrosion::ClockReport report =
             corrosion::resumeClock(sim, *out.spec.corrosion, clock, state);

@@ -84,6 +84,21 @@ TEST(Serialization, RestoredCopyContinuesBitForBit) {
     }
 }
 
+TEST(Serialization, ARestoredCopyTakesAnotherThreadCountWithoutLeavingItsPath) {
+    // A checkpoint holds the interrupted run's thread count; a resumed run sets its own
+    // (scene::resumeScene) without a new setup, and continues bit for bit.
+    Simulation original = loadedBlock();
+    Simulation copy = roundTrip(original);
+    copy.setThreads(2);
+    EXPECT_EQ(copy.integrator().threads, 2);
+    for (int k = 0; k < 200; ++k) {
+        original.cycle();
+        copy.cycle();
+    }
+    EXPECT_EQ(copy.stateHash(), original.stateHash());
+    EXPECT_THROW(copy.setThreads(-1), ParameterError);
+}
+
 TEST(Serialization, SavesBeforeSetUpToo) {
     Simulation sim;
     test::buildBondedBlock(sim, 3, 3, 3, 1e-5, 2);

@@ -197,6 +197,10 @@ class Simulation {
 
     void setIntegrator(const IntegratorSettings& s);
     const IntegratorSettings& integrator() const { return m_integrator; }
+    /// Worker threads from now on (0 = OpenMP default), without a new setup(): results do not
+    /// depend on the thread count, so a run resumed from a checkpoint may use the cores of the
+    /// machine it continues on. Throws ParameterError when threads < 0.
+    void setThreads(int threads);
 
     /// Validates the set-up and builds the per-hook effect lists, neighbour lists and scaled
     /// inertias. Called automatically by the first cycle() or relax().
