@@ -56,7 +56,8 @@ void print(const BenchOptions& o, const scene::BenchReport& b) {
                       << outcome(b.afterFailureViscous) << "): ratio "
                       << b.afterFailureGlobalSeconds / b.afterFailureViscousSeconds
                       << "x against local damping; platen position difference "
-                      << b.viscousErrorOfMove << " of the failure's platen move" << std::endl;
+                      << b.viscousEquilibriumErrorOfMove << " of the failure's platen move"
+                      << std::endl;
             if (const auto& f = b.frictionless)
                 std::cout << "  frictionless copy (unique equilibrium): set-up "
                           << f->implicitSetupSeconds * 1e3 << " ms; after one failure implicit "
@@ -68,7 +69,7 @@ void print(const BenchOptions& o, const scene::BenchReport& b) {
                           << "x; platen position difference " << f->errorOfMove
                           << " of the failure's platen move; against a tight reference: implicit "
                           << f->implicitErrorOfMove << ", damped global " << f->globalErrorOfMove
-                          << ", adaptive viscous " << f->viscousErrorOfTight << " ("
+                          << ", adaptive viscous " << f->viscousErrorOfMove << " ("
                           << f->viscous.cycles << " cycles against " << f->global.cycles << ")"
                           << std::endl;
             if (const auto& d = b.disturbance) {
@@ -124,7 +125,8 @@ int runBench(const BenchOptions& o) {
         out["relax_after_failure_adaptive_viscous_cycles"] = b.afterFailureViscous.cycles;
         out["relax_after_failure_adaptive_viscous_speedup"] =
             b.afterFailureGlobalSeconds / b.afterFailureViscousSeconds;
-        out["relax_after_failure_adaptive_viscous_equilibrium_error"] = b.viscousErrorOfMove;
+        out["relax_after_failure_adaptive_viscous_equilibrium_error"] =
+            b.viscousEquilibriumErrorOfMove;
         out["relax_after_failure_equilibrium_error"] = b.equilibriumErrorOfMove;
         out["relax_after_failure_equilibrium_error_of_position"] = b.equilibriumErrorOfPosition;
         out["relax_after_failure_implicit_factorizations"] = b.afterFailureImplicit.factorizations;
@@ -142,7 +144,7 @@ int runBench(const BenchOptions& o) {
             out["frictionless_relax_after_failure_global_cycles"] = f->global.cycles;
             out["frictionless_relax_after_failure_adaptive_viscous_cycles"] = f->viscous.cycles;
             out["frictionless_relax_after_failure_adaptive_viscous_error_vs_tight"] =
-                f->viscousErrorOfTight;
+                f->viscousErrorOfMove;
         }
         if (const auto& d = b.disturbance) {
             out["disturbance_extent_particles"] = d->extent;

@@ -244,12 +244,24 @@ void Simulation::setIntegrator(const IntegratorSettings& s) {
     m_state->setUp = false;
 }
 
+namespace {
+
+/// The worker threads a setting asks for: 0 = OpenMP's default.
+int workerThreads(int setting) {
+#ifdef _OPENMP
+    return setting > 0 ? setting : omp_get_max_threads();
+#else
+    (void)setting;
+    return 1;
+#endif
+}
+
+}  // namespace
+
 void Simulation::setThreads(int threads) {
     if (threads < 0) throw ParameterError("integrator.threads: must be >= 0");
     m_integrator.threads = threads;
-#ifdef _OPENMP
-    m_state->threads = threads > 0 ? threads : omp_get_max_threads();
-#endif
+    m_state->threads = workerThreads(threads);
 }
 
 void Simulation::setup() {
@@ -259,11 +271,7 @@ void Simulation::setup() {
     double rsum = 0.0;
     for (double r : m_particles.radius()) rsum += r;
     st.skin = m_integrator.skinFraction * rsum / static_cast<double>(n);
-#ifdef _OPENMP
-    st.threads = m_integrator.threads > 0 ? m_integrator.threads : omp_get_max_threads();
-#else
-    st.threads = 1;
-#endif
+    st.threads = workerThreads(m_integrator.threads);
     if (m_integrator.dt > 0.0) {
         st.dt = m_integrator.dt;
     } else if (m_integrator.densityScaling) {

@@ -137,7 +137,7 @@ BenchAfterFailure compareAfterFailure(const Simulation& loaded, BondIndex worst,
     const double zi = implicit.wall(1).point.z(), zg = global.wall(1).point.z();
     const double zv = viscous.wall(1).point.z();
     out.errorOfMove = std::abs(zi - zg) / std::abs(zg - before);
-    out.viscousErrorOfMove = std::abs(zv - zg) / std::abs(zg - before);
+    out.viscousDifferenceOfMove = std::abs(zv - zg) / std::abs(zg - before);
     out.errorOfPosition = std::abs(zi - zg) / std::abs(zg);
     if (tightReference) {
         // Damped relaxation continued far below the criterion, platen force included: the
@@ -152,7 +152,7 @@ BenchAfterFailure compareAfterFailure(const Simulation& loaded, BondIndex worst,
         const double zr = reference.wall(1).point.z(), move = std::abs(zr - before);
         out.implicitErrorOfMove = std::abs(zi - zr) / move;
         out.globalErrorOfMove = std::abs(zg - zr) / move;
-        out.viscousErrorOfTight = std::abs(zv - zr) / move;
+        out.viscousErrorOfMove = std::abs(zv - zr) / move;
     }
     return out;
 }
@@ -430,7 +430,7 @@ BenchReport runBench(const BenchSettings& o) {
             out.afterFailureGlobalSeconds = f.globalSeconds;
             out.afterFailureViscous = f.viscous;
             out.afterFailureViscousSeconds = f.viscousSeconds;
-            out.viscousErrorOfMove = f.viscousErrorOfMove;
+            out.viscousEquilibriumErrorOfMove = f.viscousDifferenceOfMove;
             out.equilibriumErrorOfMove = f.errorOfMove;
             out.equilibriumErrorOfPosition = f.errorOfPosition;
             if (o.frictionless) {

@@ -558,23 +558,6 @@ namespace {
 
 /// The search of minimiseOverBeta1 on [beta1Min, beta1Max] (m/s, 0 < min < max).
 Beta1Fit minimiseOverBeta1Range(const std::function<double(double)>& objectiveOfTimeScale,
-                                double beta1Min, double beta1Max, double beta1Reference);
-
-}  // namespace
-
-Beta1Fit minimiseOverBeta1(const std::function<double(double)>& objectiveOfTimeScale,
-                           const CalibrationSpec& spec) {
-    if (!spec.beta1Fitted || spec.beta1Min == spec.beta1Max) {
-        const double b = spec.beta1Fitted ? spec.beta1Min : spec.beta1Reference;
-        return {b, objectiveOfTimeScale(b / spec.beta1Reference)};
-    }
-    return minimiseOverBeta1Range(objectiveOfTimeScale, spec.beta1Min, spec.beta1Max,
-                                  spec.beta1Reference);
-}
-
-namespace {
-
-Beta1Fit minimiseOverBeta1Range(const std::function<double(double)>& objectiveOfTimeScale,
                                 double beta1Min, double beta1Max, double beta1Reference) {
     auto objectiveAt = [&](double logBeta1) {
         return objectiveOfTimeScale(std::exp(logBeta1) / beta1Reference);
@@ -629,6 +612,16 @@ bool atCoverageEdge(const Beta1Fit& fit, double coveredBeta1, const CalibrationS
 }
 
 }  // namespace
+
+Beta1Fit minimiseOverBeta1(const std::function<double(double)>& objectiveOfTimeScale,
+                           const CalibrationSpec& spec) {
+    if (!spec.beta1Fitted || spec.beta1Min == spec.beta1Max) {
+        const double b = spec.beta1Fitted ? spec.beta1Min : spec.beta1Reference;
+        return {b, objectiveOfTimeScale(b / spec.beta1Reference)};
+    }
+    return minimiseOverBeta1Range(objectiveOfTimeScale, spec.beta1Min, spec.beta1Max,
+                                  spec.beta1Reference);
+}
 
 namespace {
 
@@ -801,15 +794,6 @@ struct FitState {
         }
         return e.objective;
     }
-
-    std::vector<double> targetResiduals(std::size_t k,
-                                        const std::vector<corrosion::ConvergenceSample>& run,
-                                        double timeScale) const {
-        return testResiduals(*spec, k, run, fixed->samples.at(k), timeScale);
-    }
-    double targetObjective(const std::vector<double>& residuals, std::size_t k) const {
-        return testObjective(*spec, residuals, k);
-    }
 };
 
 double nloptObjective(unsigned n, const double* x, double* grad, void* data) {
@@ -884,8 +868,8 @@ SeedFit fitSeed(const CalibrationSpec& spec, std::uint64_t seed, int threads,
         for (std::size_t k = 0; k < spec.targets.size(); ++k) {
             TargetFit t;
             t.name = spec.targets[k].name;
-            t.residuals = st.targetResiduals(k, st.bestSamples[k], timeScale);
-            t.objective = st.targetObjective(t.residuals, k);
+            t.residuals = testResiduals(spec, k, st.bestSamples[k], fixed.samples[k], timeScale);
+            t.objective = testObjective(spec, t.residuals, k);
             t.fitted = grainCurve(st.bestSamples[k], fixed.samples[k], timeScale);
             fit.targets.push_back(std::move(t));
         }
@@ -979,14 +963,15 @@ std::vector<ProvisionalFit> provisionalFits(const CalibrationSpec& spec) {
                 runs[k] = st.checkpoint->samples;
             }
             if (!runs[k].empty()) t.reachedTime = runs[k].back().time;
-            // The measured times t map to t beta1 / beta1Reference on the run's clock
+            // A measured time t maps to t beta1 / beta1Reference on the run's clock
             // (docs/calibration.md, "The time-scale identity"); a completed run (or one stopped
             // past the fit's reach) scores every beta1 as the final fit will.
-            t.coveredBeta1 =
-                finished
-                    ? spec.beta1Max
-                    : std::min(spec.beta1Max, spec.beta1Reference * t.reachedTime / lastMeasured);
-            if (st.state == KeptRunStatus::State::Failed) t.coveredBeta1 = 0.0;
+            const auto coveredAt = [&](double measuredTime) {
+                if (st.state == KeptRunStatus::State::Failed) return 0.0;
+                if (finished) return spec.beta1Max;
+                return std::min(spec.beta1Max, spec.beta1Reference * t.reachedTime / measuredTime);
+            };
+            t.coveredBeta1 = coveredAt(lastMeasured);
             pf.coveredBeta1 = std::min(pf.coveredBeta1, t.coveredBeta1);
             if (pf.unavailable.empty() && t.coveredBeta1 >= spec.beta1Min) {
                 const auto alone = [&](double timeScale) {
@@ -1002,11 +987,7 @@ std::vector<ProvisionalFit> provisionalFits(const CalibrationSpec& spec) {
                 ProvisionalPoint pt;
                 pt.time = measured.time[i];
                 pt.measured = measured.convergence[i];
-                pt.coveredBeta1 =
-                    finished ? spec.beta1Max
-                             : std::min(spec.beta1Max,
-                                        spec.beta1Reference * t.reachedTime / measured.time[i]);
-                if (st.state == KeptRunStatus::State::Failed) pt.coveredBeta1 = 0.0;
+                pt.coveredBeta1 = coveredAt(measured.time[i]);
                 if (pf.unavailable.empty() && pt.coveredBeta1 >= spec.beta1Min) {
                     const auto miss = [&](double timeScale) {
                         if (!spec.onTests())

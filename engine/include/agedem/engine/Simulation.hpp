@@ -37,7 +37,7 @@ enum class Damping : std::uint8_t {
     Fire,   ///< FIRE (Bitzek et al. 2006): inertial descent, velocities zeroed when going uphill
     /// Viscous damping at twice the frequency of the current motion, estimated each step from
     /// the Rayleigh quotient of the last step's force change (adaptive dynamic relaxation,
-    /// Underwood 1983): near-critical damping of the slowest mode left.
+    /// Underwood 1983): near-critical damping of the mode that dominates the motion.
     AdaptiveViscous
 };
 

@@ -33,14 +33,14 @@ struct BenchAfterFailure {
     /// Damped relaxation with adaptive viscous damping instead of local damping, same criterion.
     engine::RelaxResult viscous;
     double viscousSeconds = 0.0;
-    double viscousErrorOfMove = 0.0;  ///< |z_viscous - z_global| / platen travel (global)
-    double errorOfMove = 0.0;         ///< |z_implicit - z_global| / platen travel (global)
-    double errorOfPosition = 0.0;     ///< |z_implicit - z_global| / distance from the base
+    double viscousDifferenceOfMove = 0.0;  ///< |z_viscous - z_global| / platen travel (global)
+    double errorOfMove = 0.0;              ///< |z_implicit - z_global| / platen travel (global)
+    double errorOfPosition = 0.0;          ///< |z_implicit - z_global| / distance from the base
     /// Frictionless only (a unique equilibrium): each method's platen position against damped
     /// relaxation to 1e-3 of the criterion with a tight servo, over that reference's travel.
     double implicitErrorOfMove = 0.0;
     double globalErrorOfMove = 0.0;
-    double viscousErrorOfTight = 0.0;
+    double viscousErrorOfMove = 0.0;
 };
 
 /// One rung of the frozen-exterior ladder of BenchDisturbance: only the particles within
@@ -113,7 +113,7 @@ struct BenchReport {
     engine::RelaxResult afterFailureViscous;
     double afterFailureViscousSeconds = 0.0;
     /// |z_viscous - z_global| of the platen, over the platen travel the failure caused (global)
-    double viscousErrorOfMove = 0.0;
+    double viscousEquilibriumErrorOfMove = 0.0;
     /// |z_implicit - z_global| of the platen, over the platen travel the failure caused (global)
     double equilibriumErrorOfMove = 0.0;
     /// |z_implicit - z_global| over the platen's distance from the base wall
