@@ -45,6 +45,9 @@ void rebuildNeighbours(State& st, const ParticleStore& ps);
 /// True when a particle or a wall moved more than half the skin since the last rebuild (a pair
 /// not listed could then touch). False when no effect uses the lists.
 bool verletSkinExceeded(const State& st, const ParticleStore& ps);
+/// The box within which a particle can touch a bonded or fixed particle (State::reach), from
+/// the reference positions of the last rebuild and the bonds active now.
+void updateModelReach(State& st, const ParticleStore& ps, const BondStore* bonds);
 
 // ---- walls (effects/Walls.cpp) -----------------------------------------------------------------
 

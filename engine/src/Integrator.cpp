@@ -1,7 +1,8 @@
 /// Leapfrog (velocity Verlet) with Cundall local damping per degree of freedom,
 /// F_d = -alpha |F| sign(v) (PFC manual, "local damping"; docs/physics.md "damping and density
 /// scaling"), or undamped after a FIRE velocity update (Bitzek et al. 2006; docs/physics.md
-/// "Damping"). Walls move kinematically with their velocities.
+/// "Damping"). Under local damping a fragment out of the model's reach stops. Walls move
+/// kinematically with their velocities.
 
 #include "Effects.hpp"
 
@@ -11,6 +12,11 @@
 namespace agedem::engine::detail {
 
 namespace {
+
+bool outsideModelReach(const State& st, const Vec3& x) {
+    return st.reach.lo.x() <= st.reach.hi.x() &&
+           ((x.array() < st.reach.lo.array()).any() || (x.array() > st.reach.hi.array()).any());
+}
 
 // FIRE constants (Bitzek et al. 2006, their recommended values). The step itself is not
 // adapted: density scaling already sets dt at the stability limit of every particle.
@@ -131,6 +137,16 @@ void leapfrog(State& st, ParticleStore& ps, const IntegratorSettings& is) {
             continue;
         }
         Vec3 f = force[p], t = torque[p];
+        if (alpha > 0.0 && f.isZero(0.0) && t.isZero(0.0) && outsideModelReach(st, pos[p])) {
+            // Local damping takes a fraction of the force's work, so a fragment with nothing on
+            // it keeps its speed: once out of reach of the model it would coast away for the
+            // rest of the run, rebuilding the neighbour lists every few cycles and stretching
+            // the search grid after it. Out there nothing can touch it again, so it stops
+            // (docs/physics.md, "Damping and density scaling").
+            vel[p].setZero();
+            omg[p].setZero();
+            continue;
+        }
         if (alpha > 0.0) {
             for (int d = 0; d < 3; ++d) {
                 if (vel[p][d] != 0.0)

@@ -6,6 +6,8 @@
 #include <agedem/engine/NeighbourGrid.hpp>
 
 #include <algorithm>
+#include <cstdint>
+#include <limits>
 #include <utility>
 
 namespace agedem::engine::detail {
@@ -14,6 +16,8 @@ void rebuildNeighbours(State& st, const ParticleStore& ps) {
     const auto& pos = ps.position();
     const auto& rad = ps.radius();
     st.refPosition = pos;
+    st.reach.dirty = true;
+    ++st.neighbourRebuilds;
     for (auto& w : st.walls) w.refPoint = w.wall.point;
     if (!st.contactMaterial || pos.empty()) return;
     const double rmax = *std::max_element(rad.begin(), rad.end());
@@ -58,6 +62,35 @@ bool verletSkinExceeded(const State& st, const ParticleStore& ps) {
     for (const auto& wd : st.walls)
         maxMove2 = std::max(maxMove2, (wd.wall.point - wd.refPoint).squaredNorm());
     return 4.0 * maxMove2 > st.skin * st.skin;
+}
+
+}  // namespace agedem::engine::detail
+
+namespace agedem::engine::detail {
+
+void updateModelReach(State& st, const ParticleStore& ps, const BondStore* bonds) {
+    st.reach = State::Reach{};
+    st.reach.dirty = false;
+    const std::size_t n = ps.size();
+    if (n == 0 || st.refPosition.size() != n) return;
+    std::vector<std::uint8_t> held(ps.fixed().begin(), ps.fixed().end());
+    if (bonds)
+        for (std::size_t b = 0; b < bonds->size(); ++b)
+            if (bonds->isActive(static_cast<BondIndex>(b)))
+                held[bonds->i[b]] = held[bonds->j[b]] = 1;
+    Vec3 lo = Vec3::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
+    for (std::size_t p = 0; p < n; ++p) {
+        if (!held[p]) continue;
+        lo = lo.cwiseMin(st.refPosition[p]);
+        hi = hi.cwiseMax(st.refPosition[p]);
+    }
+    if (!(lo.x() <= hi.x())) return;  // nothing bonded or fixed: no particle is out of reach
+    // Reach: a particle within 2 rmax + skin of a listed position can touch that particle
+    // before the next rebuild; wider than any contact the lists can hold.
+    const auto& rad = ps.radius();
+    const double margin = 2.0 * *std::max_element(rad.begin(), rad.end()) + st.skin;
+    st.reach.lo = lo - Vec3::Constant(margin);
+    st.reach.hi = hi + Vec3::Constant(margin);
 }
 
 }  // namespace agedem::engine::detail

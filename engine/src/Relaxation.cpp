@@ -31,6 +31,10 @@ Eigen::Matrix3d Simulation::interactionStress(double volume) const {
     return -0.5 * (sum + sum.transpose()) / volume;
 }
 
+std::size_t Simulation::neighbourRebuilds() const {
+    return m_state->neighbourRebuilds;
+}
+
 Diagnostics Simulation::diagnostics() const {
     Diagnostics d;
     const detail::State& st = *m_state;
@@ -129,6 +133,7 @@ RelaxResult Simulation::relaxDamped(const RelaxSettings& s) {
     };
     RelaxResult r;
     const std::size_t failuresBefore = m_failures.size();
+    const std::size_t rebuildsBefore = m_state->neighbourRebuilds;
     detail::resetDampingState(*m_state);
     // A quasi-static relaxation moves particles by far less than the model's size. A particle
     // that leaves the model's box by more than its size is driven by a load with nothing to
@@ -213,9 +218,11 @@ RelaxResult Simulation::relaxDamped(const RelaxSettings& s) {
         cycles += s.checkInterval;
     }
     r.failures = m_failures.size() - failuresBefore;
-    detail::engineLog().debug("relax {} after {} cycles (ratio {:.3g}, servo {:.3g}, {} failures)",
-                              r.converged ? "converged" : "FAILED", r.cycles, r.ratio, r.servoError,
-                              r.failures);
+    r.neighbourRebuilds = m_state->neighbourRebuilds - rebuildsBefore;
+    detail::engineLog().debug(
+        "relax {} after {} cycles (ratio {:.3g}, servo {:.3g}, {} failures, {} neighbour rebuilds)",
+        r.converged ? "converged" : "FAILED", r.cycles, r.ratio, r.servoError, r.failures,
+        r.neighbourRebuilds);
     return r;
 }
 

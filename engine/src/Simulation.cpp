@@ -381,6 +381,7 @@ void Simulation::breakFailingBonds() {
         st.bondFail[b] = 0;
     }
     st.activeBondsDirty = true;
+    st.reach.dirty = true;
 }
 
 std::size_t Simulation::breakPendingFailures() {
@@ -471,6 +472,7 @@ void Simulation::cycle() {
     State& st = *m_state;
     if (!st.forcesCurrent) computeForces();
     if (st.servo) detail::updateServo(st, m_integrator);
+    if (st.reach.dirty) detail::updateModelReach(st, m_particles, m_bonds.get());
     detail::leapfrog(st, m_particles, m_integrator);
     // Deformation increments from the motion just made (P&C 2004 incremental shear, twist and
     // bending; contact shear with Coulomb slip).
@@ -495,6 +497,7 @@ void Simulation::breakBond(BondIndex b, FailureCause cause) {
         m_state->bondTorqueJ[b].setZero();
     }
     m_state->activeBondsDirty = true;
+    m_state->reach.dirty = true;
     m_state->forcesCurrent = false;
 }
 

@@ -147,7 +147,15 @@ struct State {
     std::vector<Vec3> pairForceJ, pairTorqueI, pairTorqueJ;
     std::vector<double> pairNormal;  // normal force, N (0 = not touching)
     Incidence pairIncidence;
-    std::vector<Vec3> refPosition;  // positions at the last list build
+    std::vector<Vec3> refPosition;      // positions at the last list build
+    std::size_t neighbourRebuilds = 0;  // list builds so far (a cost counter, not state)
+    // The box within which a particle can touch the bonded or fixed part of the model (their
+    // reference positions, grown by a contact reach). A function of the saved state, so it is
+    // not saved: recomputed whenever a rebuild or a broken bond may have changed it.
+    struct Reach {
+        Vec3 lo = Vec3::Constant(1.0), hi = Vec3::Constant(-1.0);  // empty: lo > hi
+        bool dirty = true;
+    } reach;
     double skin = 0.0;
 
     // Walls.

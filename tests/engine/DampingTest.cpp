@@ -2,7 +2,8 @@
 // FIRE and adaptive viscous damping each find local damping's equilibrium where it is unique,
 // in fewer cycles after a failure on a block, independently of the thread count; FIRE's state
 // is kept by a checkpoint (adaptive damping starts afresh in every relaxation: its resume is
-// CheckpointScene.AnAdaptiveViscousRunResumedMidwayEndsAsTheUninterruptedRun).
+// CheckpointScene.AnAdaptiveViscousRunResumedMidwayEndsAsTheUninterruptedRun). Under local
+// damping a fragment out of the model's reach stops instead of coasting away.
 #include <agedem/test/Blocks.hpp>
 
 #include <agedem/engine/Simulation.hpp>
@@ -134,4 +135,74 @@ TEST(FireRelaxation, ACheckpointKeepsTheDampingAndContinuesBitForBit) {
         back.cycle();
     }
     EXPECT_EQ(sim.stateHash(), back.stateHash());
+}
+
+namespace {
+
+/// A 5 x 5 x 5 bonded block under a servo lid (centres from x = 0 to 8 r) with one loose particle
+/// beside it at x = `x` radii, clear of both platens, moving away from the block at `speed`
+/// radii per cycle.
+Simulation blockWithLooseParticle(double x, double speed, ParticleIndex& loose) {
+    Simulation sim;
+    buildBondedBlock(sim, 5, 5, 5, kR, 3);
+    loose = sim.particles().add(Vec3(x * kR, 4.0 * kR, 5.0 * kR), kR, 2650);
+    sim.particles().velocity()[loose] = Vec3(-speed * kR, 0.0, 0.0);
+    addServoPlatens(sim, kR, 0.05);
+    return sim;
+}
+
+}  // namespace
+
+TEST(LocalDamping, AFragmentOutOfReachOfTheModelStopsInsteadOfCoastingAway) {
+    // A fragment with nothing on it keeps its speed under local damping (a fraction of the
+    // force). Out of reach of every bonded particle (4 r from the block's face, beyond
+    // 2 r_max + skin) it can touch nothing again, so it stops: the relaxation is then bit for
+    // bit the one with the fragment still, instead of coasting away and rebuilding the lists.
+    ParticleIndex loose = 0;
+    Simulation still = blockWithLooseParticle(-4.0, 0.0, loose);
+    Simulation moving = blockWithLooseParticle(-4.0, 0.05, loose);
+    const Vec3 start = moving.particles().position()[loose];
+    RelaxSettings s = tight();
+    s.ratio = 1e-6;
+    const RelaxResult r0 = still.relax(s), r1 = moving.relax(s);
+    ASSERT_TRUE(r0.converged && r1.converged) << r0.message << " / " << r1.message;
+    EXPECT_EQ(moving.particles().position()[loose], start);
+    EXPECT_EQ(moving.particles().velocity()[loose], Vec3::Zero());
+    EXPECT_EQ(r1.cycles, r0.cycles);
+    EXPECT_EQ(r1.neighbourRebuilds, r0.neighbourRebuilds);
+    EXPECT_EQ(moving.stateHash(), still.stateHash());
+    // Coasting at 0.05 r per cycle it would cross half the skin (0.1 r) every other cycle.
+    EXPECT_LT(r1.neighbourRebuilds, static_cast<std::size_t>(r1.cycles / 50 + 2));
+}
+
+TEST(LocalDamping, AFragmentWithinReachCoastsUntilItLeavesIt) {
+    // Within reach (0.1 r from the block's face) a fragment could still meet the model, so it
+    // keeps its speed as under plain local damping; it stops once past the reach,
+    // 2 r_max + skin (about 2.2 r) beyond the outermost centres, within one step of it.
+    ParticleIndex loose = 0;
+    Simulation sim = blockWithLooseParticle(-2.1, 0.05, loose);
+    RelaxSettings s = tight();
+    s.ratio = 1e-6;
+    ASSERT_TRUE(sim.relax(s).converged);
+    const double x = sim.particles().position()[loose].x() / kR;
+    EXPECT_LT(x, -2.2);
+    EXPECT_GT(x, -2.35);
+    EXPECT_EQ(sim.particles().velocity()[loose], Vec3::Zero());
+}
+
+TEST(LocalDamping, WithoutDampingAFragmentStillFliesAtItsSpeed) {
+    // The stop belongs to local damping, not to the integrator: undamped dynamics keeps a free
+    // particle's momentum exactly, in reach of the model or not.
+    ParticleIndex loose = 0;
+    Simulation sim = blockWithLooseParticle(-4.0, 0.05, loose);
+    IntegratorSettings is;
+    is.localDamping = 0.0;
+    sim.setIntegrator(is);
+    const Vec3 start = sim.particles().position()[loose];
+    const Vec3 v = sim.particles().velocity()[loose];
+    const int steps = 40;
+    for (int c = 0; c < steps; ++c) sim.cycle();
+    // Density scaling sets the step to 1 s of pseudo-time.
+    EXPECT_NEAR((sim.particles().position()[loose] - (start + steps * v)).norm(), 0.0, 1e-12 * kR);
+    EXPECT_EQ(sim.particles().velocity()[loose], v);
 }

@@ -91,12 +91,13 @@ struct RelaxSettings {
 struct RelaxResult {
     bool converged = false;
     long cycles = 0;
-    double ratio = 0.0;        ///< final unbalanced-force ratio
-    double servoError = 0.0;   ///< final |F_wall - F_target| / F_target (0 without servo)
-    long iterations = 0;       ///< implicit Newton iterations (0 for damped relaxation)
-    long factorizations = 0;   ///< implicit: global factorizations of the stiffness
-    std::size_t failures = 0;  ///< bonds broken during this relaxation
-    std::string message;       ///< why it stopped, for logs
+    double ratio = 0.0;                 ///< final unbalanced-force ratio
+    double servoError = 0.0;            ///< final |F_wall - F_target| / F_target (0 without servo)
+    long iterations = 0;                ///< implicit Newton iterations (0 for damped relaxation)
+    long factorizations = 0;            ///< implicit: global factorizations of the stiffness
+    std::size_t failures = 0;           ///< bonds broken during this relaxation
+    std::size_t neighbourRebuilds = 0;  ///< contact candidate lists rebuilt during it
+    std::string message;                ///< why it stopped, for logs
 };
 
 /// Aggregate diagnostics of the current state.
@@ -214,6 +215,9 @@ class Simulation {
     /// Relaxes to equilibrium (and servo target, when a servo exists).
     RelaxResult relax(const RelaxSettings& settings);
     Diagnostics diagnostics() const;
+    /// How often the contact candidate lists have been rebuilt since set-up (each rebuild
+    /// sweeps every particle; docs/physics.md, "Damping and density scaling").
+    std::size_t neighbourRebuilds() const;
     /// Volume-averaged stress of the particle interactions (bonds and particle contacts) over
     /// `volume` (m^3, > 0), Pa, tension-positive: sigma = -(1/V) sum_c f_c (x) l_c, f_c the force
     /// on the second particle, l_c the branch vector to it (Love-Weber; docs/physics.md,
