@@ -1,5 +1,5 @@
 /// Verlet neighbour lists of the contact effects: candidate pairs within a skin, rebuilt when
-/// anything has moved more than half the skin.
+/// anything has moved more than half the skin; and the reach of the model those lists serve.
 
 #include "Effects.hpp"
 
@@ -63,10 +63,6 @@ bool verletSkinExceeded(const State& st, const ParticleStore& ps) {
         maxMove2 = std::max(maxMove2, (wd.wall.point - wd.refPoint).squaredNorm());
     return 4.0 * maxMove2 > st.skin * st.skin;
 }
-
-}  // namespace agedem::engine::detail
-
-namespace agedem::engine::detail {
 
 void updateModelReach(State& st, const ParticleStore& ps, const BondStore* bonds) {
     st.reach = State::Reach{};

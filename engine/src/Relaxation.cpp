@@ -31,10 +31,6 @@ Eigen::Matrix3d Simulation::interactionStress(double volume) const {
     return -0.5 * (sum + sum.transpose()) / volume;
 }
 
-std::size_t Simulation::neighbourRebuilds() const {
-    return m_state->neighbourRebuilds;
-}
-
 Diagnostics Simulation::diagnostics() const {
     Diagnostics d;
     const detail::State& st = *m_state;

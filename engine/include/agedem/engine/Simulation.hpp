@@ -215,9 +215,6 @@ class Simulation {
     /// Relaxes to equilibrium (and servo target, when a servo exists).
     RelaxResult relax(const RelaxSettings& settings);
     Diagnostics diagnostics() const;
-    /// How often the contact candidate lists have been rebuilt since set-up (each rebuild
-    /// sweeps every particle; docs/physics.md, "Damping and density scaling").
-    std::size_t neighbourRebuilds() const;
     /// Volume-averaged stress of the particle interactions (bonds and particle contacts) over
     /// `volume` (m^3, > 0), Pa, tension-positive: sigma = -(1/V) sum_c f_c (x) l_c, f_c the force
     /// on the second particle, l_c the branch vector to it (Love-Weber; docs/physics.md,
