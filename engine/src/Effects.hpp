@@ -8,7 +8,9 @@
 ///  * apply...Increments: advances its history (shear, twist, bending) for the current
 ///    particle and wall velocity field over a step dt.
 /// Simulation::computeForces() and applyDeformationIncrements() (Simulation.cpp) call them in
-/// evaluation order; adding an effect is one file here plus one call line in each.
+/// evaluation order; adding an effect is one file here plus one call line in each. A cycle
+/// fuses the bond and contact increments with their forces (advance...AndComputeForces); an
+/// effect without such a pass keeps its increments in the cycle's own line.
 
 #include "SimulationState.hpp"
 
@@ -28,6 +30,10 @@ std::size_t computeBondForces(State& st, const ParticleStore& ps, const BondStor
 void addBondLoads(const State& st, std::vector<Vec3>& force, std::vector<Vec3>& torque);
 /// Incremental shear, twist and bending of every active bond, and the new axis.
 void applyBondIncrements(State& st, const ParticleStore& ps, BondStore& bs, double dt);
+/// applyBondIncrements then computeBondForces in one pass (one bond frame per bond), for a
+/// cycle, where nothing between the two reads or writes bond state.
+std::size_t advanceBondsAndComputeForces(State& st, const ParticleStore& ps, BondStore& bs,
+                                         double dt);
 
 // ---- particle-particle contacts (effects/Contacts.cpp) -----------------------------------------
 
@@ -35,6 +41,8 @@ void computeContactForces(State& st, const ParticleStore& ps);
 void addContactLoads(const State& st, std::vector<Vec3>& force, std::vector<Vec3>& torque);
 /// Incremental contact shear force with Coulomb slip; history dropped when a pair separates.
 void applyContactIncrements(State& st, const ParticleStore& ps, double dt);
+/// applyContactIncrements then computeContactForces in one pass (one contact frame per pair).
+void advanceContactsAndComputeForces(State& st, const ParticleStore& ps, double dt);
 
 // ---- neighbour lists (effects/Neighbours.cpp) --------------------------------------------------
 
@@ -99,8 +107,10 @@ void resetDampingState(State& st);
 /// field over dt. Independent of how the motion was made: a solver that moves particles by a
 /// displacement increment du sets v = du / dt and calls this.
 void applyDeformationIncrements(State& st, const ParticleStore& ps, BondStore* bonds, double dt);
-/// Rebuilds the neighbour lists and the scaled inertias when the Verlet skin is exceeded;
-/// returns whether it did.
+/// Rebuilds the neighbour lists and the scaled inertias (which follow the contacts).
+void refreshNeighbours(State& st, const ParticleStore& ps, const BondStore* bonds,
+                       const IntegratorSettings& is);
+/// refreshNeighbours() when the Verlet skin is exceeded; returns whether it did.
 bool refreshNeighboursIfStale(State& st, const ParticleStore& ps, const BondStore* bonds,
                               const IntegratorSettings& is);
 

@@ -334,22 +334,35 @@ void Simulation::setup() {
 // ---- forces ---------------------------------------------------------------------------------
 
 void Simulation::computeForces() {
+    evaluateForces(std::nullopt);
+}
+
+void Simulation::evaluateForces(std::optional<double> advanceOver) {
     if (!m_state->setUp) setup();
     State& st = *m_state;
     const std::size_t n = m_particles.size();
     const auto& rad = m_particles.radius();
 
-    // Interaction forces, each effect in its own loop.
+    // Interaction forces, each effect in its own loop; in a cycle each loop first advances its
+    // histories over the step just made (one geometry evaluation per pair for both).
     if (m_bonds) {
         const bool bondsChanged = st.activeBondsDirty;
-        const std::size_t failing = detail::computeBondForces(st, m_particles, *m_bonds);
+        const std::size_t failing =
+            advanceOver
+                ? detail::advanceBondsAndComputeForces(st, m_particles, *m_bonds, *advanceOver)
+                : detail::computeBondForces(st, m_particles, *m_bonds);
         m_bondEvaluations += st.activeBonds.size();
         st.pendingFailures = st.deferFailures ? failing : 0;
         if (failing > 0 && !st.deferFailures) breakFailingBonds();
         if (st.lateral && (bondsChanged || st.activeBondsDirty))
             detail::handOverDetachedLateralCarriers(st, m_particles, *m_bonds);
     }
-    if (st.contactMaterial) detail::computeContactForces(st, m_particles);
+    if (st.contactMaterial) {
+        if (advanceOver)
+            detail::advanceContactsAndComputeForces(st, m_particles, *advanceOver);
+        else
+            detail::computeContactForces(st, m_particles);
+    }
 
     // Per-particle sums, effect by effect in a fixed order (thread-count independent).
     auto& force = m_particles.force();
@@ -457,11 +470,16 @@ void applyDeformationIncrements(State& st, const ParticleStore& ps, BondStore* b
     if (!st.walls.empty()) applyWallIncrements(st, ps, dt);
 }
 
+void refreshNeighbours(State& st, const ParticleStore& ps, const BondStore* bonds,
+                       const IntegratorSettings& is) {
+    rebuildNeighbours(st, ps);
+    refreshInertia(st, ps, bonds, is);
+}
+
 bool refreshNeighboursIfStale(State& st, const ParticleStore& ps, const BondStore* bonds,
                               const IntegratorSettings& is) {
     if (!verletSkinExceeded(st, ps)) return false;
-    rebuildNeighbours(st, ps);
-    refreshInertia(st, ps, bonds, is);
+    refreshNeighbours(st, ps, bonds, is);
     return true;
 }
 
@@ -474,12 +492,21 @@ void Simulation::cycle() {
     if (st.servo) detail::updateServo(st, m_integrator);
     if (st.reach.dirty) detail::updateModelReach(st, m_particles, m_bonds.get());
     detail::leapfrog(st, m_particles, m_integrator);
-    // Deformation increments from the motion just made (P&C 2004 incremental shear, twist and
-    // bending; contact shear with Coulomb slip).
-    detail::applyDeformationIncrements(st, m_particles, m_bonds.get(), st.dt);
-    detail::refreshNeighboursIfStale(st, m_particles, m_bonds.get(), m_integrator);
     ++m_cycles;
-    computeForces();
+    // Deformation increments from the motion just made (P&C 2004 incremental shear, twist and
+    // bending; contact shear with Coulomb slip), on the candidate lists the motion started
+    // from. When they stay valid, the bonds and contacts advance in the same pass as their
+    // forces; when this step moved something past half the skin, the histories advance first
+    // and the lists are rebuilt before the forces (a pair that first touched in this step is
+    // not in the old lists, and starts with no shear).
+    if (detail::verletSkinExceeded(st, m_particles)) {
+        detail::applyDeformationIncrements(st, m_particles, m_bonds.get(), st.dt);
+        detail::refreshNeighbours(st, m_particles, m_bonds.get(), m_integrator);
+        computeForces();
+        return;
+    }
+    if (!st.walls.empty()) detail::applyWallIncrements(st, m_particles, st.dt);
+    evaluateForces(st.dt);
 }
 
 // ---- bond access for the clocks ----------------------------------------------------------------

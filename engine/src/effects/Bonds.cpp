@@ -17,6 +17,72 @@ void refreshActiveBonds(State& st, const BondStore& bs) {
     st.activeBondsDirty = false;
 }
 
+namespace {
+
+enum class BondLoad { Carried, Failing };
+
+/// One bond's forces and moments from its stored total deformation and current radius; a bond
+/// at or over strength gets a cause in st.bondFail (and zero loads unless failures are deferred).
+BondLoad evaluateBond(State& st, const BondStore& bs, BondIndex b, const BondFrame& fr) {
+    const Vec3& nrm = fr.nrm;
+    const double rb = bs.radius[b];
+    const pbond::Section sec = pbond::section(rb);
+    const double kn = bs.knBar[b], ks = bs.ksBar[b];
+    const double un = fr.dist - bs.restLength[b];
+    const Vec3& us = bs.shear[b];
+    const double tw = bs.twist[b];
+    const Vec3& bd = bs.bend[b];
+    // Peak stresses at the bond rim (P&C 2004 eq. 11-12), the same closed form the
+    // corrosion clocks use, so that a bond breaks here exactly when the clocks predict.
+    const pbond::Stress s =
+        pbond::stressFromDeformation({un, us.norm(), std::abs(tw), bd.norm()}, rb, kn, ks);
+    BondLoad result = BondLoad::Carried;
+    if (s.sigma >= bs.sigmaC[b] || s.tau >= bs.tauC[b]) {
+        st.bondFail[b] = s.sigma >= bs.sigmaC[b] ? 1 : 2;
+        result = BondLoad::Failing;
+        if (!st.deferFailures) {
+            st.bondForceJ[b].setZero();
+            st.bondTorqueI[b].setZero();
+            st.bondTorqueJ[b].setZero();
+            return result;
+        }
+    } else if (st.deferFailures) {
+        st.bondFail[b] = 0;  // back below strength since the last evaluation
+    }
+    // Force on j: axial restoring force plus shear resisting j's displacement (the P&C
+    // 2004 parallel-bond law in total form: Fn = kn A un, Fs = -ks A us).
+    const Vec3 fj = -(kn * sec.area * un) * nrm - (ks * sec.area) * us;
+    // Moments on j: twist about n and bending, resisting j's rotation relative to i
+    // (Mt = -ks J theta_t, Mb = -kn I theta_b).
+    const Vec3 mj = -(ks * sec.polar * tw) * nrm - (kn * sec.inertia) * bd;
+    st.bondForceJ[b] = fj;
+    st.bondTorqueI[b] = fr.armI.cross(-fj) - mj;
+    st.bondTorqueJ[b] = fr.armJ.cross(fj) + mj;
+    return result;
+}
+
+/// Relative motion of the contact point (j relative to i) over dt, split into shear (in the
+/// bond plane), twist (about n) and bending (in the plane), P&C 2004 incremental form; the
+/// stored vectors are first rotated into the new bond plane.
+void advanceBond(BondStore& bs, BondIndex b, const BondFrame& fr, const ParticleStore& ps,
+                 double dt) {
+    const auto& vel = ps.velocity();
+    const auto& omg = ps.angularVelocity();
+    const ParticleIndex i = bs.i[b], j = bs.j[b];
+    const Vec3& nrm = fr.nrm;
+    const Vec3 vrel = (vel[j] + omg[j].cross(fr.armJ)) - (vel[i] + omg[i].cross(fr.armI));
+    const Vec3 du = vrel * dt;
+    const Vec3 dus = du - nrm * nrm.dot(du);
+    const Vec3 dth = (omg[j] - omg[i]) * dt;
+    const double dtw = dth.dot(nrm);
+    bs.shear[b] = rotateIntoPlane(bs.shear[b], nrm) + dus;
+    bs.twist[b] += dtw;
+    bs.bend[b] = rotateIntoPlane(bs.bend[b], nrm) + (dth - dtw * nrm);
+    bs.normal[b] = nrm;
+}
+
+}  // namespace
+
 std::size_t computeBondForces(State& st, const ParticleStore& ps, const BondStore& bs) {
     const auto& pos = ps.position();
     const auto& rad = ps.radius();
@@ -28,41 +94,27 @@ std::size_t computeBondForces(State& st, const ParticleStore& ps, const BondStor
     reduction(+ : failing)
     for (std::size_t k = 0; k < na; ++k) {
         const BondIndex b = st.activeBonds[k];
-        const ParticleIndex i = bs.i[b], j = bs.j[b];
-        const BondFrame fr = bondFrame(pos[i], pos[j], rad[i], rad[j]);
-        const Vec3& nrm = fr.nrm;
-        const double rb = bs.radius[b];
-        const pbond::Section sec = pbond::section(rb);
-        const double kn = bs.knBar[b], ks = bs.ksBar[b];
-        const double un = fr.dist - bs.restLength[b];
-        const Vec3& us = bs.shear[b];
-        const double tw = bs.twist[b];
-        const Vec3& bd = bs.bend[b];
-        // Peak stresses at the bond rim (P&C 2004 eq. 11-12), the same closed form the
-        // corrosion clocks use, so that a bond breaks here exactly when the clocks predict.
-        const pbond::Stress s =
-            pbond::stressFromDeformation({un, us.norm(), std::abs(tw), bd.norm()}, rb, kn, ks);
-        if (s.sigma >= bs.sigmaC[b] || s.tau >= bs.tauC[b]) {
-            st.bondFail[b] = s.sigma >= bs.sigmaC[b] ? 1 : 2;
-            ++failing;
-            if (!st.deferFailures) {
-                st.bondForceJ[b].setZero();
-                st.bondTorqueI[b].setZero();
-                st.bondTorqueJ[b].setZero();
-                continue;
-            }
-        } else if (st.deferFailures) {
-            st.bondFail[b] = 0;  // back below strength since the last evaluation
-        }
-        // Force on j: axial restoring force plus shear resisting j's displacement (the P&C
-        // 2004 parallel-bond law in total form: Fn = kn A un, Fs = -ks A us).
-        const Vec3 fj = -(kn * sec.area * un) * nrm - (ks * sec.area) * us;
-        // Moments on j: twist about n and bending, resisting j's rotation relative to i
-        // (Mt = -ks J theta_t, Mb = -kn I theta_b).
-        const Vec3 mj = -(ks * sec.polar * tw) * nrm - (kn * sec.inertia) * bd;
-        st.bondForceJ[b] = fj;
-        st.bondTorqueI[b] = fr.armI.cross(-fj) - mj;
-        st.bondTorqueJ[b] = fr.armJ.cross(fj) + mj;
+        const BondFrame fr = bondFrame(pos[bs.i[b]], pos[bs.j[b]], rad[bs.i[b]], rad[bs.j[b]]);
+        if (evaluateBond(st, bs, b, fr) == BondLoad::Failing) ++failing;
+    }
+    return failing;
+}
+
+std::size_t advanceBondsAndComputeForces(State& st, const ParticleStore& ps, BondStore& bs,
+                                         double dt) {
+    const auto& pos = ps.position();
+    const auto& rad = ps.radius();
+    const int nt = st.threads;
+    refreshActiveBonds(st, bs);
+    const std::size_t na = st.activeBonds.size();
+    std::size_t failing = 0;
+#pragma omp parallel for schedule(static) num_threads(nt) if (na > kParallelThreshold) \
+    reduction(+ : failing)
+    for (std::size_t k = 0; k < na; ++k) {
+        const BondIndex b = st.activeBonds[k];
+        const BondFrame fr = bondFrame(pos[bs.i[b]], pos[bs.j[b]], rad[bs.i[b]], rad[bs.j[b]]);
+        advanceBond(bs, b, fr, ps, dt);
+        if (evaluateBond(st, bs, b, fr) == BondLoad::Failing) ++failing;
     }
     return failing;
 }
@@ -89,29 +141,14 @@ void addBondLoads(const State& st, std::vector<Vec3>& force, std::vector<Vec3>& 
 void applyBondIncrements(State& st, const ParticleStore& ps, BondStore& bs, double dt) {
     const auto& pos = ps.position();
     const auto& rad = ps.radius();
-    const auto& vel = ps.velocity();
-    const auto& omg = ps.angularVelocity();
     const int nt = st.threads;
     refreshActiveBonds(st, bs);
     const std::size_t na = st.activeBonds.size();
 #pragma omp parallel for schedule(static) num_threads(nt) if (na > kParallelThreshold)
     for (std::size_t k = 0; k < na; ++k) {
         const BondIndex b = st.activeBonds[k];
-        const ParticleIndex i = bs.i[b], j = bs.j[b];
-        const BondFrame fr = bondFrame(pos[i], pos[j], rad[i], rad[j]);
-        const Vec3& nrm = fr.nrm;
-        // Relative motion of the contact point (j relative to i) over dt, split into shear
-        // (in the bond plane), twist (about n) and bending (in the plane), P&C 2004
-        // incremental form; the stored vectors are first rotated into the new bond plane.
-        const Vec3 vrel = (vel[j] + omg[j].cross(fr.armJ)) - (vel[i] + omg[i].cross(fr.armI));
-        const Vec3 du = vrel * dt;
-        const Vec3 dus = du - nrm * nrm.dot(du);
-        const Vec3 dth = (omg[j] - omg[i]) * dt;
-        const double dtw = dth.dot(nrm);
-        bs.shear[b] = rotateIntoPlane(bs.shear[b], nrm) + dus;
-        bs.twist[b] += dtw;
-        bs.bend[b] = rotateIntoPlane(bs.bend[b], nrm) + (dth - dtw * nrm);
-        bs.normal[b] = nrm;
+        const BondFrame fr = bondFrame(pos[bs.i[b]], pos[bs.j[b]], rad[bs.i[b]], rad[bs.j[b]]);
+        advanceBond(bs, b, fr, ps, dt);
     }
 }
 

@@ -5,6 +5,45 @@
 
 namespace agedem::engine::detail {
 
+namespace {
+
+/// One touching pair's force on j and the torques, from the overlap and the stored shear.
+void evaluateContact(State& st, std::size_t k, const ContactFrame& fr, double kn) {
+    const double fn = kn * fr.overlap;
+    const Vec3 fj = fn * fr.nrm + st.pairShear[k];
+    st.pairNormal[k] = fn;
+    st.pairForceJ[k] = fj;
+    st.pairTorqueI[k] = fr.armI.cross(-fj);
+    st.pairTorqueJ[k] = fr.armJ.cross(fj);
+}
+
+void clearContactForce(State& st, std::size_t k) {
+    st.pairNormal[k] = 0.0;
+    st.pairForceJ[k].setZero();
+    st.pairTorqueI[k].setZero();
+    st.pairTorqueJ[k].setZero();
+}
+
+/// Incremental shear force of one touching pair over dt, with Coulomb slip.
+void advanceContact(State& st, std::size_t k, const ContactFrame& fr, double kn,
+                    const ParticleStore& ps, double dt) {
+    const auto& vel = ps.velocity();
+    const auto& omg = ps.angularVelocity();
+    const ParticleIndex i = st.pairI[k], j = st.pairJ[k];
+    const ContactMaterial& cm = *st.contactMaterial;
+    const Vec3& nrm = fr.nrm;
+    const Vec3 vrel = (vel[j] + omg[j].cross(fr.armJ)) - (vel[i] + omg[i].cross(fr.armI));
+    const Vec3 du = vrel * dt;
+    const double ks = kn / cm.stiffnessRatio;
+    Vec3 fs = rotateIntoPlane(st.pairShear[k], nrm) - ks * (du - nrm * nrm.dot(du));
+    const double limit = cm.friction * kn * fr.overlap;  // Coulomb: |Fs| <= mu Fn
+    const double fsn = fs.norm();
+    if (fsn > limit) fs *= limit / fsn;
+    st.pairShear[k] = fs;
+}
+
+}  // namespace
+
 void computeContactForces(State& st, const ParticleStore& ps) {
     const auto& pos = ps.position();
     const auto& rad = ps.radius();
@@ -16,18 +55,31 @@ void computeContactForces(State& st, const ParticleStore& ps) {
         const ParticleIndex i = st.pairI[k], j = st.pairJ[k];
         const ContactFrame fr = contactFrame(pos[i], pos[j], rad[i], rad[j]);
         if (fr.overlap <= 0.0) {
-            st.pairNormal[k] = 0.0;
-            st.pairForceJ[k].setZero();
-            st.pairTorqueI[k].setZero();
-            st.pairTorqueJ[k].setZero();
+            clearContactForce(st, k);
             continue;
         }
-        const double fn = Kernels::pairKn(cm, rad[i], rad[j]) * fr.overlap;
-        const Vec3 fj = fn * fr.nrm + st.pairShear[k];
-        st.pairNormal[k] = fn;
-        st.pairForceJ[k] = fj;
-        st.pairTorqueI[k] = fr.armI.cross(-fj);
-        st.pairTorqueJ[k] = fr.armJ.cross(fj);
+        evaluateContact(st, k, fr, Kernels::pairKn(cm, rad[i], rad[j]));
+    }
+}
+
+void advanceContactsAndComputeForces(State& st, const ParticleStore& ps, double dt) {
+    const auto& pos = ps.position();
+    const auto& rad = ps.radius();
+    const int nt = st.threads;
+    const ContactMaterial& cm = *st.contactMaterial;
+    const std::size_t m = st.pairI.size();
+#pragma omp parallel for schedule(static) num_threads(nt) if (m > kParallelThreshold)
+    for (std::size_t k = 0; k < m; ++k) {
+        const ParticleIndex i = st.pairI[k], j = st.pairJ[k];
+        const ContactFrame fr = contactFrame(pos[i], pos[j], rad[i], rad[j]);
+        if (fr.overlap <= 0.0) {
+            st.pairShear[k].setZero();
+            clearContactForce(st, k);
+            continue;
+        }
+        const double kn = Kernels::pairKn(cm, rad[i], rad[j]);
+        advanceContact(st, k, fr, kn, ps, dt);
+        evaluateContact(st, k, fr, kn);
     }
 }
 
@@ -54,8 +106,6 @@ void addContactLoads(const State& st, std::vector<Vec3>& force, std::vector<Vec3
 void applyContactIncrements(State& st, const ParticleStore& ps, double dt) {
     const auto& pos = ps.position();
     const auto& rad = ps.radius();
-    const auto& vel = ps.velocity();
-    const auto& omg = ps.angularVelocity();
     const int nt = st.threads;
     const ContactMaterial& cm = *st.contactMaterial;
     const std::size_t m = st.pairI.size();
@@ -67,17 +117,7 @@ void applyContactIncrements(State& st, const ParticleStore& ps, double dt) {
             st.pairShear[k].setZero();
             continue;
         }
-        const Vec3& nrm = fr.nrm;
-        const double overlap = fr.overlap;
-        const Vec3 vrel = (vel[j] + omg[j].cross(fr.armJ)) - (vel[i] + omg[i].cross(fr.armI));
-        const Vec3 du = vrel * dt;
-        const double kn = Kernels::pairKn(cm, rad[i], rad[j]);
-        const double ks = kn / cm.stiffnessRatio;
-        Vec3 fs = rotateIntoPlane(st.pairShear[k], nrm) - ks * (du - nrm * nrm.dot(du));
-        const double limit = cm.friction * kn * overlap;  // Coulomb: |Fs| <= mu Fn
-        const double fsn = fs.norm();
-        if (fsn > limit) fs *= limit / fsn;
-        st.pairShear[k] = fs;
+        advanceContact(st, k, fr, Kernels::pairKn(cm, rad[i], rad[j]), ps, dt);
     }
 }
 

@@ -258,6 +258,9 @@ class Simulation {
     friend struct detail::StateIo;
     Simulation(const Simulation& other);
     RelaxResult relaxDamped(const RelaxSettings& settings);
+    /// computeForces(); with a step, the bond and contact histories are first advanced over it
+    /// for the motion just made, in the same pass (cycle()).
+    void evaluateForces(std::optional<double> advanceOver);
     /// The unbalanced-force ratio of `kind` at the last force evaluation; false if non-finite.
     bool unbalancedRatio(RatioKind kind, double& ratio) const;
     /// Moves every free particle by field(p, du, dtheta) (false = stays) and the servo platen by
