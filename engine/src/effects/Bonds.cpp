@@ -81,42 +81,41 @@ void advanceBond(BondStore& bs, BondIndex b, const BondFrame& fr, const Particle
     bs.normal[b] = nrm;
 }
 
-}  // namespace
-
-std::size_t computeBondForces(State& st, const ParticleStore& ps, const BondStore& bs) {
+/// Calls perBond(b, frame) for every active bond (in parallel above the threshold; each call
+/// writes only its own bond's slots) and returns how many calls returned true.
+template <class PerBond>
+std::size_t overActiveBonds(State& st, const ParticleStore& ps, const BondStore& bs,
+                            PerBond perBond) {
     const auto& pos = ps.position();
     const auto& rad = ps.radius();
     const int nt = st.threads;
     refreshActiveBonds(st, bs);
     const std::size_t na = st.activeBonds.size();
-    std::size_t failing = 0;
+    std::size_t count = 0;
 #pragma omp parallel for schedule(static) num_threads(nt) if (na > kParallelThreshold) \
-    reduction(+ : failing)
+    reduction(+ : count)
     for (std::size_t k = 0; k < na; ++k) {
         const BondIndex b = st.activeBonds[k];
-        const BondFrame fr = bondFrame(pos[bs.i[b]], pos[bs.j[b]], rad[bs.i[b]], rad[bs.j[b]]);
-        if (evaluateBond(st, bs, b, fr) == BondLoad::Failing) ++failing;
+        const ParticleIndex i = bs.i[b], j = bs.j[b];
+        if (perBond(b, bondFrame(pos[i], pos[j], rad[i], rad[j]))) ++count;
     }
-    return failing;
+    return count;
+}
+
+}  // namespace
+
+std::size_t computeBondForces(State& st, const ParticleStore& ps, const BondStore& bs) {
+    return overActiveBonds(st, ps, bs, [&](BondIndex b, const BondFrame& fr) {
+        return evaluateBond(st, bs, b, fr) == BondLoad::Failing;
+    });
 }
 
 std::size_t advanceBondsAndComputeForces(State& st, const ParticleStore& ps, BondStore& bs,
                                          double dt) {
-    const auto& pos = ps.position();
-    const auto& rad = ps.radius();
-    const int nt = st.threads;
-    refreshActiveBonds(st, bs);
-    const std::size_t na = st.activeBonds.size();
-    std::size_t failing = 0;
-#pragma omp parallel for schedule(static) num_threads(nt) if (na > kParallelThreshold) \
-    reduction(+ : failing)
-    for (std::size_t k = 0; k < na; ++k) {
-        const BondIndex b = st.activeBonds[k];
-        const BondFrame fr = bondFrame(pos[bs.i[b]], pos[bs.j[b]], rad[bs.i[b]], rad[bs.j[b]]);
+    return overActiveBonds(st, ps, bs, [&](BondIndex b, const BondFrame& fr) {
         advanceBond(bs, b, fr, ps, dt);
-        if (evaluateBond(st, bs, b, fr) == BondLoad::Failing) ++failing;
-    }
-    return failing;
+        return evaluateBond(st, bs, b, fr) == BondLoad::Failing;
+    });
 }
 
 void addBondLoads(const State& st, std::vector<Vec3>& force, std::vector<Vec3>& torque) {
@@ -139,17 +138,10 @@ void addBondLoads(const State& st, std::vector<Vec3>& force, std::vector<Vec3>& 
 }
 
 void applyBondIncrements(State& st, const ParticleStore& ps, BondStore& bs, double dt) {
-    const auto& pos = ps.position();
-    const auto& rad = ps.radius();
-    const int nt = st.threads;
-    refreshActiveBonds(st, bs);
-    const std::size_t na = st.activeBonds.size();
-#pragma omp parallel for schedule(static) num_threads(nt) if (na > kParallelThreshold)
-    for (std::size_t k = 0; k < na; ++k) {
-        const BondIndex b = st.activeBonds[k];
-        const BondFrame fr = bondFrame(pos[bs.i[b]], pos[bs.j[b]], rad[bs.i[b]], rad[bs.j[b]]);
+    overActiveBonds(st, ps, bs, [&](BondIndex b, const BondFrame& fr) {
         advanceBond(bs, b, fr, ps, dt);
-    }
+        return false;
+    });
 }
 
 }  // namespace agedem::engine::detail

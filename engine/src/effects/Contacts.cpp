@@ -42,9 +42,10 @@ void advanceContact(State& st, std::size_t k, const ContactFrame& fr, double kn,
     st.pairShear[k] = fs;
 }
 
-}  // namespace
-
-void computeContactForces(State& st, const ParticleStore& ps) {
+/// Calls touching(k, frame, kn) for every candidate pair that overlaps and apart(k) for every
+/// other one (in parallel above the threshold; each call writes only its own pair's slots).
+template <class Touching, class Apart>
+void overCandidatePairs(State& st, const ParticleStore& ps, Touching touching, Apart apart) {
     const auto& pos = ps.position();
     const auto& rad = ps.radius();
     const int nt = st.threads;
@@ -54,33 +55,33 @@ void computeContactForces(State& st, const ParticleStore& ps) {
     for (std::size_t k = 0; k < m; ++k) {
         const ParticleIndex i = st.pairI[k], j = st.pairJ[k];
         const ContactFrame fr = contactFrame(pos[i], pos[j], rad[i], rad[j]);
-        if (fr.overlap <= 0.0) {
-            clearContactForce(st, k);
-            continue;
-        }
-        evaluateContact(st, k, fr, Kernels::pairKn(cm, rad[i], rad[j]));
+        if (fr.overlap <= 0.0)
+            apart(k);
+        else
+            touching(k, fr, Kernels::pairKn(cm, rad[i], rad[j]));
     }
 }
 
+}  // namespace
+
+void computeContactForces(State& st, const ParticleStore& ps) {
+    overCandidatePairs(
+        st, ps,
+        [&](std::size_t k, const ContactFrame& fr, double kn) { evaluateContact(st, k, fr, kn); },
+        [&](std::size_t k) { clearContactForce(st, k); });
+}
+
 void advanceContactsAndComputeForces(State& st, const ParticleStore& ps, double dt) {
-    const auto& pos = ps.position();
-    const auto& rad = ps.radius();
-    const int nt = st.threads;
-    const ContactMaterial& cm = *st.contactMaterial;
-    const std::size_t m = st.pairI.size();
-#pragma omp parallel for schedule(static) num_threads(nt) if (m > kParallelThreshold)
-    for (std::size_t k = 0; k < m; ++k) {
-        const ParticleIndex i = st.pairI[k], j = st.pairJ[k];
-        const ContactFrame fr = contactFrame(pos[i], pos[j], rad[i], rad[j]);
-        if (fr.overlap <= 0.0) {
+    overCandidatePairs(
+        st, ps,
+        [&](std::size_t k, const ContactFrame& fr, double kn) {
+            advanceContact(st, k, fr, kn, ps, dt);
+            evaluateContact(st, k, fr, kn);
+        },
+        [&](std::size_t k) {
             st.pairShear[k].setZero();
             clearContactForce(st, k);
-            continue;
-        }
-        const double kn = Kernels::pairKn(cm, rad[i], rad[j]);
-        advanceContact(st, k, fr, kn, ps, dt);
-        evaluateContact(st, k, fr, kn);
-    }
+        });
 }
 
 void addContactLoads(const State& st, std::vector<Vec3>& force, std::vector<Vec3>& torque) {
@@ -104,21 +105,12 @@ void addContactLoads(const State& st, std::vector<Vec3>& force, std::vector<Vec3
 }
 
 void applyContactIncrements(State& st, const ParticleStore& ps, double dt) {
-    const auto& pos = ps.position();
-    const auto& rad = ps.radius();
-    const int nt = st.threads;
-    const ContactMaterial& cm = *st.contactMaterial;
-    const std::size_t m = st.pairI.size();
-#pragma omp parallel for schedule(static) num_threads(nt) if (m > kParallelThreshold)
-    for (std::size_t k = 0; k < m; ++k) {
-        const ParticleIndex i = st.pairI[k], j = st.pairJ[k];
-        const ContactFrame fr = contactFrame(pos[i], pos[j], rad[i], rad[j]);
-        if (fr.overlap <= 0.0) {
-            st.pairShear[k].setZero();
-            continue;
-        }
-        advanceContact(st, k, fr, Kernels::pairKn(cm, rad[i], rad[j]), ps, dt);
-    }
+    overCandidatePairs(
+        st, ps,
+        [&](std::size_t k, const ContactFrame& fr, double kn) {
+            advanceContact(st, k, fr, kn, ps, dt);
+        },
+        [&](std::size_t k) { st.pairShear[k].setZero(); });
 }
 
 }  // namespace agedem::engine::detail
