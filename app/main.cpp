@@ -6,6 +6,8 @@
 
 #include <spdlog/spdlog.h>
 #include <cstdlib>
+#include <iostream>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -59,6 +61,11 @@ int main(int argc, char** argv) {
     calCmd->add_flag("--status", calStatus,
                      "where each run stands in the store (kept, in progress, not started); runs "
                      "nothing");
+    double calStatusBeta1 = 0.0;
+    auto* calBeta1 =
+        calCmd->add_option("--beta1", calStatusBeta1,
+                           "with --status: also read every curve at this beta1, m/s (within the "
+                           "calibration's bounds)");
 
     agedem::app::BenchOptions bench;
     auto* benchCmd = app.add_subcommand("bench", "engine throughput (1 and 2 threads)");
@@ -92,9 +99,16 @@ int main(int argc, char** argv) {
     if (*resumeCmd) return agedem::app::resumeCommand(resumeDir);
     if (*cmpCmd) return agedem::app::compareCommand(cmpScene, cmpOut, cmpQuick);
     if (*sweepCmd) return agedem::app::sweepCommand(sweepFile, sweepOut);
-    if (*calCmd)
-        return calStatus ? agedem::app::calibrationStatusCommand(calFile, calOut)
+    if (*calCmd) {
+        if (*calBeta1 && !calStatus) {
+            std::cerr << "agedem: calibrate: --beta1: reads the curves of --status only\n";
+            return 2;
+        }
+        const std::optional<double> asked =
+            *calBeta1 ? std::optional<double>(calStatusBeta1) : std::nullopt;
+        return calStatus ? agedem::app::calibrationStatusCommand(calFile, calOut, asked)
                          : agedem::app::calibrateCommand(calFile, calOut);
+    }
     if (*benchCmd) return agedem::app::runBench(bench);
     if (*surfCmd) {
         surf.rmsTarget = rmsTarget == "crop" ? agedem::surface::RmsTarget::Crop

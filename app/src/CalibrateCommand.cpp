@@ -176,7 +176,8 @@ std::string provisionalBest(const scene::Beta1Fit& fit, bool atEdge) {
 }
 
 /// What the runs so far already say (docs/calibration.md, "Provisional fits").
-void printProvisionalFit(const scene::ProvisionalFit& f, const scene::CalibrationSpec& spec) {
+void printProvisionalFit(const scene::ProvisionalFit& f, const scene::CalibrationSpec& spec,
+                         std::optional<double> asked) {
     std::cout << "agedem: calibrate: provisional fit of seed " << f.seed
               << " from the runs so far (beta1 in [" << spec.beta1Min << ", " << spec.beta1Max
               << "] m/s):\n";
@@ -207,6 +208,12 @@ void printProvisionalFit(const scene::ProvisionalFit& f, const scene::Calibratio
             if (p.closestBeta1)
                 pl << "; closest at " << *p.closestBeta1 << " m/s, model - measured "
                    << p.missAtClosest * 1e9 << " nm";
+            if (p.modelAtJoint)
+                pl << "; model at the joint best " << *p.modelAtJoint * 1e9 << " nm";
+            if (p.modelAtAsked)
+                pl << "; model at " << *asked << " m/s " << *p.modelAtAsked * 1e9 << " nm";
+            else if (asked)
+                pl << "; " << *asked << " m/s not yet covered";
             std::cout << pl.str() << "\n";
         }
     }
@@ -225,7 +232,8 @@ void printProvisionalFit(const scene::ProvisionalFit& f, const scene::Calibratio
 
 }  // namespace
 
-int calibrationStatusCommand(const std::filesystem::path& file, const std::string& outOverride) {
+int calibrationStatusCommand(const std::filesystem::path& file, const std::string& outOverride,
+                             std::optional<double> askedBeta1) {
     return exitCodeOf(file.string(), [&] {
         scene::CalibrationSpec spec = scene::parseCalibrationFile(file);
         if (!outOverride.empty()) spec.outDir = outOverride;
@@ -234,6 +242,16 @@ int calibrationStatusCommand(const std::filesystem::path& file, const std::strin
             throw scene::ScenarioError(file.string() +
                                        ": keep_runs: is false, so no run is kept to report on");
         const std::vector<scene::CalibrationRunStatus> runs = scene::calibrationStatus(spec);
+        const bool scoresPartWay =
+            spec.beta1Fitted && spec.parameters.empty() && spec.beta1Min < spec.beta1Max;
+        if (askedBeta1 && !scoresPartWay)
+            throw scene::ScenarioError(file.string() +
+                                       ": --beta1: reads a beta1-only calibration's curves "
+                                       "part-way; this one fits other parameters or not beta1");
+        // Scored before anything is printed, so that a bad --beta1 is one line.
+        const std::vector<scene::ProvisionalFit> fits =
+            scoresPartWay ? scene::provisionalFits(spec, askedBeta1)
+                          : std::vector<scene::ProvisionalFit>{};
         std::cout << "agedem: calibrate: " << file.string() << ": runs kept in "
                   << kept.dir().string() << "\n";
         std::size_t done = 0, going = 0;
@@ -279,9 +297,7 @@ int calibrationStatusCommand(const std::filesystem::path& file, const std::strin
                       << (spec.onTests() ? "only the fixed components are listed)"
                                          : "none is listed)");
         std::cout << "\n";
-        if (spec.beta1Fitted && spec.parameters.empty() && spec.beta1Min < spec.beta1Max)
-            for (const scene::ProvisionalFit& f : scene::provisionalFits(spec))
-                printProvisionalFit(f, spec);
+        for (const scene::ProvisionalFit& f : fits) printProvisionalFit(f, spec, askedBeta1);
         return 0;
     });
 }

@@ -911,7 +911,13 @@ std::vector<CalibrationRunStatus> calibrationStatus(const CalibrationSpec& spec)
     return out;
 }
 
-std::vector<ProvisionalFit> provisionalFits(const CalibrationSpec& spec) {
+std::vector<ProvisionalFit> provisionalFits(const CalibrationSpec& spec,
+                                            std::optional<double> askedBeta1) {
+    if (askedBeta1 && !(*askedBeta1 >= spec.beta1Min && *askedBeta1 <= spec.beta1Max))
+        throw ScenarioError(spec.file.string() + ": beta1: the asked beta1 " +
+                            formatNumber(*askedBeta1) + " m/s lies outside the bounds [" +
+                            formatNumber(spec.beta1Min) + ", " + formatNumber(spec.beta1Max) +
+                            "] m/s");
     if (!spec.beta1Fitted || spec.beta1Min == spec.beta1Max)
         throw ScenarioError(spec.file.string() +
                             ": beta1: a provisional fit needs a fitted range (the time shift is "
@@ -942,6 +948,12 @@ std::vector<ProvisionalFit> provisionalFits(const CalibrationSpec& spec) {
         pf.unavailable = fixedMissing;
         pf.coveredBeta1 = spec.beta1Max;
         std::vector<std::vector<corrosion::ConvergenceSample>> runs(n);
+        // The model of curve k at measured time t for a beta1 of timeScale x the reference (on
+        // tests the grain's, 2 x (half-grain + contact)).
+        const auto modelAt = [&](std::size_t k, double t, double timeScale) {
+            if (!spec.onTests()) return interpolateCurve(runs[k], t * timeScale);
+            return grainAt(runs[k], fixed[k], t, timeScale);
+        };
         for (std::size_t k = 0; k < n; ++k) {
             ProvisionalTarget t;
             t.name = spec.onTests() ? spec.targets[k].name : "scene";
@@ -990,17 +1002,15 @@ std::vector<ProvisionalFit> provisionalFits(const CalibrationSpec& spec) {
                 pt.coveredBeta1 = coveredAt(measured.time[i]);
                 if (pf.unavailable.empty() && pt.coveredBeta1 >= spec.beta1Min) {
                     const auto miss = [&](double timeScale) {
-                        if (!spec.onTests())
-                            return interpolateCurve(runs[k], measured.time[i] * timeScale) -
-                                   measured.convergence[i];
-                        return grainAt(runs[k], fixed[k], measured.time[i], timeScale) -
-                               measured.convergence[i];
+                        return modelAt(k, measured.time[i], timeScale) - measured.convergence[i];
                     };
                     const Beta1Fit closest =
                         minimiseOverBeta1Range([&](double ts) { return std::abs(miss(ts)); },
                                                spec.beta1Min, pt.coveredBeta1, spec.beta1Reference);
                     pt.closestBeta1 = closest.beta1;
                     pt.missAtClosest = miss(closest.beta1 / spec.beta1Reference);
+                    if (askedBeta1 && *askedBeta1 <= pt.coveredBeta1)
+                        pt.modelAtAsked = modelAt(k, pt.time, *askedBeta1 / spec.beta1Reference);
                 }
                 t.points.push_back(pt);
             }
@@ -1014,6 +1024,9 @@ std::vector<ProvisionalFit> provisionalFits(const CalibrationSpec& spec) {
             pf.joint =
                 minimiseOverBeta1Range(joint, spec.beta1Min, pf.coveredBeta1, spec.beta1Reference);
             pf.jointAtCoverageEdge = atCoverageEdge(*pf.joint, pf.coveredBeta1, spec);
+            for (std::size_t k = 0; k < n; ++k)
+                for (ProvisionalPoint& pt : pf.targets[k].points)
+                    pt.modelAtJoint = modelAt(k, pt.time, pf.joint->beta1 / spec.beta1Reference);
         }
         out.push_back(std::move(pf));
     }

@@ -183,6 +183,22 @@ TEST(CalibrateCommand, WritesTheFitTheEvaluationsAndThePicture) {
          << " m/s, objective";
     EXPECT_NE(status.find(best.str()), std::string::npos) << best.str() << " in\n" << status;
     EXPECT_EQ(status.find("may be larger"), std::string::npos) << status;
+    EXPECT_NE(status.find("model at the joint best"), std::string::npos) << status;
+
+    // --beta1 reads every curve there; outside the bounds, or without --status, it is a one-line
+    // error with exit 2 that prints no status and writes nothing.
+    const std::string base = "calibrate '" + (kData / "calibration-block.toml").string() +
+                             "' --out '" + out.string() + "'";
+    const auto before = fs::last_write_time(out / "calibration.json");
+    ASSERT_EQ(agedem(base + " --status --beta1 1e-10", err), 0) << slurp(err);
+    ASSERT_EQ(agedem(base + " --status --beta1 1e-3", err), 2);
+    EXPECT_NE(slurp(err).find("beta1: the asked beta1 0.001 m/s lies outside the bounds"),
+              std::string::npos)
+        << slurp(err);
+    ASSERT_EQ(agedem(base + " --beta1 1e-10", err), 2);
+    EXPECT_NE(slurp(err).find("--beta1: reads the curves of --status only"), std::string::npos)
+        << slurp(err);
+    EXPECT_EQ(fs::last_write_time(out / "calibration.json"), before);
 }
 
 TEST(CalibrateCommand, AGridKeepsEveryRunAndASecondCallRunsNone) {

@@ -263,6 +263,18 @@ TEST(Calibration, AProvisionalFitScoresTheBeta1RangeThatARunPartWayAlreadyCovers
     EXPECT_NEAR(std::log(l.alone->beta1 / kBeta1True), 0.0, 0.02);
     ASSERT_TRUE(late[0].joint);
     EXPECT_EQ(late[0].joint->beta1, l.alone->beta1);  // one curve: the joint fit is its own
+    // Read at an asked beta1 that the run part-way covers for every point, and at one that it
+    // covers for the first measured point only (an earlier time reaches further).
+    const double asked = 0.9 * l.coveredBeta1;
+    const std::vector<ProvisionalFit> readLate = provisionalFits(s, asked);
+    const double beyond = 1.05 * l.coveredBeta1;
+    if (beyond < l.points.front().coveredBeta1 && beyond <= s.beta1Max) {
+        const std::vector<ProvisionalFit> readBeyond = provisionalFits(s, beyond);
+        EXPECT_TRUE(readBeyond.at(0).targets.at(0).points.front().modelAtAsked);
+        EXPECT_FALSE(readBeyond.at(0).targets.at(0).points.back().modelAtAsked);
+    } else {
+        ADD_FAILURE() << "the late run leaves no beta1 covered by the first point only";
+    }
 
     // Completed: the provisional fit over the late run's range is the completed run's fit over
     // that range, bit for bit (the samples so far are the first samples of the whole run) ...
@@ -287,7 +299,25 @@ TEST(Calibration, AProvisionalFitScoresTheBeta1RangeThatARunPartWayAlreadyCovers
     for (const ProvisionalPoint& pt : done[0].targets.at(0).points) {
         EXPECT_EQ(pt.coveredBeta1, s.beta1Max);
         EXPECT_LT(std::abs(pt.missAtClosest), 0.01 * peak) << pt.time;
+        // The model at the joint best is the fitted curve there, by the time shift.
+        ASSERT_TRUE(pt.modelAtJoint) << pt.time;
+        EXPECT_EQ(*pt.modelAtJoint,
+                  interpolateCurve(whole.samples, pt.time * (f.beta1 / s.beta1Reference)));
+        EXPECT_FALSE(pt.modelAtAsked) << "no beta1 asked";
     }
+    // Read at an asked beta1: where the run part-way covered it, the same value as the completed
+    // run gives (its first samples are the whole run's); beyond its reach, nothing.
+    const std::vector<ProvisionalFit> readDone = provisionalFits(s, asked);
+    for (std::size_t i = 0; i < measured.time.size(); ++i) {
+        const ProvisionalPoint& pt = readDone.at(0).targets.at(0).points.at(i);
+        ASSERT_TRUE(pt.modelAtAsked) << i;
+        EXPECT_EQ(*pt.modelAtAsked,
+                  interpolateCurve(whole.samples, pt.time * (asked / s.beta1Reference)));
+        ASSERT_TRUE(readLate.at(0).targets.at(0).points.at(i).modelAtAsked) << i;
+        EXPECT_EQ(*readLate[0].targets[0].points[i].modelAtAsked, *pt.modelAtAsked) << i;
+    }
+    EXPECT_THROW(provisionalFits(s, 2.0 * s.beta1Max), ScenarioError) << "outside the bounds";
+    EXPECT_THROW(provisionalFits(s, 0.5 * s.beta1Min), ScenarioError) << "outside the bounds";
 
     // Only beta1-only calibrations can be scored part-way.
     EXPECT_THROW(provisionalFits(spec(measured, std::string(kBeta1Bounds) + kBeta2Parameter)),

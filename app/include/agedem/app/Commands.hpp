@@ -8,6 +8,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <filesystem>
+#include <optional>
 #include <string>
 
 namespace agedem::app {
@@ -40,9 +41,11 @@ int sweepCommand(const std::filesystem::path& sweepFile, const std::string& outO
 /// had no completed run, 2 for a bad calibration file (nothing is run or written).
 int calibrateCommand(const std::filesystem::path& file, const std::string& outOverride);
 /// `agedem calibrate --status FILE`: where each run of the calibration stands in its store
-/// (kept, in progress at its last checkpoint, not started), running and writing nothing. 2 for a
-/// bad calibration file or one that keeps no runs.
-int calibrationStatusCommand(const std::filesystem::path& file, const std::string& outOverride);
+/// (kept, in progress at its last checkpoint, not started), running and writing nothing, and for
+/// a beta1-only calibration the provisional fit; `--beta1 X` also reads every curve at X. 2 for a
+/// bad calibration file, one that keeps no runs, or an X outside the bounds.
+int calibrationStatusCommand(const std::filesystem::path& file, const std::string& outOverride,
+                             std::optional<double> askedBeta1 = std::nullopt);
 
 /// Options of `agedem bench`.
 struct BenchOptions {

@@ -282,6 +282,11 @@ struct ProvisionalPoint {
     /// empty. A large miss over the whole bounds means no beta1 in them fits this point.
     std::optional<double> closestBeta1;
     double missAtClosest = 0.0;
+    /// m: the model (on tests the grain's) at this time at the joint fit's beta1, when there is
+    /// a joint fit (its range is covered by every curve, so by this point too).
+    std::optional<double> modelAtJoint;
+    /// m: the model at the beta1 asked of provisionalFits, when this point's run covers it.
+    std::optional<double> modelAtAsked;
 };
 
 /// One measured curve in a provisional fit.
@@ -319,10 +324,13 @@ struct ProvisionalFit {
     std::string unavailable;
 };
 
-/// One provisional fit per seed from the runs in spec's store, running nothing. Throws
-/// ScenarioError naming the file when the calibration fits other parameters than beta1 (their
-/// runs are not planned up front) or does not fit beta1.
-std::vector<ProvisionalFit> provisionalFits(const CalibrationSpec& spec);
+/// One provisional fit per seed from the runs in spec's store, running nothing; with
+/// askedBeta1 (m/s, within the bounds) each covered point also gets the model there (to read
+/// a curve that is not fitted at the beta1 the others fit). Throws ScenarioError naming the
+/// file when the calibration fits other parameters than beta1 (their runs are not planned up
+/// front) or does not fit beta1, or when askedBeta1 lies outside the bounds.
+std::vector<ProvisionalFit> provisionalFits(const CalibrationSpec& spec,
+                                            std::optional<double> askedBeta1 = std::nullopt);
 
 /// The objective of a run that failed: worse than any completed run can score against data
 /// that is not all zero.
