@@ -155,6 +155,17 @@ int calibrateCommand(const std::filesystem::path& file, const std::string& outOv
                 std::cout << result.mean[k] << " +- " << result.spread[k];
             std::cout << " over " << result.fits.size() << " seed(s)\n";
         }
+        // The predicted tests at the fitted beta1 (mean +- spread over the seeds).
+        for (std::size_t k = 0; k < spec.predictions.size(); ++k) {
+            std::cout << "agedem: calibrate: prediction of test " << spec.predictions[k].name
+                      << ", grain convergence:";
+            const std::vector<double>& times = spec.predictions[k].measured.time;
+            for (std::size_t i = 0; i < times.size(); ++i)
+                std::cout << (i ? "," : "") << " day " << times[i] / 86400.0 << " "
+                          << result.predictionMean[k][i] * 1e9 << " +- "
+                          << result.predictionSpread[k][i] * 1e9 << " nm";
+            std::cout << "\n";
+        }
         std::cout << "agedem: calibrate: outputs in " << spec.outDir.string() << " ("
                   << ranks.size() << (ranks.size() == 1 ? " process" : " MPI ranks") << ")\n";
         if (failed)
@@ -212,6 +223,30 @@ void printProvisionalFit(const scene::ProvisionalFit& f, const scene::Calibratio
                 pl << "; model at the joint best " << *p.modelAtJoint * 1e9 << " nm";
             if (p.modelAtAsked)
                 pl << "; model at " << *asked << " m/s " << *p.modelAtAsked * 1e9 << " nm";
+            else if (asked)
+                pl << "; " << *asked << " m/s not yet covered";
+            std::cout << pl.str() << "\n";
+        }
+    }
+    // The predicted tests, read where their runs already reach.
+    for (const scene::ProvisionalTarget& t : f.predictions) {
+        std::cout << "  prediction of test " << t.name << ": "
+                  << (t.reachedTime > 0.0 ? "run at day " + std::to_string(t.reachedTime / 86400.0)
+                                          : std::string("no sample yet"))
+                  << "\n";
+        for (const scene::ProvisionalPoint& p : t.points) {
+            std::ostringstream pl;
+            pl << "    day " << p.time / 86400.0 << ": ";
+            if (p.coveredBeta1 >= spec.beta1Max)
+                pl << "every beta1 covered";
+            else
+                pl << "beta1 up to " << p.coveredBeta1 << " m/s covered";
+            if (p.modelAtJoint)
+                pl << "; grain at the joint best " << *p.modelAtJoint * 1e9 << " nm";
+            else if (f.joint)
+                pl << "; the joint best not yet covered";
+            if (p.modelAtAsked)
+                pl << "; at " << *asked << " m/s " << *p.modelAtAsked * 1e9 << " nm";
             else if (asked)
                 pl << "; " << *asked << " m/s not yet covered";
             std::cout << pl.str() << "\n";

@@ -171,7 +171,8 @@ std::vector<Override> componentTrialOverrides(const CalibrationSpec& spec, std::
     if (spec.beta1Fitted) o.push_back({"corrosion.beta1", spec.beta1Reference});
     // grain = 2 x (half-grain + contact) with both parts monotone from 0, so a component past
     // stopFactor x max |measured| / 2 puts the grain past stopFactor x max |measured|.
-    if (spec.stopFactor > 0.0)
+    // A prediction has no measurement to pass: its run goes to the end of the fit-run clock.
+    if (spec.stopFactor > 0.0 && !spec.isPrediction(k))
         o.push_back({"clock.stop_convergence",
                      0.5 * spec.stopFactor * peakOf(spec.targets.at(k).measured)});
     return o;
@@ -213,7 +214,7 @@ ScenarioSpec CalibrationSpec::trialScene(std::uint64_t seed,
 
 ScenarioSpec CalibrationSpec::trialComponent(std::size_t k, std::uint64_t seed,
                                              const std::vector<double>& values) const {
-    const CalibrationTarget& t = targets.at(k);
+    const CalibrationTarget& t = runTarget(k);
     const std::string context =
         file.string() + ": test " + t.name + ": seed " + std::to_string(seed);
     ScenarioSpec s = grainTestComponent(
@@ -245,7 +246,7 @@ std::string CalibrationSpec::trialSceneIdentity(std::uint64_t seed,
 
 std::string CalibrationSpec::trialComponentIdentity(std::size_t k, std::uint64_t seed,
                                                     const std::vector<double>& values) const {
-    const CalibrationTarget& t = targets.at(k);
+    const CalibrationTarget& t = runTarget(k);
     std::string id =
         identityOf(applyOverrides(readSceneSource(t.test.componentFile(fittedComponent)),
                                   componentTrialOverrides(*this, k, seed, values),
@@ -263,7 +264,7 @@ std::string CalibrationSpec::trialComponentIdentity(std::size_t k, std::uint64_t
 }
 
 std::string CalibrationSpec::fixedComponentIdentity(std::size_t k) const {
-    const CalibrationTarget& t = targets.at(k);
+    const CalibrationTarget& t = runTarget(k);
     return identityOf(readSceneSource(t.test.componentFile(otherComponent(fittedComponent))).text,
                       &t.test.settings);
 }
@@ -284,13 +285,16 @@ std::vector<PlannedRun> plannedRuns(const CalibrationSpec& spec) {
     const auto points = spec.parameters.empty()
                             ? std::vector<std::vector<std::size_t>>{std::vector<std::size_t>{}}
                             : detail::cartesianProduct(sizes);
-    const std::size_t tests = spec.onTests() ? spec.targets.size() : 1;
+    const std::size_t tests = spec.onTests() ? spec.runTargetCount() : 1;
     for (std::size_t k = 0; k < tests; ++k)
         for (std::uint64_t seed : spec.seeds)
             for (const auto& index : points) {
                 std::vector<double> values;
-                std::string label = (spec.onTests() ? "test " + spec.targets[k].name + ", " : "") +
-                                    "seed " + std::to_string(seed);
+                std::string label =
+                    (spec.onTests() ? (spec.isPrediction(k) ? "prediction " : "test ") +
+                                          spec.runTarget(k).name + ", "
+                                    : "") +
+                    "seed " + std::to_string(seed);
                 for (std::size_t p = 0; p < index.size(); ++p) {
                     values.push_back(spec.parameters[p].values[index[p]]);
                     label += ", " + spec.parameters[p].key + " = " + formatNumber(values.back());
@@ -310,7 +314,7 @@ std::vector<PlannedRun> plannedRuns(const CalibrationSpec& spec) {
 }
 
 const ScenarioSpec& CalibrationSpec::fixedComponent(std::size_t k) const {
-    return targets.at(k).test.component(otherComponent(fittedComponent));
+    return runTarget(k).test.component(otherComponent(fittedComponent));
 }
 
 CalibrationSpec parseCalibrationText(const std::string& text, const fs::path& file) {
@@ -353,6 +357,25 @@ CalibrationSpec parseCalibrationText(const std::string& text, const fs::path& fi
         }
         if (s.targets.empty()) top.fail("tests", "must list at least one grain test");
         baseSpec = s.targets[0].test.component(s.fittedComponent);
+        if (const toml::array* predict = top.array("predict")) {
+            for (const auto& e : *predict) {
+                const auto path = e.value<std::string>();
+                if (!path) top.fail("predict", "must be an array of grain-test file paths");
+                CalibrationTarget t;
+                t.test = parseGrainTestFile(detail::besideFile(file, *path));
+                t.name = t.test.test.empty() ? t.test.name : t.test.test;
+                if (!names.insert(t.name).second)
+                    top.fail("predict", "test " + t.name + " is already fitted or predicted");
+                // The prediction is read at the test's exact output times (the paper's days).
+                t.measured.time = t.test.component(s.fittedComponent).output.times;
+                std::sort(t.measured.time.begin(), t.measured.time.end());
+                if (t.measured.time.empty() || !(t.measured.time.front() > 0.0))
+                    top.fail("predict", t.test.file.string() +
+                                            " has no output times > 0 s to predict at "
+                                            "([output] times)");
+                s.predictions.push_back(std::move(t));
+            }
+        }
     } else {
         s.base = readSceneSource(detail::besideFile(file, *scene));
         baseSpec = parseScenarioText(s.base.text, s.base.file);
@@ -473,6 +496,10 @@ CalibrationSpec parseCalibrationText(const std::string& text, const fs::path& fi
     }
     if (s.parameters.empty() && !s.beta1Fitted)
         top.fail("parameter", "nothing to fit: add a [beta1] table or [[parameter]] tables");
+    // A prediction is one run at beta1Reference read at every fitted beta1: other fitted
+    // parameters would need a run of their own at the fit.
+    if (!s.predictions.empty() && !(s.beta1Fitted && s.parameters.empty()))
+        top.fail("predict", "needs a calibration that fits beta1 only ([beta1], no [[parameter]])");
 
     if (const toml::table* opt = top.table("optimizer")) {
         detail::Keys r(*opt, "optimizer", file);
@@ -506,7 +533,8 @@ CalibrationSpec parseCalibrationText(const std::string& text, const fs::path& fi
     }
     for (const auto* v : {&lo, &hi, &start}) {
         if (!s.onTests()) s.trialScene(s.seeds.front(), *v);
-        for (std::size_t k = 0; k < s.targets.size(); ++k) s.trialComponent(k, s.seeds.front(), *v);
+        for (std::size_t k = 0; k < s.runTargetCount(); ++k)
+            s.trialComponent(k, s.seeds.front(), *v);
     }
     if (s.onTests() && s.beta1Fitted)
         for (const Override& o : s.set)
@@ -808,7 +836,7 @@ double nloptObjective(unsigned n, const double* x, double* grad, void* data) {
 
 SeedFit fitSeed(const CalibrationSpec& spec, std::uint64_t seed, int threads,
                 const FixedCurves& fixed, const KeptRuns& kept) {
-    if (spec.onTests() && fixed.samples.size() != spec.targets.size())
+    if (spec.onTests() && fixed.samples.size() != spec.runTargetCount())
         throw std::invalid_argument(
             "fitSeed: a calibration on tests needs runFixedComponents' curves");
     FitState st;
@@ -873,6 +901,28 @@ SeedFit fitSeed(const CalibrationSpec& spec, std::uint64_t seed, int threads,
             t.fitted = grainCurve(st.bestSamples[k], fixed.samples[k], timeScale);
             fit.targets.push_back(std::move(t));
         }
+        // The predicted tests at this seed's beta1, by the same time shift (their runs are
+        // planned with the trial's, so they are read from the store here).
+        for (std::size_t k = spec.targets.size(); k < spec.runTargetCount(); ++k) {
+            TargetPrediction p;
+            p.name = spec.runTarget(k).name;
+            try {
+                ScenarioSpec scene = spec.trialComponent(k, seed, {});
+                if (threads > 0) scene.threads = threads;
+                const KeptRun run = kept.run(scene, spec.trialComponentIdentity(k, seed, {}));
+                p.completed = run.completed;
+                p.message = run.message;
+                if (run.completed)
+                    for (double t : spec.runTarget(k).measured.time) {
+                        p.time.push_back(t);
+                        p.grain.push_back(grainAt(run.samples, fixed.samples[k], t, timeScale));
+                    }
+            } catch (const std::exception& ex) {
+                p.completed = false;
+                p.message = ex.what();
+            }
+            fit.predictions.push_back(std::move(p));
+        }
         return fit;
     }
     // The best run on the fitted beta1's time axis: a sample at run time u is at t = u
@@ -899,11 +949,11 @@ std::vector<CalibrationRunStatus> calibrationStatus(const CalibrationSpec& spec)
     std::vector<CalibrationRunStatus> out;
     std::vector<std::string> seen;
     const char* what = spec.fittedComponent == GrainComponent::Contact ? "half-grain" : "contact";
-    for (std::size_t k = 0; k < spec.targets.size(); ++k) {
+    for (std::size_t k = 0; k < spec.runTargetCount(); ++k) {
         const std::string identity = spec.fixedComponentIdentity(k);
         if (std::find(seen.begin(), seen.end(), identity) != seen.end()) continue;
         seen.push_back(identity);
-        out.push_back({std::string("fixed ") + what + " of test " + spec.targets[k].name,
+        out.push_back({std::string("fixed ") + what + " of test " + spec.runTarget(k).name,
                        spec.fixedComponent(k).clock.stopConvergence, kept.status(identity)});
     }
     for (const PlannedRun& p : plannedRuns(spec))
@@ -928,15 +978,16 @@ std::vector<ProvisionalFit> provisionalFits(const CalibrationSpec& spec,
                             "parameters is scored once all its runs have completed)");
     const KeptRuns kept = spec.keptRuns();
     const std::size_t n = spec.onTests() ? spec.targets.size() : 1;
-    std::vector<std::vector<corrosion::ConvergenceSample>> fixed(n);
+    std::vector<std::vector<corrosion::ConvergenceSample>> fixed(
+        spec.onTests() ? spec.runTargetCount() : 1);
     std::string fixedMissing;
-    for (std::size_t k = 0; k < n && spec.onTests(); ++k) {
+    for (std::size_t k = 0; k < fixed.size() && spec.onTests(); ++k) {
         const std::optional<KeptRun> f = kept.find(spec.fixedComponentIdentity(k));
         if (!f || !f->completed) {
             fixedMissing =
                 std::string("the fixed ") +
                 (spec.fittedComponent == GrainComponent::Contact ? "half-grain" : "contact") +
-                " of test " + spec.targets[k].name + " has not completed";
+                " of test " + spec.runTarget(k).name + " has not completed";
             break;
         }
         fixed[k] = f->samples;
@@ -1028,6 +1079,40 @@ std::vector<ProvisionalFit> provisionalFits(const CalibrationSpec& spec,
                 for (ProvisionalPoint& pt : pf.targets[k].points)
                     pt.modelAtJoint = modelAt(k, pt.time, pf.joint->beta1 / spec.beta1Reference);
         }
+        // The predicted tests: their runs so far, read at the joint best and the asked beta1
+        // wherever they already reach (the same time shift; nothing is scored).
+        for (std::size_t k = n; k < fixed.size(); ++k) {
+            ProvisionalTarget t;
+            t.name = spec.runTarget(k).name;
+            const KeptRunStatus st = kept.status(spec.trialComponentIdentity(k, seed, {}));
+            std::vector<corrosion::ConvergenceSample> run;
+            bool finished = false;
+            if (st.state == KeptRunStatus::State::Completed) {
+                run = st.kept->samples;
+                finished = true;
+            } else if (st.state == KeptRunStatus::State::InProgress) {
+                run = st.checkpoint->samples;
+            }
+            if (!run.empty()) t.reachedTime = run.back().time;
+            for (double time : spec.runTarget(k).measured.time) {
+                ProvisionalPoint pt;
+                pt.time = time;
+                pt.coveredBeta1 =
+                    finished ? spec.beta1Max
+                             : std::min(spec.beta1Max, spec.beta1Reference * t.reachedTime / time);
+                if (pf.unavailable.empty() && !run.empty()) {
+                    const auto at = [&](double beta1) -> std::optional<double> {
+                        if (!(beta1 <= pt.coveredBeta1)) return std::nullopt;
+                        return grainAt(run, fixed[k], time, beta1 / spec.beta1Reference);
+                    };
+                    if (pf.joint) pt.modelAtJoint = at(pf.joint->beta1);
+                    if (askedBeta1) pt.modelAtAsked = at(*askedBeta1);
+                }
+                t.points.push_back(pt);
+            }
+            t.coveredBeta1 = t.points.empty() ? 0.0 : t.points.back().coveredBeta1;
+            pf.predictions.push_back(std::move(t));
+        }
         out.push_back(std::move(pf));
     }
     return out;
@@ -1038,18 +1123,18 @@ FixedCurves runFixedComponents(const CalibrationSpec& spec, int threads, const f
     FixedCurves out;
     if (!spec.onTests()) return out;
     const auto t0 = std::chrono::steady_clock::now();
-    out.samples.resize(spec.targets.size());
+    out.samples.resize(spec.runTargetCount());
     // Targets whose fixed component is the same run share it (Tests B, C and E share one
     // half-grain at 2.4 N): the same identity, as in the store, so that a test's own seed or
     // clock kind makes its component a run of its own.
     std::vector<std::string> identities;
-    for (std::size_t k = 0; k < spec.targets.size(); ++k)
+    for (std::size_t k = 0; k < spec.runTargetCount(); ++k)
         identities.push_back(spec.fixedComponentIdentity(k));
-    std::vector<std::size_t> owner(spec.targets.size());
-    for (std::size_t k = 0; k < spec.targets.size(); ++k)
+    std::vector<std::size_t> owner(spec.runTargetCount());
+    for (std::size_t k = 0; k < spec.runTargetCount(); ++k)
         owner[k] = static_cast<std::size_t>(
             std::find(identities.begin(), identities.end(), identities[k]) - identities.begin());
-    for (std::size_t k = 0; k < spec.targets.size(); ++k) {
+    for (std::size_t k = 0; k < spec.runTargetCount(); ++k) {
         if (owner[k] != k) continue;
         ScenarioSpec scene = spec.fixedComponent(k);
         if (threads > 0) scene.threads = threads;
@@ -1060,15 +1145,15 @@ FixedCurves runFixedComponents(const CalibrationSpec& spec, int threads, const f
         KeptRun curve;
         if (std::optional<KeptRun> found = kept.find(identity)) {
             logger()->info("calibrate: the fixed {} of test {} ({}), kept in {}", what,
-                           spec.targets[k].name, scene.file.string(),
+                           spec.runTarget(k).name, scene.file.string(),
                            kept.runDir(identity).string());
             curve = std::move(*found);
         } else {
             logger()->info("calibrate: the fixed {} of test {} ({}), run once", what,
-                           spec.targets[k].name, scene.file.string());
+                           spec.runTarget(k).name, scene.file.string());
             RunResult run = runScene(scene);
             if (!outDir.empty() && run.clock.completed)
-                writeRunOutputs(scene, run, outDir / ("fixed-" + spec.targets[k].name));
+                writeRunOutputs(scene, run, outDir / ("fixed-" + spec.runTarget(k).name));
             curve.completed = run.clock.completed;
             curve.message = run.clock.message;
             curve.samples = std::move(run.clock.samples);
@@ -1077,11 +1162,11 @@ FixedCurves runFixedComponents(const CalibrationSpec& spec, int threads, const f
         }
         if (!curve.completed)
             throw ScenarioError(spec.file.string() + ": tests: the fixed component " +
-                                scene.file.string() + " of test " + spec.targets[k].name +
+                                scene.file.string() + " of test " + spec.runTarget(k).name +
                                 " did not complete: " + curve.message);
         out.samples[k] = std::move(curve.samples);
     }
-    for (std::size_t k = 0; k < spec.targets.size(); ++k)
+    for (std::size_t k = 0; k < spec.runTargetCount(); ++k)
         if (owner[k] != k) out.samples[k] = out.samples[owner[k]];
     out.wallSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     return out;
@@ -1117,6 +1202,28 @@ CalibrationResult summarizeCalibration(const CalibrationSpec& spec, std::vector<
         out.spread.push_back(v.size() > 1 ? std::sqrt(ss / static_cast<double>(v.size() - 1))
                                           : 0.0);
     }
+    for (std::size_t k = 0; k < spec.predictions.size(); ++k) {
+        const std::size_t times = spec.predictions[k].measured.time.size();
+        std::vector<double> mean(times), spread(times);
+        for (std::size_t i = 0; i < times; ++i) {
+            std::vector<double> v;
+            for (const SeedFit& f : out.fits)
+                if (k < f.predictions.size() && f.predictions[k].completed &&
+                    i < f.predictions[k].grain.size())
+                    v.push_back(f.predictions[k].grain[i]);
+            double m = 0.0, ss = 0.0;
+            for (double x : v) m += x;
+            m = v.empty() ? std::numeric_limits<double>::quiet_NaN()
+                          : m / static_cast<double>(v.size());
+            for (double x : v) ss += (x - m) * (x - m);
+            mean[i] = m;
+            spread[i] = v.empty()      ? std::numeric_limits<double>::quiet_NaN()
+                        : v.size() > 1 ? std::sqrt(ss / static_cast<double>(v.size() - 1))
+                                       : 0.0;
+        }
+        out.predictionMean.push_back(std::move(mean));
+        out.predictionSpread.push_back(std::move(spread));
+    }
     return out;
 }
 
@@ -1141,6 +1248,14 @@ nlohmann::json fitJson(const SeedFit& f) {
                            {"fitted_convergence", t.fitted.convergence},
                            {"residuals", t.residuals}});
     j["targets"] = targets;
+    nlohmann::json predictions = nlohmann::json::array();
+    for (const TargetPrediction& p : f.predictions)
+        predictions.push_back({{"name", p.name},
+                               {"time", p.time},
+                               {"grain", p.grain},
+                               {"completed", p.completed},
+                               {"message", p.message}});
+    j["predictions"] = predictions;
     nlohmann::json ev = nlohmann::json::array();
     for (const Evaluation& e : f.evaluations)
         ev.push_back({{"index", e.index},
@@ -1181,6 +1296,15 @@ SeedFit decodeSeedFit(const std::string& record) {
             tf.fitted.convergence = t.at("fitted_convergence").get<std::vector<double>>();
             tf.residuals = t.at("residuals").get<std::vector<double>>();
             f.targets.push_back(std::move(tf));
+        }
+        for (const auto& p : j.at("predictions")) {
+            TargetPrediction tp;
+            tp.name = p.at("name").get<std::string>();
+            tp.time = p.at("time").get<std::vector<double>>();
+            tp.grain = p.at("grain").get<std::vector<double>>();
+            tp.completed = p.at("completed").get<bool>();
+            tp.message = p.at("message").get<std::string>();
+            f.predictions.push_back(std::move(tp));
         }
         for (const auto& e : j.at("evaluations")) {
             Evaluation ev;
@@ -1246,12 +1370,36 @@ void writeCalibrationOutputs(const CalibrationSpec& spec, const CalibrationResul
             for (const TargetFit& t : f.targets)
                 per[t.name] = {{"objective", t.objective}, {"residuals_m", t.residuals}};
             fj["tests"] = per;
+            nlohmann::json pred = nlohmann::json::object();
+            for (const TargetPrediction& p : f.predictions)
+                pred[p.name] = {{"time_s", p.time},
+                                {"grain_m", p.grain},
+                                {"completed", p.completed},
+                                {"message", p.message}};
+            if (!f.predictions.empty()) fj["predictions"] = pred;
         } else if (!f.targets.empty()) {
             fj["residuals_m"] = f.targets.front().residuals;
         }
         fits.push_back(fj);
     }
     j["fits"] = fits;
+    if (!spec.predictions.empty()) {
+        // The predicted tests at every seed's fitted beta1: mean and spread over the seeds.
+        nlohmann::json pred = nlohmann::json::object();
+        for (std::size_t k = 0; k < spec.predictions.size(); ++k) {
+            nlohmann::json mean = nlohmann::json::array(), spread = nlohmann::json::array();
+            for (std::size_t i = 0; i < spec.predictions[k].measured.time.size(); ++i) {
+                mean.push_back(number(result.predictionMean.at(k).at(i)));
+                spread.push_back(number(result.predictionSpread.at(k).at(i)));
+            }
+            pred[spec.predictions[k].name] = {
+                {"time_s", spec.predictions[k].measured.time},
+                {"grain_mean_m", mean},
+                {"grain_spread_m", spread},
+                {"spread", "sample standard deviation over the seeds' fits and runs"}};
+        }
+        j["predictions"] = pred;
+    }
     // The measured curves: the scene's, or one per test.
     std::vector<std::pair<std::string, const Curve*>> measured;
     if (spec.onTests())

@@ -398,3 +398,118 @@ TEST_F(CalibrationOnTests, TheContactsBeta1IsFittedByTheTimeShiftOfOneRunPerTest
             << e.what();
     }
 }
+
+namespace {
+
+/// A copy of generated test `letter` in dir, renamed `as`, without its [measured] table (a test
+/// to predict): the same components, clock and output times, so its fitted component's run is
+/// the original's.
+fs::path unmeasuredCopy(const fs::path& dir, const std::string& letter, const std::string& as) {
+    std::ifstream in(dir / ("t" + letter + ".toml"));
+    std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    text = text.substr(0, text.find("[measured]"));
+    const auto rename = [&](const std::string& from, const std::string& to) {
+        const std::size_t at = text.find(from);
+        if (at != std::string::npos) text.replace(at, from.size(), to);
+    };
+    rename("name = \"t" + letter + "\"", "name = \"t" + as + "\"");
+    rename("test = \"" + letter + "\"", "test = \"" + as + "\"");
+    const fs::path file = dir / ("t" + as + ".toml");
+    std::ofstream(file) << text;
+    return file;
+}
+
+}  // namespace
+
+TEST_F(CalibrationOnTests, APredictedTestIsReadAtTheFittedBeta1FromItsRunAtTheReference) {
+    // Test P is test R without its measurement: the same components at the same output times,
+    // so its fitted component's run at the reference is R's (the same identity), and its
+    // prediction at the fitted beta1 must be R's fitted model at those times, to round-off.
+    const fs::path dir = s_dir / "predict";
+    fs::create_directories(dir);
+    unmeasuredCopy(s_dir, "R", "P");
+    const std::string beta1 = "[beta1]\nmin = 1e-15\nmax = 1e-14\nreference = 1e-14\n";
+    const std::string runs = "runs = \"" + (dir / "runs").string() + "\"\n";
+    const CalibrationSpec s = onTests(s_dir, "predict = [\"tP.toml\"]\n" + runs + beta1);
+    ASSERT_EQ(s.predictions.size(), 1u);
+    EXPECT_EQ(s.predictions[0].name, "P");
+    ASSERT_EQ(s.predictions[0].measured.time.size(), 3u);  // its output times: days 1, 5, 20
+    EXPECT_EQ(s.predictions[0].measured.time.back(), 20.0 * 86400.0);
+    EXPECT_TRUE(s.predictions[0].measured.convergence.empty());
+    // Planned after the fitted tests; the same run as R's, by identity.
+    const std::vector<PlannedRun> planned = plannedRuns(s);
+    ASSERT_EQ(planned.size(), 3u);
+    EXPECT_EQ(planned[2].label, "prediction P, seed 6");
+    EXPECT_EQ(planned[2].identity, planned[1].identity);
+    EXPECT_EQ(planned[2].scene.clock.stopConvergence, 0.0) << "nothing measured to stop at";
+
+    const KeptRuns kept = s.keptRuns();
+    for (const PlannedRun& p : planned) ASSERT_TRUE(kept.run(p.scene, p.identity).completed);
+    const FixedCurves fixed = runFixedComponents(s, 1, {}, kept);
+    ASSERT_EQ(fixed.samples.size(), 3u);
+    const SeedFit f = fitSeed(s, kSeed, 1, fixed, kept);
+    ASSERT_TRUE(std::isfinite(f.beta1));
+    ASSERT_EQ(f.predictions.size(), 1u);
+    const TargetPrediction& p = f.predictions[0];
+    ASSERT_TRUE(p.completed) << p.message;
+    ASSERT_EQ(p.grain.size(), 3u);
+    const Curve& r = s.targets[1].measured;
+    ASSERT_EQ(f.targets[1].residuals.size(), 3u);
+    for (std::size_t i = 0; i < 3; ++i) {
+        EXPECT_EQ(p.time[i], r.time[i]);
+        EXPECT_NEAR(p.grain[i], r.convergence[i] + f.targets[1].residuals[i],
+                    1e-12 * std::abs(r.convergence[i]))
+            << "day " << p.time[i] / 86400.0;
+        EXPECT_GT(p.grain[i], 0.0);
+    }
+    // One seed: the mean is the seed's prediction, the spread 0; through the record that MPI
+    // ranks send, unchanged.
+    const SeedFit sent = decodeSeedFit(encodeSeedFit(f));
+    ASSERT_EQ(sent.predictions.size(), 1u);
+    EXPECT_EQ(sent.predictions[0].grain, p.grain);
+    const CalibrationResult result = summarizeCalibration(s, {sent});
+    ASSERT_EQ(result.predictionMean.size(), 1u);
+    EXPECT_EQ(result.predictionMean[0], p.grain);
+    EXPECT_EQ(result.predictionSpread[0], std::vector<double>(3, 0.0));
+    // Part-way (here: every run complete) --status reads the same values at the joint best.
+    const std::vector<ProvisionalFit> pf = provisionalFits(s, 0.5 * f.beta1);
+    ASSERT_EQ(pf.size(), 1u);
+    ASSERT_TRUE(pf[0].joint);
+    EXPECT_EQ(pf[0].joint->beta1, f.beta1);
+    ASSERT_EQ(pf[0].predictions.size(), 1u);
+    for (std::size_t i = 0; i < 3; ++i) {
+        const ProvisionalPoint& pt = pf[0].predictions[0].points.at(i);
+        EXPECT_EQ(pt.coveredBeta1, s.beta1Max);
+        ASSERT_TRUE(pt.modelAtJoint);
+        EXPECT_EQ(*pt.modelAtJoint, p.grain[i]);
+        ASSERT_TRUE(pt.modelAtAsked);
+        EXPECT_LE(*pt.modelAtAsked, *pt.modelAtJoint) << "creep: a slower beta1 converges less";
+    }
+
+    // A prediction needs a beta1-only fit, a name of its own and times to be read at.
+    const auto errorOf = [&](const std::string& extra) {
+        try {
+            onTests(s_dir, extra);
+        } catch (const ScenarioError& e) {
+            return std::string(e.what());
+        }
+        return std::string("accepted");
+    };
+    EXPECT_NE(errorOf("predict = [\"tP.toml\"]\n" + beta1 + kStrengthParameter)
+                  .find("predict: needs a calibration that fits beta1 only"),
+              std::string::npos);
+    EXPECT_NE(errorOf("predict = [\"tR.toml\"]\n" + beta1)
+                  .find("predict: test R is already fitted or predicted"),
+              std::string::npos);
+    {
+        std::ifstream in(s_dir / "tP.toml");
+        std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+        const std::string from = "times = [";
+        ASSERT_NE(text.find(from), std::string::npos);
+        text = text.substr(0, text.find(from)) + "times = []\n";
+        std::ofstream(s_dir / "tQ.toml") << text;
+    }
+    EXPECT_NE(errorOf("predict = [\"tQ.toml\"]\n" + beta1).find("has no output times > 0 s"),
+              std::string::npos)
+        << errorOf("predict = [\"tQ.toml\"]\n" + beta1);
+}

@@ -110,6 +110,11 @@ struct CalibrationSpec {
     /// Calibration on grain tests: the fitted component of each, scored as grain = 2 x
     /// (half-grain + contact) against the test's measured curve. Empty: one scene.
     std::vector<CalibrationTarget> targets;
+    /// Grain tests predicted, not fitted (`predict`; a beta1-only calibration on tests): the
+    /// fitted component of each runs at beta1Reference like a target's, and its grain curve is
+    /// read at each seed's fitted beta1 by the time shift at the test's output times (held in
+    /// `measured.time`; `measured.convergence` stays empty). docs/calibration.md, "Predictions".
+    std::vector<CalibrationTarget> predictions;
     GrainComponent fittedComponent = GrainComponent::Contact;
     bool beta1Fitted = false;               ///< a [beta1] table: fitted by the time shift
     double beta1Min = 0.0, beta1Max = 0.0;  ///< m/s (both the scene's beta1 when not fitted)
@@ -156,12 +161,20 @@ struct CalibrationSpec {
                                        const std::vector<double>& values) const;
     std::string fixedComponentIdentity(std::size_t k) const;
     bool onTests() const { return !targets.empty(); }
+    /// The tests that have runs: the targets, then the predictions (index k of the component
+    /// functions above runs over both).
+    std::size_t runTargetCount() const { return targets.size() + predictions.size(); }
+    const CalibrationTarget& runTarget(std::size_t k) const {
+        return k < targets.size() ? targets.at(k) : predictions.at(k - targets.size());
+    }
+    bool isPrediction(std::size_t k) const { return k >= targets.size(); }
 };
 
 /// On tests: the curve of every target's fixed component (run once, shared by every trial and
 /// seed). Targets whose fixed component is the same scene at the same times share one run.
 struct FixedCurves {
-    std::vector<std::vector<corrosion::ConvergenceSample>> samples;  ///< per target
+    /// Per target, then per prediction (CalibrationSpec::runTarget order).
+    std::vector<std::vector<corrosion::ConvergenceSample>> samples;
     double wallSeconds = 0.0;
 };
 
@@ -226,6 +239,16 @@ struct TargetFit {
     std::vector<double> residuals;  ///< model - measured at the measured times, m
 };
 
+/// A predicted test at one seed's fitted beta1: its grain convergence at the test's output
+/// times, read from its run at beta1Reference by the time shift.
+struct TargetPrediction {
+    std::string name;
+    std::vector<double> time;   ///< s
+    std::vector<double> grain;  ///< m: 2 x (half-grain + contact)
+    bool completed = false;     ///< its run completed (else `grain` is empty)
+    std::string message;
+};
+
 struct SeedFit {
     std::uint64_t seed = 0;
     std::vector<double> values;  ///< fitted parameters, spec order
@@ -233,7 +256,8 @@ struct SeedFit {
     double objective = 0.0;
     std::string result;  ///< the optimiser's stop reason
     std::vector<Evaluation> evaluations;
-    std::vector<TargetFit> targets;  ///< one per measured curve (one on a scene)
+    std::vector<TargetFit> targets;             ///< one per measured curve (one on a scene)
+    std::vector<TargetPrediction> predictions;  ///< one per spec.predictions
 };
 
 /// Fits one seed (runs are sequential; `threads` engine threads each, 0 = the scene's).
@@ -322,6 +346,10 @@ struct ProvisionalFit {
     /// Why nothing can be scored for this seed yet (a fixed component that has not completed,
     /// a trial that failed), or empty.
     std::string unavailable;
+    /// One per spec.predictions: `points` at the test's output times (measured 0), each with
+    /// the beta1 its run covers there and the grain at the joint best and the asked beta1
+    /// where covered.
+    std::vector<ProvisionalTarget> predictions;
 };
 
 /// One provisional fit per seed from the runs in spec's store, running nothing; with
@@ -339,6 +367,9 @@ inline constexpr double kFailedRunObjective = 10.0;
 /// The estimate over seeds.
 struct CalibrationResult {
     std::vector<SeedFit> fits;  ///< in spec.seeds order
+    /// Per spec.predictions, per output time: mean and sample standard deviation over the seeds
+    /// whose prediction run completed (m; spread 0 with one seed, NaN with none).
+    std::vector<std::vector<double>> predictionMean, predictionSpread;
     /// Per parameter (spec order), then beta1 last when fitted: mean and sample standard
     /// deviation over seeds (0 with one seed), in log10 for log-scale parameters and beta1.
     std::vector<std::string> names;
