@@ -983,6 +983,9 @@ std::vector<ProvisionalFit> provisionalFits(const CalibrationSpec& spec,
     std::string fixedMissing;
     for (std::size_t k = 0; k < fixed.size() && spec.onTests(); ++k) {
         const std::optional<KeptRun> f = kept.find(spec.fixedComponentIdentity(k));
+        // A prediction's fixed component not yet run leaves that prediction empty (fixed[k]
+        // stays empty), not the fit.
+        if ((!f || !f->completed) && spec.isPrediction(k)) continue;
         if (!f || !f->completed) {
             fixedMissing =
                 std::string("the fixed ") +
@@ -1100,7 +1103,7 @@ std::vector<ProvisionalFit> provisionalFits(const CalibrationSpec& spec,
                 pt.coveredBeta1 =
                     finished ? spec.beta1Max
                              : std::min(spec.beta1Max, spec.beta1Reference * t.reachedTime / time);
-                if (pf.unavailable.empty() && !run.empty()) {
+                if (pf.unavailable.empty() && !run.empty() && !fixed[k].empty()) {
                     const auto at = [&](double beta1) -> std::optional<double> {
                         if (!(beta1 <= pt.coveredBeta1)) return std::nullopt;
                         return grainAt(run, fixed[k], time, beta1 / spec.beta1Reference);
