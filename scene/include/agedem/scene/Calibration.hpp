@@ -55,6 +55,8 @@
 ///     min = 3e-15                            # value for every test, by the time shift of one
 ///     max = 1e-12                            # run per test at `reference` (then no `set` of
 ///     reference = 1e-12                      # corrosion.beta1); absent: each scene's own
+///     predict = ["../../testA.toml"]         # beta1 only: tests read at the fitted beta1
+///                                            # (docs/calibration.md, "Predictions")
 
 #include <agedem/corrosion/Clock.hpp>
 #include <agedem/scene/GrainTest.hpp>
