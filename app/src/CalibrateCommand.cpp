@@ -230,10 +230,14 @@ void printProvisionalFit(const scene::ProvisionalFit& f, const scene::Calibratio
     }
     // The predicted tests, read where their runs already reach.
     for (const scene::ProvisionalTarget& t : f.predictions) {
-        std::cout << "  prediction of test " << t.name << ": "
-                  << (t.reachedTime > 0.0 ? "run at day " + std::to_string(t.reachedTime / 86400.0)
-                                          : std::string("no sample yet"))
-                  << "\n";
+        std::ostringstream head;
+        head << "  prediction of test " << t.name << ": ";
+        if (t.reachedTime > 0.0)
+            head << "run at day " << t.reachedTime / 86400.0 << " of its clock";
+        else
+            head << "no sample yet";
+        std::cout << head.str() << "\n";
+        if (t.reachedTime <= 0.0) continue;
         for (const scene::ProvisionalPoint& p : t.points) {
             std::ostringstream pl;
             pl << "    day " << p.time / 86400.0 << ": ";
