@@ -1122,7 +1122,7 @@ std::vector<ProvisionalFit> provisionalFits(const CalibrationSpec& spec,
 }
 
 FixedCurves runFixedComponents(const CalibrationSpec& spec, int threads, const fs::path& outDir,
-                               const KeptRuns& kept) {
+                               const KeptRuns& kept, const RunHooks& hooks) {
     FixedCurves out;
     if (!spec.onTests()) return out;
     const auto t0 = std::chrono::steady_clock::now();
@@ -1154,14 +1154,22 @@ FixedCurves runFixedComponents(const CalibrationSpec& spec, int threads, const f
         } else {
             logger()->info("calibrate: the fixed {} of test {} ({}), run once", what,
                            spec.runTarget(k).name, scene.file.string());
-            RunResult run = runScene(scene);
-            if (!outDir.empty() && run.clock.completed)
-                writeRunOutputs(scene, run, outDir / ("fixed-" + spec.runTarget(k).name));
-            curve.completed = run.clock.completed;
-            curve.message = run.clock.message;
-            curve.samples = std::move(run.clock.samples);
-            curve.wallSeconds = run.clock.wallSeconds;
-            kept.keep(identity, curve);
+            const fs::path outputs =
+                outDir.empty() ? fs::path{} : outDir / ("fixed-" + spec.runTarget(k).name);
+            if (kept.enabled()) {
+                // Through the store like a trial: it checkpoints, and a killed one resumes.
+                curve = kept.run(scene, identity, hooks, [&](const RunResult& run) {
+                    if (!outputs.empty() && run.clock.completed)
+                        writeRunOutputs(scene, run, outputs);
+                });
+            } else {
+                RunResult run = runScene(scene);
+                if (!outputs.empty() && run.clock.completed) writeRunOutputs(scene, run, outputs);
+                curve.completed = run.clock.completed;
+                curve.message = run.clock.message;
+                curve.samples = std::move(run.clock.samples);
+                curve.wallSeconds = run.clock.wallSeconds;
+            }
         }
         if (!curve.completed)
             throw ScenarioError(spec.file.string() + ": tests: the fixed component " +

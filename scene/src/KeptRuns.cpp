@@ -132,8 +132,8 @@ void KeptRuns::keep(const std::string& identity, const KeptRun& run) const {
     removeCheckpoint(dir);
 }
 
-KeptRun KeptRuns::run(const ScenarioSpec& spec, const std::string& identity,
-                      const RunHooks& hooks) const {
+KeptRun KeptRuns::run(const ScenarioSpec& spec, const std::string& identity, const RunHooks& hooks,
+                      const std::function<void(const RunResult&)>& ran) const {
     if (std::optional<KeptRun> kept = find(identity)) return *kept;
     const auto t0 = std::chrono::steady_clock::now();
     KeptRun out;
@@ -150,6 +150,7 @@ KeptRun KeptRuns::run(const ScenarioSpec& spec, const std::string& identity,
             result = runOrResumeScene(s, hooks, resumed);
             if (resumed) out.source = KeptRun::Source::Resumed;
         }
+        if (ran) ran(result);
         clockWall = result.clock.wallSeconds;
         out.completed = result.clock.completed;
         out.message = result.clock.message;

@@ -513,3 +513,39 @@ TEST_F(CalibrationOnTests, APredictedTestIsReadAtTheFittedBeta1FromItsRunAtTheRe
               std::string::npos)
         << errorOf("predict = [\"tQ.toml\"]\n" + beta1);
 }
+
+TEST_F(CalibrationOnTests, AFixedComponentKilledPartWayResumesFromItsCheckpoint) {
+    // The half-grain of a paper calibration runs for tens of minutes before any trial: it goes
+    // through the store like a trial, so a kill costs at most one checkpoint interval, and the
+    // resumed run is the uninterrupted one (docs/checkpoints.md).
+    const fs::path dir = s_dir / "fixed-resume";
+    fs::remove_all(dir);
+    const std::string beta1 = "[beta1]\nmin = 1e-15\nmax = 1e-14\nreference = 1e-14\n";
+    const CalibrationSpec s = onTests(
+        s_dir, "runs = \"" + (dir / "runs").string() + "\"\ncheckpoint_interval = 1e-9\n" + beta1);
+    const KeptRuns kept = s.keptRuns();
+    const std::string identity = s.fixedComponentIdentity(0);
+    RunHooks kill;
+    int checkpoints = 0;
+    kill.checkpointWritten = [&](const fs::path&) {
+        if (++checkpoints == 3) throw std::runtime_error("killed");
+    };
+    EXPECT_THROW(runFixedComponents(s, 1, dir / "out", kept, kill), std::runtime_error);
+    const KeptRunStatus killed = kept.status(identity);
+    ASSERT_EQ(killed.state, KeptRunStatus::State::InProgress);
+    ASSERT_TRUE(killed.checkpoint);
+    EXPECT_GT(killed.checkpoint->time, 0.0) << "killed after its clock started";
+    EXPECT_FALSE(fs::exists(dir / "out" / "fixed-B")) << "no outputs of a run that did not end";
+
+    const FixedCurves resumed = runFixedComponents(s, 1, dir / "out", kept);
+    EXPECT_EQ(kept.status(identity).state, KeptRunStatus::State::Completed);
+    EXPECT_TRUE(fs::exists(dir / "out" / "fixed-B" / "convergence.csv"))
+        << "the outputs of the run that completed here";
+    const FixedCurves fresh = runFixedComponents(s, 1, {});  // no store: one uninterrupted run
+    ASSERT_EQ(resumed.samples.size(), fresh.samples.size());
+    ASSERT_EQ(resumed.samples[0].size(), fresh.samples[0].size());
+    for (std::size_t i = 0; i < fresh.samples[0].size(); ++i) {
+        EXPECT_EQ(resumed.samples[0][i].time, fresh.samples[0][i].time) << i;
+        EXPECT_EQ(resumed.samples[0][i].convergence, fresh.samples[0][i].convergence) << i;
+    }
+}

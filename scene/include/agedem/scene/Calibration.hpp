@@ -185,10 +185,11 @@ struct FixedCurves {
 /// outDir/fixed-NAME. Throws ScenarioError when one does not complete (nothing to score against).
 /// One-scene calibrations get an empty result.
 /// A component found in `kept` is not run again (its outputs are then not rewritten); one that
-/// runs is kept.
+/// runs is kept, and with an enabled store it checkpoints there like a trial and a killed one
+/// resumes (hooks reach the run).
 FixedCurves runFixedComponents(const CalibrationSpec& spec, int threads,
                                const std::filesystem::path& outDir,
-                               const KeptRuns& kept = KeptRuns{});
+                               const KeptRuns& kept = KeptRuns{}, const RunHooks& hooks = {});
 
 /// Parses and validates the file, including a trial scene at the bounds and starts of every
 /// parameter (so a bad key fails before any run). Throws ScenarioError "FILE: KEY: message".

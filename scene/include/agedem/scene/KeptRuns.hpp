@@ -14,6 +14,7 @@
 #include <agedem/scene/ScenarioSpec.hpp>
 
 #include <filesystem>
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -63,8 +64,10 @@ class KeptRuns {
     /// result is kept before it is returned. hooks reach the run (tests interrupt it with
     /// checkpointWritten). A checkpoint that cannot be read is not trusted: the run starts
     /// again (runOrResumeScene). A run that throws its own error is kept as not completed.
-    KeptRun run(const ScenarioSpec& spec, const std::string& identity,
-                const RunHooks& hooks = {}) const;
+    /// `ran`, when given, receives the whole result of a run that ran or resumed here (not of
+    /// one read from the store), before it is kept: its outputs can be written from it.
+    KeptRun run(const ScenarioSpec& spec, const std::string& identity, const RunHooks& hooks = {},
+                const std::function<void(const RunResult&)>& ran = {}) const;
 
     /// The kept result of identity, if any (a record of another identity under the same key,
     /// or one that does not parse, is not found).
