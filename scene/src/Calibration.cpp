@@ -22,6 +22,8 @@
 #include <limits>
 #include <set>
 #include <sstream>
+#include <tuple>
+#include <utility>
 
 namespace agedem::scene {
 
@@ -1183,6 +1185,20 @@ FixedCurves runFixedComponents(const CalibrationSpec& spec, int threads, const f
     return out;
 }
 
+namespace {
+
+/// Mean (NaN of none) and sample standard deviation (0 of fewer than two) over the seeds.
+std::pair<double, double> meanAndSpread(const std::vector<double>& v) {
+    if (v.empty()) return {std::numeric_limits<double>::quiet_NaN(), 0.0};
+    double mean = 0.0, ss = 0.0;
+    for (double x : v) mean += x;
+    mean /= static_cast<double>(v.size());
+    for (double x : v) ss += (x - mean) * (x - mean);
+    return {mean, v.size() > 1 ? std::sqrt(ss / static_cast<double>(v.size() - 1)) : 0.0};
+}
+
+}  // namespace
+
 CalibrationResult summarizeCalibration(const CalibrationSpec& spec, std::vector<SeedFit> fits) {
     CalibrationResult out;
     // In spec.seeds order, whatever order the ranks returned them in.
@@ -1204,14 +1220,9 @@ CalibrationResult summarizeCalibration(const CalibrationSpec& spec, std::vector<
             const double x = k < spec.parameters.size() ? f.values[k] : f.beta1;
             v.push_back(out.log10[k] ? std::log10(x) : x);
         }
-        double mean = 0.0, ss = 0.0;
-        for (double x : v) mean += x;
-        mean = v.empty() ? std::numeric_limits<double>::quiet_NaN()
-                         : mean / static_cast<double>(v.size());
-        for (double x : v) ss += (x - mean) * (x - mean);
+        const auto [mean, spread] = meanAndSpread(v);
         out.mean.push_back(mean);
-        out.spread.push_back(v.size() > 1 ? std::sqrt(ss / static_cast<double>(v.size() - 1))
-                                          : 0.0);
+        out.spread.push_back(spread);
     }
     for (std::size_t k = 0; k < spec.predictions.size(); ++k) {
         const std::size_t times = spec.predictions[k].measured.time.size();
@@ -1222,15 +1233,7 @@ CalibrationResult summarizeCalibration(const CalibrationSpec& spec, std::vector<
                 if (k < f.predictions.size() && f.predictions[k].completed &&
                     i < f.predictions[k].grain.size())
                     v.push_back(f.predictions[k].grain[i]);
-            double m = 0.0, ss = 0.0;
-            for (double x : v) m += x;
-            m = v.empty() ? std::numeric_limits<double>::quiet_NaN()
-                          : m / static_cast<double>(v.size());
-            for (double x : v) ss += (x - m) * (x - m);
-            mean[i] = m;
-            spread[i] = v.empty()      ? std::numeric_limits<double>::quiet_NaN()
-                        : v.size() > 1 ? std::sqrt(ss / static_cast<double>(v.size() - 1))
-                                       : 0.0;
+            std::tie(mean[i], spread[i]) = meanAndSpread(v);
         }
         out.predictionMean.push_back(std::move(mean));
         out.predictionSpread.push_back(std::move(spread));

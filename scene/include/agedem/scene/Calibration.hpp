@@ -371,7 +371,7 @@ inline constexpr double kFailedRunObjective = 10.0;
 struct CalibrationResult {
     std::vector<SeedFit> fits;  ///< in spec.seeds order
     /// Per spec.predictions, per output time: mean and sample standard deviation over the seeds
-    /// whose prediction run completed (m; spread 0 with one seed, NaN with none).
+    /// whose prediction run completed (m; spread 0 with one seed; mean NaN with none).
     std::vector<std::vector<double>> predictionMean, predictionSpread;
     /// Per parameter (spec order), then beta1 last when fitted: mean and sample standard
     /// deviation over seeds (0 with one seed), in log10 for log-scale parameters and beta1.
