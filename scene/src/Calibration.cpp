@@ -341,12 +341,17 @@ CalibrationSpec parseCalibrationText(const std::string& text, const fs::path& fi
         s.fittedComponent =
             component == "contact" ? GrainComponent::Contact : GrainComponent::HalfGrain;
         std::set<std::string> names;
-        for (const auto& e : *tests) {
+        // One entry of `tests` or `predict`: the grain test, named by its letter.
+        const auto readTest = [&](const toml::node& e, const char* key) {
             const auto path = e.value<std::string>();
-            if (!path) top.fail("tests", "must be an array of grain-test file paths");
+            if (!path) top.fail(key, "must be an array of grain-test file paths");
             CalibrationTarget t;
             t.test = parseGrainTestFile(detail::besideFile(file, *path));
             t.name = t.test.test.empty() ? t.test.name : t.test.test;
+            return t;
+        };
+        for (const auto& e : *tests) {
+            CalibrationTarget t = readTest(e, "tests");
             if (t.test.measured.empty())
                 top.fail("tests", t.test.file.string() +
                                       " has no [measured] table: nothing to score the fit on");
@@ -361,11 +366,7 @@ CalibrationSpec parseCalibrationText(const std::string& text, const fs::path& fi
         baseSpec = s.targets[0].test.component(s.fittedComponent);
         if (const toml::array* predict = top.array("predict")) {
             for (const auto& e : *predict) {
-                const auto path = e.value<std::string>();
-                if (!path) top.fail("predict", "must be an array of grain-test file paths");
-                CalibrationTarget t;
-                t.test = parseGrainTestFile(detail::besideFile(file, *path));
-                t.name = t.test.test.empty() ? t.test.name : t.test.test;
+                CalibrationTarget t = readTest(e, "predict");
                 if (!names.insert(t.name).second)
                     top.fail("predict", "test " + t.name + " is already fitted or predicted");
                 // The prediction is read at the test's exact output times (the paper's days).
