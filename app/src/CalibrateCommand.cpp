@@ -186,6 +186,16 @@ std::string provisionalBest(const scene::Beta1Fit& fit, bool atEdge) {
     return os.str();
 }
 
+/// " (fitted component there: contact points 588 -> 703, 2313 failures)": the fitted
+/// component where a point is read at the joint best (the paper's Fig. 11 counts).
+std::string contactState(const scene::ProvisionalTarget& t, const scene::ProvisionalPoint& p) {
+    if (!t.contactsAtStart || !p.contactsAtJoint || !p.failuresAtJoint) return "";
+    std::ostringstream os;
+    os << " (fitted component there: contact points " << *t.contactsAtStart << " -> "
+       << *p.contactsAtJoint << ", " << *p.failuresAtJoint << " failures)";
+    return os.str();
+}
+
 /// What the runs so far already say (docs/calibration.md, "Provisional fits").
 void printProvisionalFit(const scene::ProvisionalFit& f, const scene::CalibrationSpec& spec,
                          std::optional<double> asked) {
@@ -220,7 +230,8 @@ void printProvisionalFit(const scene::ProvisionalFit& f, const scene::Calibratio
                 pl << "; closest at " << *p.closestBeta1 << " m/s, model - measured "
                    << p.missAtClosest * 1e9 << " nm";
             if (p.modelAtJoint)
-                pl << "; model at the joint best " << *p.modelAtJoint * 1e9 << " nm";
+                pl << "; model at the joint best " << *p.modelAtJoint * 1e9 << " nm"
+                   << contactState(t, p);
             if (p.modelAtAsked)
                 pl << "; model at " << *asked << " m/s " << *p.modelAtAsked * 1e9 << " nm";
             else if (asked)
@@ -246,7 +257,8 @@ void printProvisionalFit(const scene::ProvisionalFit& f, const scene::Calibratio
             else
                 pl << "beta1 up to " << p.coveredBeta1 << " m/s covered";
             if (p.modelAtJoint)
-                pl << "; grain at the joint best " << *p.modelAtJoint * 1e9 << " nm";
+                pl << "; grain at the joint best " << *p.modelAtJoint * 1e9 << " nm"
+                   << contactState(t, p);
             else if (f.joint)
                 pl << "; the joint best not yet covered";
             if (p.modelAtAsked)

@@ -964,6 +964,29 @@ std::vector<CalibrationRunStatus> calibrationStatus(const CalibrationSpec& spec)
     return out;
 }
 
+namespace {
+
+/// The last sample of a run at or before run time u (the first when u precedes it).
+const corrosion::ConvergenceSample& sampleAtOrBefore(
+    const std::vector<corrosion::ConvergenceSample>& run, double u) {
+    auto it = std::upper_bound(
+        run.begin(), run.end(), u,
+        [](double x, const corrosion::ConvergenceSample& smp) { return x < smp.time; });
+    return it == run.begin() ? run.front() : *(it - 1);
+}
+
+/// The fitted component's contact points and failures where point pt is read at beta1.
+void recordStateAt(ProvisionalPoint& pt, const std::vector<corrosion::ConvergenceSample>& run,
+                   double beta1, double beta1Reference) {
+    if (run.empty()) return;
+    const corrosion::ConvergenceSample& smp =
+        sampleAtOrBefore(run, pt.time * (beta1 / beta1Reference));
+    pt.contactsAtJoint = smp.platenContacts;
+    pt.failuresAtJoint = smp.failures;
+}
+
+}  // namespace
+
 std::vector<ProvisionalFit> provisionalFits(const CalibrationSpec& spec,
                                             std::optional<double> askedBeta1) {
     if (askedBeta1 && !(*askedBeta1 >= spec.beta1Min && *askedBeta1 <= spec.beta1Max))
@@ -1031,7 +1054,10 @@ std::vector<ProvisionalFit> provisionalFits(const CalibrationSpec& spec,
             } else if (st.state == KeptRunStatus::State::InProgress) {
                 runs[k] = st.checkpoint->samples;
             }
-            if (!runs[k].empty()) t.reachedTime = runs[k].back().time;
+            if (!runs[k].empty()) {
+                t.reachedTime = runs[k].back().time;
+                t.contactsAtStart = runs[k].front().platenContacts;
+            }
             // A measured time t maps to t beta1 / beta1Reference on the run's clock
             // (docs/calibration.md, "The time-scale identity"); a completed run (or one stopped
             // past the fit's reach) scores every beta1 as the final fit will.
@@ -1082,8 +1108,10 @@ std::vector<ProvisionalFit> provisionalFits(const CalibrationSpec& spec,
                 minimiseOverBeta1Range(joint, spec.beta1Min, pf.coveredBeta1, spec.beta1Reference);
             pf.jointAtCoverageEdge = atCoverageEdge(*pf.joint, pf.coveredBeta1, spec);
             for (std::size_t k = 0; k < n; ++k)
-                for (ProvisionalPoint& pt : pf.targets[k].points)
+                for (ProvisionalPoint& pt : pf.targets[k].points) {
                     pt.modelAtJoint = modelAt(k, pt.time, pf.joint->beta1 / spec.beta1Reference);
+                    recordStateAt(pt, runs[k], pf.joint->beta1, spec.beta1Reference);
+                }
         }
         // The predicted tests: their runs so far, read at the joint best and the asked beta1
         // wherever they already reach (the same time shift; nothing is scored).
@@ -1099,7 +1127,10 @@ std::vector<ProvisionalFit> provisionalFits(const CalibrationSpec& spec,
             } else if (st.state == KeptRunStatus::State::InProgress) {
                 run = st.checkpoint->samples;
             }
-            if (!run.empty()) t.reachedTime = run.back().time;
+            if (!run.empty()) {
+                t.reachedTime = run.back().time;
+                t.contactsAtStart = run.front().platenContacts;
+            }
             for (double time : spec.runTarget(k).measured.time) {
                 ProvisionalPoint pt;
                 pt.time = time;
@@ -1112,6 +1143,8 @@ std::vector<ProvisionalFit> provisionalFits(const CalibrationSpec& spec,
                         return grainAt(run, fixed[k], time, beta1 / spec.beta1Reference);
                     };
                     if (pf.joint) pt.modelAtJoint = at(pf.joint->beta1);
+                    if (pt.modelAtJoint)
+                        recordStateAt(pt, run, pf.joint->beta1, spec.beta1Reference);
                     if (askedBeta1) pt.modelAtAsked = at(*askedBeta1);
                 }
                 t.points.push_back(pt);

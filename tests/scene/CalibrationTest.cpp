@@ -304,7 +304,18 @@ TEST(Calibration, AProvisionalFitScoresTheBeta1RangeThatARunPartWayAlreadyCovers
         EXPECT_EQ(*pt.modelAtJoint,
                   interpolateCurve(whole.samples, pt.time * (f.beta1 / s.beta1Reference)));
         EXPECT_FALSE(pt.modelAtAsked) << "no beta1 asked";
+        // The run's state there: the last sample at or before the reading time.
+        const double u = pt.time * (f.beta1 / s.beta1Reference);
+        const agedem::corrosion::ConvergenceSample* before = &whole.samples.front();
+        for (const agedem::corrosion::ConvergenceSample& smp : whole.samples)
+            if (smp.time <= u) before = &smp;
+        ASSERT_TRUE(pt.contactsAtJoint && pt.failuresAtJoint) << pt.time;
+        EXPECT_EQ(*pt.contactsAtJoint, before->platenContacts) << pt.time;
+        EXPECT_EQ(*pt.failuresAtJoint, before->failures) << pt.time;
     }
+    ASSERT_TRUE(done[0].targets[0].contactsAtStart);
+    EXPECT_EQ(*done[0].targets[0].contactsAtStart, whole.samples.front().platenContacts);
+    EXPECT_GT(*done[0].targets[0].points.back().failuresAtJoint, 0u) << "a run that corrodes";
     // Read at an asked beta1: where the run part-way covered it, the same value as the completed
     // run gives (its first samples are the whole run's); beyond its reach, nothing.
     const std::vector<ProvisionalFit> readDone = provisionalFits(s, asked);

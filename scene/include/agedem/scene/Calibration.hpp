@@ -314,6 +314,10 @@ struct ProvisionalPoint {
     std::optional<double> modelAtJoint;
     /// m: the model at the beta1 asked of provisionalFits, when this point's run covers it.
     std::optional<double> modelAtAsked;
+    /// The fitted component's state where modelAtJoint reads it (the last output sample at or
+    /// before that time of its run): contact points on the platen (the paper's Fig. 11) and
+    /// bonds broken since t = 0.
+    std::optional<std::size_t> contactsAtJoint, failuresAtJoint;
 };
 
 /// One measured curve in a provisional fit.
@@ -322,6 +326,8 @@ struct ProvisionalTarget {
     /// s on the fit run's clock: the last output sample of its run so far (its end time once
     /// completed; 0 when it has not started).
     double reachedTime = 0.0;
+    /// Contact points on the platen at the t = 0 equilibrium of the fitted component's run.
+    std::optional<std::size_t> contactsAtStart;
     /// m/s: every measured time of this curve maps onto the run's samples so far for beta1 up
     /// to this (beta1Max once the run has completed; 0 before its first sample).
     double coveredBeta1 = 0.0;
