@@ -186,13 +186,25 @@ std::string provisionalBest(const scene::Beta1Fit& fit, bool atEdge) {
     return os.str();
 }
 
-/// " (fitted component there: contact points 588 -> 703, 2313 failures)": the fitted
-/// component where a point is read at the joint best (the paper's Fig. 11 counts).
-std::string contactState(const scene::ProvisionalTarget& t, const scene::ProvisionalPoint& p) {
-    if (!t.contactsAtStart || !p.contactsAtJoint || !p.failuresAtJoint) return "";
+/// A point read at the joint best (with the fitted component's contact points, from the start,
+/// and failures there: the paper's Fig. 11 counts) and at the asked beta1. `what` names the
+/// value ("model", "grain").
+std::string readings(const scene::ProvisionalTarget& t, const scene::ProvisionalPoint& p,
+                     const scene::ProvisionalFit& f, std::optional<double> asked,
+                     const char* what) {
     std::ostringstream os;
-    os << " (fitted component there: contact points " << *t.contactsAtStart << " -> "
-       << *p.contactsAtJoint << ", " << *p.failuresAtJoint << " failures)";
+    if (p.modelAtJoint) {
+        os << "; " << what << " at the joint best " << *p.modelAtJoint * 1e9 << " nm";
+        if (t.contactsAtStart && p.contactsAtJoint && p.failuresAtJoint)
+            os << " (fitted component there: contact points " << *t.contactsAtStart << " -> "
+               << *p.contactsAtJoint << ", " << *p.failuresAtJoint << " failures)";
+    } else if (f.joint) {
+        os << "; the joint best not yet covered";
+    }
+    if (p.modelAtAsked)
+        os << "; " << what << " at " << *asked << " m/s " << *p.modelAtAsked * 1e9 << " nm";
+    else if (asked)
+        os << "; " << *asked << " m/s not yet covered";
     return os.str();
 }
 
@@ -229,13 +241,7 @@ void printProvisionalFit(const scene::ProvisionalFit& f, const scene::Calibratio
             if (p.closestBeta1)
                 pl << "; closest at " << *p.closestBeta1 << " m/s, model - measured "
                    << p.missAtClosest * 1e9 << " nm";
-            if (p.modelAtJoint)
-                pl << "; model at the joint best " << *p.modelAtJoint * 1e9 << " nm"
-                   << contactState(t, p);
-            if (p.modelAtAsked)
-                pl << "; model at " << *asked << " m/s " << *p.modelAtAsked * 1e9 << " nm";
-            else if (asked)
-                pl << "; " << *asked << " m/s not yet covered";
+            pl << readings(t, p, f, asked, "model");
             std::cout << pl.str() << "\n";
         }
     }
@@ -256,15 +262,7 @@ void printProvisionalFit(const scene::ProvisionalFit& f, const scene::Calibratio
                 pl << "every beta1 covered";
             else
                 pl << "beta1 up to " << p.coveredBeta1 << " m/s covered";
-            if (p.modelAtJoint)
-                pl << "; grain at the joint best " << *p.modelAtJoint * 1e9 << " nm"
-                   << contactState(t, p);
-            else if (f.joint)
-                pl << "; the joint best not yet covered";
-            if (p.modelAtAsked)
-                pl << "; at " << *asked << " m/s " << *p.modelAtAsked * 1e9 << " nm";
-            else if (asked)
-                pl << "; " << *asked << " m/s not yet covered";
+            pl << readings(t, p, f, asked, "grain");
             std::cout << pl.str() << "\n";
         }
     }

@@ -985,6 +985,49 @@ void recordStateAt(ProvisionalPoint& pt, const std::vector<corrosion::Convergenc
     pt.failuresAtJoint = smp.failures;
 }
 
+/// A run's samples so far, from where it stands in the store: a completed run's, or an
+/// interrupted one's up to its last checkpoint (none for a failed run or one not started).
+struct RunSoFar {
+    std::vector<corrosion::ConvergenceSample> samples;
+    bool finished = false, failed = false;
+    std::string message;  ///< why a failed run did not complete
+};
+
+RunSoFar runSoFar(const KeptRunStatus& st) {
+    RunSoFar r;
+    if (st.state == KeptRunStatus::State::Completed) {
+        r.samples = st.kept->samples;
+        r.finished = true;
+    } else if (st.state == KeptRunStatus::State::Failed) {
+        r.failed = true;
+        r.message = st.kept->message;
+    } else if (st.state == KeptRunStatus::State::InProgress) {
+        r.samples = st.checkpoint->samples;
+    }
+    return r;
+}
+
+/// The beta1 up to which a measured time maps onto the run so far: t beta1 / beta1Reference on
+/// the run's clock (docs/calibration.md, "The time-scale identity"); a completed run (or one
+/// stopped past the fit's reach) covers every beta1 as the final fit will.
+double coveredAt(const CalibrationSpec& spec, const RunSoFar& run, double measuredTime) {
+    if (run.failed) return 0.0;
+    if (run.finished) return spec.beta1Max;
+    if (run.samples.empty()) return 0.0;
+    return std::min(spec.beta1Max, spec.beta1Reference * run.samples.back().time / measuredTime);
+}
+
+/// A provisional curve's run so far: where it has reached and its contact points at t = 0.
+ProvisionalTarget describedTarget(const std::string& name, const RunSoFar& run) {
+    ProvisionalTarget t;
+    t.name = name;
+    if (!run.samples.empty()) {
+        t.reachedTime = run.samples.back().time;
+        t.contactsAtStart = run.samples.front().platenContacts;
+    }
+    return t;
+}
+
 }  // namespace
 
 std::vector<ProvisionalFit> provisionalFits(const CalibrationSpec& spec,
@@ -1035,38 +1078,19 @@ std::vector<ProvisionalFit> provisionalFits(const CalibrationSpec& spec,
             return grainAt(runs[k], fixed[k], t, timeScale);
         };
         for (std::size_t k = 0; k < n; ++k) {
-            ProvisionalTarget t;
-            t.name = spec.onTests() ? spec.targets[k].name : "scene";
             const Curve& measured = spec.onTests() ? spec.targets[k].measured : spec.measured;
             const double lastMeasured =
                 *std::max_element(measured.time.begin(), measured.time.end());
-            const KeptRunStatus st =
-                kept.status(spec.onTests() ? spec.trialComponentIdentity(k, seed, {})
-                                           : spec.trialSceneIdentity(seed, {}));
-            bool finished = false;
-            if (st.state == KeptRunStatus::State::Completed) {
-                runs[k] = st.kept->samples;
-                finished = true;
-            } else if (st.state == KeptRunStatus::State::Failed) {
-                if (pf.unavailable.empty())
-                    pf.unavailable = (spec.onTests() ? "test " + t.name + ": " : std::string()) +
-                                     "its run did not complete (" + st.kept->message + ")";
-            } else if (st.state == KeptRunStatus::State::InProgress) {
-                runs[k] = st.checkpoint->samples;
-            }
-            if (!runs[k].empty()) {
-                t.reachedTime = runs[k].back().time;
-                t.contactsAtStart = runs[k].front().platenContacts;
-            }
-            // A measured time t maps to t beta1 / beta1Reference on the run's clock
-            // (docs/calibration.md, "The time-scale identity"); a completed run (or one stopped
-            // past the fit's reach) scores every beta1 as the final fit will.
-            const auto coveredAt = [&](double measuredTime) {
-                if (st.state == KeptRunStatus::State::Failed) return 0.0;
-                if (finished) return spec.beta1Max;
-                return std::min(spec.beta1Max, spec.beta1Reference * t.reachedTime / measuredTime);
-            };
-            t.coveredBeta1 = coveredAt(lastMeasured);
+            const RunSoFar run =
+                runSoFar(kept.status(spec.onTests() ? spec.trialComponentIdentity(k, seed, {})
+                                                    : spec.trialSceneIdentity(seed, {})));
+            ProvisionalTarget t =
+                describedTarget(spec.onTests() ? spec.targets[k].name : "scene", run);
+            if (run.failed && pf.unavailable.empty())
+                pf.unavailable = (spec.onTests() ? "test " + t.name + ": " : std::string()) +
+                                 "its run did not complete (" + run.message + ")";
+            runs[k] = run.samples;
+            t.coveredBeta1 = coveredAt(spec, run, lastMeasured);
             pf.coveredBeta1 = std::min(pf.coveredBeta1, t.coveredBeta1);
             if (pf.unavailable.empty() && t.coveredBeta1 >= spec.beta1Min) {
                 const auto alone = [&](double timeScale) {
@@ -1082,7 +1106,7 @@ std::vector<ProvisionalFit> provisionalFits(const CalibrationSpec& spec,
                 ProvisionalPoint pt;
                 pt.time = measured.time[i];
                 pt.measured = measured.convergence[i];
-                pt.coveredBeta1 = coveredAt(measured.time[i]);
+                pt.coveredBeta1 = coveredAt(spec, run, measured.time[i]);
                 if (pf.unavailable.empty() && pt.coveredBeta1 >= spec.beta1Min) {
                     const auto miss = [&](double timeScale) {
                         return modelAt(k, measured.time[i], timeScale) - measured.convergence[i];
@@ -1116,35 +1140,20 @@ std::vector<ProvisionalFit> provisionalFits(const CalibrationSpec& spec,
         // The predicted tests: their runs so far, read at the joint best and the asked beta1
         // wherever they already reach (the same time shift; nothing is scored).
         for (std::size_t k = n; k < fixed.size(); ++k) {
-            ProvisionalTarget t;
-            t.name = spec.runTarget(k).name;
-            const KeptRunStatus st = kept.status(spec.trialComponentIdentity(k, seed, {}));
-            std::vector<corrosion::ConvergenceSample> run;
-            bool finished = false;
-            if (st.state == KeptRunStatus::State::Completed) {
-                run = st.kept->samples;
-                finished = true;
-            } else if (st.state == KeptRunStatus::State::InProgress) {
-                run = st.checkpoint->samples;
-            }
-            if (!run.empty()) {
-                t.reachedTime = run.back().time;
-                t.contactsAtStart = run.front().platenContacts;
-            }
+            const RunSoFar run = runSoFar(kept.status(spec.trialComponentIdentity(k, seed, {})));
+            ProvisionalTarget t = describedTarget(spec.runTarget(k).name, run);
             for (double time : spec.runTarget(k).measured.time) {
                 ProvisionalPoint pt;
                 pt.time = time;
-                pt.coveredBeta1 =
-                    finished ? spec.beta1Max
-                             : std::min(spec.beta1Max, spec.beta1Reference * t.reachedTime / time);
-                if (pf.unavailable.empty() && !run.empty() && !fixed[k].empty()) {
+                pt.coveredBeta1 = coveredAt(spec, run, time);
+                if (pf.unavailable.empty() && !run.samples.empty() && !fixed[k].empty()) {
                     const auto at = [&](double beta1) -> std::optional<double> {
                         if (!(beta1 <= pt.coveredBeta1)) return std::nullopt;
-                        return grainAt(run, fixed[k], time, beta1 / spec.beta1Reference);
+                        return grainAt(run.samples, fixed[k], time, beta1 / spec.beta1Reference);
                     };
                     if (pf.joint) pt.modelAtJoint = at(pf.joint->beta1);
                     if (pt.modelAtJoint)
-                        recordStateAt(pt, run, pf.joint->beta1, spec.beta1Reference);
+                        recordStateAt(pt, run.samples, pf.joint->beta1, spec.beta1Reference);
                     if (askedBeta1) pt.modelAtAsked = at(*askedBeta1);
                 }
                 t.points.push_back(pt);

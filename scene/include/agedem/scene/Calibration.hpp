@@ -355,7 +355,7 @@ struct ProvisionalFit {
     /// Why nothing can be scored for this seed yet (a fixed component that has not completed,
     /// a trial that failed), or empty.
     std::string unavailable;
-    /// One per spec.predictions: `points` at the test's output times (measured 0), each with
+    /// One per spec.predictions: `points` at the test's output times (no measurement), each with
     /// the beta1 its run covers there and the grain at the joint best and the asked beta1
     /// where covered.
     std::vector<ProvisionalTarget> predictions;
