@@ -9,6 +9,7 @@
 
 #include <agedem/app/Commands.hpp>
 #include <agedem/app/Plot.hpp>
+#include <agedem/engine/Events.hpp>
 #include <agedem/scene/Calibration.hpp>
 #include <agedem/scene/Output.hpp>
 #include <agedem/scene/Sweep.hpp>
@@ -195,9 +196,17 @@ std::string readings(const scene::ProvisionalTarget& t, const scene::Provisional
     std::ostringstream os;
     if (p.modelAtJoint) {
         os << "; " << what << " at the joint best " << *p.modelAtJoint * 1e9 << " nm";
-        if (t.contactsAtStart && p.contactsAtJoint && p.failuresAtJoint)
+        if (t.contactsAtStart && p.contactsAtJoint && p.failuresAtJoint) {
             os << " (fitted component there: contact points " << *t.contactsAtStart << " -> "
-               << *p.contactsAtJoint << ", " << *p.failuresAtJoint << " failures)";
+               << *p.contactsAtJoint << ", " << *p.failuresAtJoint << " failures";
+            if (p.failuresByCauseAtJoint) {
+                const char* sep = ": ";
+                for (std::size_t c = 0; c < p.failuresByCauseAtJoint->size(); ++c, sep = ", ")
+                    os << sep << (*p.failuresByCauseAtJoint)[c] << " "
+                       << engine::toString(static_cast<engine::FailureCause>(c));
+            }
+            os << ")";
+        }
     } else if (f.joint) {
         os << "; the joint best not yet covered";
     }

@@ -12,7 +12,7 @@ namespace agedem::corrosion {
 namespace {
 
 constexpr std::uint64_t kMagic = 0x4b434f4c434d4741ull;  // "AGMCLOCK" read little-endian
-constexpr std::uint64_t kVersion = 3;
+constexpr std::uint64_t kVersion = 4;
 constexpr std::uint64_t kModelsTag = 0x534c45444f4dull;  // "MODELS"
 constexpr std::uint64_t kEndTag = 0x444e45ull;           // "END"
 
@@ -47,6 +47,7 @@ void writeReport(BinaryWriter& w, const ClockReport& rep) {
         w.u64(s.failures);
         w.u64(s.activeBonds);
         w.u64(s.platenContacts);
+        for (const std::size_t n : s.failuresByCause) w.u64(n);
     }
     w.u64(rep.relaxations);
     w.i64(rep.relaxCycles);
@@ -81,6 +82,7 @@ ClockReport readReport(BinaryReader& r) {
         s.failures = r.u64();
         s.activeBonds = r.u64();
         s.platenContacts = r.u64();
+        for (std::size_t& c : s.failuresByCause) c = r.u64();
         rep.samples.push_back(s);
     }
     rep.relaxations = r.u64();

@@ -58,6 +58,8 @@ void ClockSettings::validate() const {
         }
         if (!(event.learningFraction > 0.0 && event.learningFraction <= 1.0))
             fail("event.learningFraction", "must be in (0, 1], got " + str(event.learningFraction));
+        if (!(event.failureWindow >= 0.0 && event.failureWindow < 1.0))
+            fail("event.failureWindow", "must be in [0, 1), got " + str(event.failureWindow));
     }
 }
 
@@ -88,6 +90,8 @@ ConvergenceSample ClockRun::sample(double t) const {
     s.platenForce = sim.wallForce(m_servoWall);
     s.platenContacts = sim.wallContactCount(m_servoWall);
     s.failures = sim.failures().size() - m_failuresAfterLoad;
+    for (std::size_t k = m_failuresAfterLoad; k < sim.failures().size(); ++k)
+        ++s.failuresByCause[static_cast<std::size_t>(sim.failures()[k].cause)];
     const engine::BondStore& bs = *sim.bonds();
     for (std::size_t b = 0; b < bs.size(); ++b)
         if (bs.isActive(static_cast<engine::BondIndex>(b))) ++s.activeBonds;

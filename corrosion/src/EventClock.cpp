@@ -92,10 +92,13 @@ void runEventClock(ClockRun& run) {
             logger()->info("clock: redistribution learned over {} windows ({} discarded)",
                            models.windowsLearned, models.windowsDiscarded);
     };
+    // End of the open failure window (EventClockSettings::failureWindow); < 0 when none is open.
+    double windowEnd = -1.0;
     for (;;) {
         // Nothing corroding: ask for +inf, so that the integrator reports Quiescent (or the
         // failures pending at the current time) without ever constructing a CVODE session.
-        const double target = integrator.corrodingCount() == 0 ? kInf : run.nextTarget();
+        double target = integrator.corrodingCount() == 0 ? kInf : run.nextTarget();
+        if (windowEnd >= 0.0) target = std::min(target, windowEnd);
         const auto advanceStart = std::chrono::steady_clock::now();
         const AdvanceResult res = integrator.advance(target);
         advanceSeconds += secondsSince(advanceStart);
@@ -114,6 +117,13 @@ void runEventClock(ClockRun& run) {
                 // with the frozen loads (the integrator already switched it off) and let the
                 // next trigger or output time relax.
                 if (!ev.relaxAfterImplosion && onlyImplosions(res.failures)) continue;
+                // Failure window (docs/physics.md, "Failure windows"): the failed bonds are
+                // already switched off in the integrator, as after an implosion; their load
+                // reaches the neighbours at the one relaxation that closes the window.
+                if (ev.failureWindow > 0.0) {
+                    if (windowEnd < 0.0) windowEnd = res.time * (1.0 + ev.failureWindow);
+                    if (res.time < windowEnd) continue;
+                }
                 break;
             case AdvanceStatus::Reequilibrate:
                 logger()->debug("clock: t = {} s: re-equilibration ({} bonds shrank by eps)",
@@ -125,7 +135,8 @@ void runEventClock(ClockRun& run) {
         }
         // The end state is always relaxed: it is the run's result (final_convergence_m)
         // and what a user inspects, so it is an equilibrium, not a prediction.
-        if (res.status == AdvanceStatus::StopTime && predictOutputs &&
+        const bool windowCloses = windowEnd >= 0.0 && res.time >= windowEnd;
+        if (res.status == AdvanceStatus::StopTime && predictOutputs && !windowCloses &&
             res.time < run.settings.endTime) {
             // No relaxation: the platen is still at the last equilibrium; add the learned
             // response to the load shed since then, and keep integrating (no reinit).
@@ -140,9 +151,14 @@ void runEventClock(ClockRun& run) {
                 ++run.report.relaxationsAtTrigger;
                 break;
             default:
-                ++run.report.relaxationsAtOutput;
+                // A window that closes between outputs is relaxed for its failures.
+                if (windowCloses && !run.outputDue(res.time) && res.time < run.settings.endTime)
+                    ++run.report.relaxationsAfterFailure;
+                else
+                    ++run.report.relaxationsAtOutput;
                 break;
         }
+        windowEnd = -1.0;  // every relaxation removes the window's failures
         if (!run.relax()) {
             finish();
             return;

@@ -983,6 +983,7 @@ void recordStateAt(ProvisionalPoint& pt, const std::vector<corrosion::Convergenc
         sampleAtOrBefore(run, pt.time * (beta1 / beta1Reference));
     pt.contactsAtJoint = smp.platenContacts;
     pt.failuresAtJoint = smp.failures;
+    pt.failuresByCauseAtJoint = smp.failuresByCause;
 }
 
 /// A run's samples so far, from where it stands in the store: a completed run's, or an

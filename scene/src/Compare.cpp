@@ -180,6 +180,7 @@ std::vector<LadderRun> compareLadder(const corrosion::ClockSettings& base, doubl
     referenceClock.event.loadModel = corrosion::LoadModelKind::FrozenDeformation;
     referenceClock.event.integrator.reequilibrationFraction = quick ? 0.01 : 0.005;
     referenceClock.event.integrator.relTol = 1e-10;
+    referenceClock.event.failureWindow = 0.0;  // relaxed at every failure
     const std::string referenceLabel =
         "frozen-deformation eps=" + fmt(referenceClock.event.integrator.reequilibrationFraction) +
         " rtol=1e-10";
@@ -219,6 +220,15 @@ std::vector<LadderRun> compareLadder(const corrosion::ClockSettings& base, doubl
                       : std::vector<double>{0.4, 0.3, 0.25, 0.2, 0.1, 0.05});
     eventLadder(corrosion::LoadModelKind::FrozenDeformation, "frozen-deformation",
                 quick ? std::vector<double>{0.05} : std::vector<double>{0.1, 0.05, 0.02});
+    // Failure windows (docs/physics.md, "Failure windows"): the scene's event settings, with
+    // several failures removed by one relaxation.
+    if (!quick)
+        for (double w : {0.01, 0.03}) {
+            auto cs = base;
+            cs.kind = corrosion::ClockKind::Event;
+            cs.event.failureWindow = w;
+            add("event", "scene event settings, failure_window=" + fmt(w), cs, sceneTolerance);
+        }
     const std::vector<double> fractions =
         quick ? std::vector<double>{0.25, 0.05} : std::vector<double>{0.25, 0.1, 0.05, 0.02};
     for (double f : fractions) {

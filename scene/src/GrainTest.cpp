@@ -86,6 +86,11 @@ std::vector<corrosion::ConvergenceSample> readConvergenceCsv(const fs::path& pat
         s.failures = static_cast<std::size_t>(col("failures"));
         s.activeBonds = static_cast<std::size_t>(col("active_bonds"));
         s.platenContacts = static_cast<std::size_t>(col("contact_points"));
+        for (std::size_t c = 0; c < s.failuresByCause.size(); ++c) {
+            const std::string name =
+                "failures_" + std::string(engine::toString(static_cast<engine::FailureCause>(c)));
+            s.failuresByCause[c] = static_cast<std::size_t>(col(name.c_str()));
+        }
         out.push_back(s);
     }
     return out;

@@ -37,9 +37,12 @@ const char* sourceName(KeptRun::Source s) {
 
 nlohmann::json recordJson(const std::string& identity, const KeptRun& run) {
     nlohmann::json samples = nlohmann::json::array();
-    for (const corrosion::ConvergenceSample& s : run.samples)
-        samples.push_back(
-            {s.time, s.convergence, s.platenForce, s.failures, s.activeBonds, s.platenContacts});
+    for (const corrosion::ConvergenceSample& s : run.samples) {
+        nlohmann::json row = {s.time,     s.convergence, s.platenForce,
+                              s.failures, s.activeBonds, s.platenContacts};
+        for (const std::size_t n : s.failuresByCause) row.push_back(n);
+        samples.push_back(std::move(row));
+    }
     return {{"format", kKeptRunFormat}, {"identity", identity},      {"completed", run.completed},
             {"message", run.message},   {"wall_s", run.wallSeconds}, {"samples", samples}};
 }
@@ -60,6 +63,8 @@ std::pair<std::string, KeptRun> recordOf(const nlohmann::json& j) {
         c.failures = s.at(3).get<std::size_t>();
         c.activeBonds = s.at(4).get<std::size_t>();
         c.platenContacts = s.at(5).get<std::size_t>();
+        for (std::size_t k = 0; k < c.failuresByCause.size(); ++k)
+            c.failuresByCause[k] = s.at(6 + k).get<std::size_t>();
         run.samples.push_back(c);
     }
     run.source = KeptRun::Source::Kept;

@@ -295,6 +295,7 @@ void parseClock(TableReader& r, corrosion::ClockSettings& c) {
         ev.loadModel == corrosion::LoadModelKind::LearnedRedistribution ? 0.25 : 0.02;
     ev.integrator.reequilibrationFraction = r.inRange("eps", epsDefault, 0.0, 1.0, false, true);
     ev.relaxAfterImplosion = r.boolean("relax_after_implosion", ev.relaxAfterImplosion);
+    ev.failureWindow = r.inRange("failure_window", ev.failureWindow, 0.0, 1.0, false, true);
     ev.predictOutputs = r.boolean("predict_outputs", ev.predictOutputs);
     ev.learningFraction =
         r.inRange("learning_fraction", ev.learningFraction, 0.0, 1.0, true, false);

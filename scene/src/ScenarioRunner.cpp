@@ -127,11 +127,15 @@ void writeRunOutputs(const ScenarioSpec& spec, const RunResult& run, const fs::p
     conv << "# agedem convergence: platen approach since the t = 0 equilibrium (one contact "
             "region, this scene only)\n";
     conv << "time_s,convergence_m,platen_force_N,platen_force_error,failures,active_bonds,"
-            "contact_points\n";
-    for (const auto& s : run.clock.samples)
+            "contact_points,failures_tension,failures_shear,failures_stress_corrosion,"
+            "failures_implosion\n";
+    for (const auto& s : run.clock.samples) {
         conv << fmt(s.time) << "," << fmt(s.convergence) << "," << fmt(s.platenForce) << ","
              << fmt(std::abs(s.platenForce - spec.platen.force) / spec.platen.force) << ","
-             << s.failures << "," << s.activeBonds << "," << s.platenContacts << "\n";
+             << s.failures << "," << s.activeBonds << "," << s.platenContacts;
+        for (const std::size_t n : s.failuresByCause) conv << "," << n;
+        conv << "\n";
+    }
     writeAtomically(dir / "convergence.csv", conv.str());
 
     std::ostringstream fail;

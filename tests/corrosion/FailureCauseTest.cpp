@@ -9,6 +9,7 @@
 
 #include <gtest/gtest.h>
 
+#include <array>
 #include <map>
 #include <unordered_map>
 
@@ -138,6 +139,29 @@ TEST(FailureCause, BothClocksLabelTheSameFailuresAlike) {
         }
     std::printf("bonds failing in both clocks: %d, same label: %d\n", both, agree);
     EXPECT_GE(agree, (9 * both) / 10);
+}
+
+TEST(FailureCause, EverySampleCountsTheFailuresSinceLoadApplicationByCause) {
+    // The counts a kept run carries for the paper's Fig. 12 at any beta1 (docs/calibration.md,
+    // "Provisional fits"): at each output time they are the failure log up to it, by cause.
+    const ShearScene scene;
+    std::vector<engine::BondFailure> failures;
+    std::vector<double> tauC;
+    for (const ClockSettings& s : {test::eventSettings(0.1), test::steppedSettings(0.0)}) {
+        const ClockReport r = scene.run(s, failures, tauC);
+        ASSERT_TRUE(r.completed) << r.message;
+        const std::size_t atLoad = r.loadApplicationFailures;
+        ASSERT_GT(r.samples.back().failures, 5u);
+        int causesSeen = 0;
+        for (const ConvergenceSample& smp : r.samples) {
+            std::array<std::size_t, engine::kFailureCauseCount> expected{};
+            for (std::size_t k = atLoad; k < atLoad + smp.failures; ++k)
+                ++expected[static_cast<std::size_t>(failures[k].cause)];
+            EXPECT_EQ(smp.failuresByCause, expected) << "t = " << smp.time;
+        }
+        for (const std::size_t n : r.samples.back().failuresByCause) causesSeen += n > 0;
+        EXPECT_GE(causesSeen, 2) << "the scene breaks bonds for more than one reason";
+    }
 }
 
 }  // namespace

@@ -69,7 +69,8 @@ Pair runPair(const ClockSettings& settings) {
     return p;
 }
 
-void expectSameRunOnScaledAxis(const Pair& p, const char* clock, bool event) {
+void expectSameRunOnScaledAxis(const Pair& p, const char* clock, bool event,
+                               double failureWindow = 0.0) {
     static const double noise = test::displacementNoise();
     ASSERT_TRUE(p.base.completed) << p.base.message;
     ASSERT_TRUE(p.fast.completed) << p.fast.message;
@@ -94,7 +95,9 @@ void expectSameRunOnScaledAxis(const Pair& p, const char* clock, bool event) {
     const double worstTime =
         test::worstFailureTimeDifference(p.baseFailures, p.fastFailures, kScale);
     if (event) {
-        EXPECT_LT(worstTime, kEventFailureTime);
+        // A failure within round-off of a window's end may fall on either side of it, and is
+        // then removed (and its cascade found) one window apart.
+        EXPECT_LT(worstTime, std::max(kEventFailureTime, failureWindow));
     }
     std::printf(
         "%s clock, beta1 x %g on t / %g: %zu failures, first failure time %.3g "
@@ -106,6 +109,14 @@ void expectSameRunOnScaledAxis(const Pair& p, const char* clock, bool event) {
 
 TEST(TimeScale, EventClockWithTenTimesBeta1IsTheSameRunOnATimeAxisDividedByTen) {
     expectSameRunOnScaledAxis(runPair(test::eventSettings(0.1)), "event", true);
+}
+
+TEST(TimeScale, EventClockWithAFailureWindowIsStillTheSameRunOnTheScaledAxis) {
+    // The window is relative to t (docs/physics.md, "Failure windows"), so it scales with it.
+    ClockSettings s = test::eventSettings(0.1);
+    s.event.failureWindow = 0.05;
+    expectSameRunOnScaledAxis(runPair(s), "event, failure window 0.05", true,
+                              s.event.failureWindow);
 }
 
 TEST(TimeScale, SteppedClockWithTenTimesBeta1IsTheSameRunOnATimeAxisDividedByTen) {

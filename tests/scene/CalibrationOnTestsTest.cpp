@@ -285,7 +285,9 @@ TEST_F(CalibrationOnTests, AGridPlansItsRunsOnceAndTheFitReadsThemFromTheKeptRun
     // The identity's layout is what names kept runs: version and format first, the scene text,
     // then the test's settings (a change here orphans every kept run of earlier builds).
     EXPECT_EQ(planned[0].identity.rfind("agedem ", 0), 0u);
-    EXPECT_NE(planned[0].identity.find(", kept-run format 1\n"), std::string::npos);
+    EXPECT_NE(
+        planned[0].identity.find(", kept-run format " + std::to_string(kKeptRunFormat) + "\n"),
+        std::string::npos);
     EXPECT_NE(planned[0].identity.find("\n# grain-test settings\nend_time = 1728000\n"),
               std::string::npos)
         << planned[0].identity;

@@ -46,7 +46,10 @@ class KeptRunsTest : public ::testing::Test {
             EXPECT_EQ(a.failures, b.failures) << k;
             EXPECT_EQ(a.activeBonds, b.activeBonds) << k;
             EXPECT_EQ(a.platenContacts, b.platenContacts) << k;
+            EXPECT_EQ(a.failuresByCause, b.failuresByCause) << k;
         }
+        // The record must carry causes for that to test anything.
+        EXPECT_GT(m_plain.clock.samples.back().failures, 0u);
     }
 
     fs::path m_dir;

@@ -90,6 +90,18 @@ TEST(ScenarioParser, ErrorsNameTheFileAndTheKey) {
     EXPECT_NE(errorOf(replaced(kSmallScene, "eps = 0.1", "eps = 0.1\nrelax_block = -5"))
                   .find("scene.toml: clock.relax_block"),
               std::string::npos);
+    // A failure window of the whole elapsed time or more would hold every failure to the next
+    // output: [0, 1) only.
+    for (const char* w : {"failure_window = 1.0", "failure_window = -0.01"})
+        EXPECT_NE(errorOf(replaced(kSmallScene, "eps = 0.1", std::string("eps = 0.1\n") + w))
+                      .find("scene.toml: clock.failure_window: must be in [0, 1)"),
+                  std::string::npos)
+            << w;
+    EXPECT_DOUBLE_EQ(
+        parseScenarioText(replaced(kSmallScene, "eps = 0.1", "eps = 0.1\nfailure_window = 0.02"),
+                          "scene.toml")
+            .clock.event.failureWindow,
+        0.02);
     // A negative activation stress (corrosion in compression) only when asked for explicitly.
     EXPECT_NE(errorOf(replaced(kSmallScene, "activation_stress = 2e6", "activation_stress = -2e6"))
                   .find("scene.toml: corrosion.activation_stress: must be >= 0"),

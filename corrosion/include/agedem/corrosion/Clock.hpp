@@ -29,6 +29,7 @@
 #include <agedem/corrosion/LoadRedistribution.hpp>
 #include <agedem/engine/Simulation.hpp>
 
+#include <array>
 #include <cstddef>
 #include <cstdint>
 #include <functional>
@@ -77,6 +78,13 @@ struct EventClockSettings {
     /// bond keeps at most lambda_imp^2 of its stiffness, so its removal is deferred to the next
     /// trigger or output relaxation.
     bool relaxAfterImplosion = false;
+    /// Dimensionless, in [0, 1). > 0: a failure other than an implosion at time t opens a window
+    /// to t (1 + failureWindow); the integration goes on through it (the failed bonds switched
+    /// off, as after an implosion) and one relaxation at its end, or at an earlier trigger or
+    /// output time, removes every bond that failed in it (docs/physics.md, "Event clock",
+    /// "Failure windows"). Relative to t, so a run with k beta1 is still the same run on t / k.
+    /// 0 (the default): relax at every failure.
+    double failureWindow = 0.0;
     /// LearnedRedistribution only: while nothing is learned (start, discarded window) the
     /// trigger fraction is eps x learningFraction (in (0, 1]).
     double learningFraction = 0.2;
@@ -130,6 +138,9 @@ struct ConvergenceSample {
     double convergence = 0.0;
     double platenForce = 0.0;  ///< N (servo wall force)
     std::size_t failures = 0;  ///< bonds broken since t = 0 (excluding load application)
+    /// Those failures by cause, indexed by engine::FailureCause (docs/physics.md, "Failure
+    /// causes"; the paper's Fig. 12): they add up to `failures`.
+    std::array<std::size_t, engine::kFailureCauseCount> failuresByCause{};
     std::size_t activeBonds = 0;
     /// Particles touching the servo platen with a compressive force (the paper's contact
     /// points, Fig. 11).

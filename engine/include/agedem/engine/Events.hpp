@@ -3,6 +3,7 @@
 
 #include <agedem/engine/Types.hpp>
 
+#include <cstddef>
 #include <string_view>
 
 namespace agedem::engine {
@@ -15,6 +16,8 @@ enum class FailureCause : std::uint8_t {
     StressCorrosion,  ///< sigma >= sigma_c in a bond whose section corrosion has reduced
     Implosion,        ///< corrosion shrank Rb below the implosion fraction of its initial value
 };
+/// Number of FailureCause values (for tables indexed by cause).
+inline constexpr std::size_t kFailureCauseCount = 4;
 std::string_view toString(FailureCause c);
 
 /// The one rule both clocks and the engine use for a bond that reached a strength limit

@@ -64,6 +64,7 @@
 #include <agedem/scene/Overrides.hpp>
 #include <agedem/scene/ScenarioSpec.hpp>
 
+#include <array>
 #include <cstddef>
 #include <cstdint>
 #include <filesystem>
@@ -318,6 +319,8 @@ struct ProvisionalPoint {
     /// before that time of its run): contact points on the platen (the paper's Fig. 11) and
     /// bonds broken since t = 0.
     std::optional<std::size_t> contactsAtJoint, failuresAtJoint;
+    /// Those failures by cause, indexed by engine::FailureCause (the paper's Fig. 12).
+    std::optional<std::array<std::size_t, engine::kFailureCauseCount>> failuresByCauseAtJoint;
 };
 
 /// One measured curve in a provisional fit.

@@ -23,7 +23,7 @@ namespace agedem::scene {
 
 /// Bumped whenever a kept record can no longer be read or a code change alters what a run
 /// computes, so that older records are ignored rather than reused.
-inline constexpr int kKeptRunFormat = 1;
+inline constexpr int kKeptRunFormat = 2;
 
 /// What a calibration needs of one run.
 struct KeptRun {
