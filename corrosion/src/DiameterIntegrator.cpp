@@ -17,6 +17,9 @@ constexpr double kFarFuture = 1e300;
 constexpr double kMaxStressRatio = 2.0;
 /// Held value of a root function that must never cross (broken / inactive bonds).
 constexpr double kHeld = 1.0;
+/// Limits of one bond within this of the lowest at its root count as reached together (the
+/// limits are normalised to O(1); CVODE locates a root to about 1e-13 of t).
+constexpr double kSimultaneous = 1e-9;
 
 void requireSetting(bool ok, const char* name, const char* what, double value) {
     engine::require(ok, std::string("corrosion.integrator.") + name, what, value);
@@ -98,37 +101,42 @@ double trigger(double d, double dRef, double d0, double eps) {
 }
 }  // namespace
 
+DiameterIntegrator::Limits DiameterIntegrator::limitsOf(std::size_t k, double d) const {
+    const std::size_t i = m_system[k];
+    Limits g;
+    g.fill(kHeld);
+    if (m_state[i] == SlotState::Watched) {
+        // Not corroding, but its stress moves with the load shed elsewhere (a coupled load
+        // model): watch its strength limits and its activation (sigma rising past sigma_a).
+        const engine::pbond::Stress s = m_model->stress(i, stressEvalDiameter(i, d));
+        g[kTension] = 1.0 - s.sigma / m_bonds->sigmaC[i];
+        g[kShear] = 1.0 - s.tau / m_bonds->tauC[i];
+        g[kDeactivation] = (m_law.activationStress - s.sigma) / m_bonds->sigmaC[i];
+        return g;
+    }
+    if (m_state[i] != SlotState::Corroding) return g;
+    const engine::pbond::Stress s = m_model->stress(i, stressEvalDiameter(i, d));
+    const double sigmaC = m_bonds->sigmaC[i];
+    g[kTension] = 1.0 - s.sigma / sigmaC;
+    g[kShear] = 1.0 - s.tau / m_bonds->tauC[i];
+    g[kImplosion] = d / m_bonds->diameter0[i] - m_law.implosionFraction;
+    // Re-equilibration trigger on the bond's stiffness (kn_bar A ~ D^2) relative to its
+    // initial value (docs/physics.md, "Event clock"): fires when (D/D0)^2 has dropped by eps
+    // since the last equilibrium, so a bond near the end of its life (little stiffness left
+    // to redistribute) does not dominate the trigger the way a relative test on D would.
+    g[kTrigger] = m_eps > 0.0 ? trigger(d, m_dRef[i], m_bonds->diameter0[i], m_eps) : kHeld;
+    g[kDeactivation] = (s.sigma - m_law.activationStress) / sigmaC;
+    return g;
+}
+
 void DiameterIntegrator::roots(double /*t*/, std::span<const double> y, std::span<double> g) {
-    const double eps = m_eps;
+    // One root function per bond, the minimum of its limits: it crosses zero downwards when
+    // the first of them does, and CVODE's root search scans one function per bond instead of
+    // one per limit. advance() tells which limit it was from the limits at the root.
     prepareModel(y);
     for (std::size_t k = 0; k < y.size(); ++k) {
-        const std::size_t i = m_system[k];
-        double* gi = g.data() + k * kRootsPerBond;
-        if (m_state[i] == SlotState::Watched) {
-            // Not corroding, but its stress moves with the load shed elsewhere (a coupled load
-            // model): watch its strength limits and its activation (sigma rising past sigma_a).
-            const engine::pbond::Stress s = m_model->stress(i, stressEvalDiameter(i, y[k]));
-            std::fill(gi, gi + kRootsPerBond, kHeld);
-            gi[kTension] = 1.0 - s.sigma / m_bonds->sigmaC[i];
-            gi[kShear] = 1.0 - s.tau / m_bonds->tauC[i];
-            gi[kDeactivation] = (m_law.activationStress - s.sigma) / m_bonds->sigmaC[i];
-            continue;
-        }
-        if (m_state[i] != SlotState::Corroding) {
-            std::fill(gi, gi + kRootsPerBond, kHeld);
-            continue;
-        }
-        const engine::pbond::Stress s = m_model->stress(i, stressEvalDiameter(i, y[k]));
-        const double sigmaC = m_bonds->sigmaC[i];
-        gi[kTension] = 1.0 - s.sigma / sigmaC;
-        gi[kShear] = 1.0 - s.tau / m_bonds->tauC[i];
-        gi[kImplosion] = y[k] / m_bonds->diameter0[i] - m_law.implosionFraction;
-        // Re-equilibration trigger on the bond's stiffness (kn_bar A ~ D^2) relative to its
-        // initial value (docs/physics.md, "Event clock"): fires when (D/D0)^2 has dropped by eps
-        // since the last equilibrium, so a bond near the end of its life (little stiffness left
-        // to redistribute) does not dominate the trigger the way a relative test on D would.
-        gi[kTrigger] = eps > 0.0 ? trigger(y[k], m_dRef[i], m_bonds->diameter0[i], eps) : kHeld;
-        gi[kDeactivation] = (s.sigma - m_law.activationStress) / sigmaC;
+        const Limits l = limitsOf(k, y[k]);
+        g[k] = *std::min_element(l.begin(), l.end());
     }
 }
 
@@ -186,16 +194,17 @@ void DiameterIntegrator::restartSession(double t) {
         ++m_reinits;
     } else {
         m_session.reset();  // SUNDIALS 6.4 cannot resize: recreate
-        m_session.emplace(n, n * kRootsPerBond, static_cast<CvodeProblem&>(*this), t, m_y,
+        m_session.emplace(n, n, static_cast<CvodeProblem&>(*this), t, m_y,
                           CvodeOptions{m_settings.method, 100000, 0.0});
-        m_session->setRootDirection(std::vector<int>(n * kRootsPerBond, -1));
-        m_rootsFound.assign(n * kRootsPerBond, 0);
+        m_session->setRootDirection(std::vector<int>(n, -1));
+        m_rootsFound.assign(n, 0);
         ++m_done.sessions;
     }
     m_absTol.resize(n);
     for (std::size_t k = 0; k < n; ++k)
         m_absTol[k] = m_settings.absTolFraction * m_bonds->diameter0[m_system[k]];
     m_session->setTolerances(m_settings.relTol, m_absTol);
+    m_firstStep = true;
 }
 
 void DiameterIntegrator::reinit(double t, std::span<const double> d, double triggerFraction) {
@@ -295,8 +304,14 @@ AdvanceResult DiameterIntegrator::advance(double tStop) {
         // the interpolated root state); a stop time behind it is illegal, so restart at the root.
         if (stop < m_session->currentTime()) restartSession(m_t);
         m_session->setStopTime(stop);
-        const double scale = timeScaleGuess();
-        const double tout = std::isfinite(scale) ? std::min(stop, m_t + scale) : stop;
+        // In one-step mode CVODE reads tout on the first call of a session only (the scale of
+        // its first step); later calls pass the stop time, and skip the O(bonds) guess.
+        double tout = stop;
+        if (m_firstStep) {
+            const double scale = timeScaleGuess();
+            tout = std::isfinite(scale) ? std::min(stop, m_t + scale) : stop;
+            m_firstStep = false;
+        }
 
         double t = m_t;
         const CvodeSession::Status status = m_session->step(tout > m_t ? tout : stop, t);
@@ -331,7 +346,14 @@ AdvanceResult DiameterIntegrator::advance(double tStop) {
         const double logBeta1 = std::log(m_law.beta1);
         for (std::size_t k = 0; k < m_system.size(); ++k) {
             const std::size_t i = m_system[k];
-            const int* r = m_rootsFound.data() + k * kRootsPerBond;
+            if (m_rootsFound[k] == 0) continue;
+            // Which limit the bond's root was: the lowest at the root, and any within
+            // kSimultaneous of it (reached at the same instant, to the root's resolution).
+            const Limits l = limitsOf(k, m_d[i]);
+            const double lowest = *std::min_element(l.begin(), l.end());
+            std::array<int, kLimitsPerBond> r{};
+            for (std::size_t c = 0; c < kLimitsPerBond; ++c)
+                r[c] = l[c] != kHeld && l[c] <= lowest + kSimultaneous ? 1 : 0;
             if (m_state[i] == SlotState::Watched) {
                 if (r[kTension] != 0 || r[kShear] != 0) {
                     const engine::pbond::Stress s = m_model->stress(i, m_d[i]);

@@ -41,6 +41,7 @@
 #include <agedem/corrosion/CvodeSession.hpp>
 #include <agedem/engine/Events.hpp>
 
+#include <array>
 #include <cstdint>
 #include <optional>
 #include <span>
@@ -152,10 +153,16 @@ class DiameterIntegrator final : private CvodeProblem {
     /// the reinit() that re-creates the state the interrupted run had when it recorded `s`.
     void restoreStats(const IntegratorStats& s);
 
-    static constexpr std::size_t kRootsPerBond = 5;
+    /// Limits watched per bond (docs/physics.md, "Event clock"): tension, shear, implosion,
+    /// trigger, (de)activation. CVODE sees one root function per bond, their minimum.
+    static constexpr std::size_t kLimitsPerBond = 5;
 
   private:
     enum RootKind : std::size_t { kTension = 0, kShear, kImplosion, kTrigger, kDeactivation };
+    using Limits = std::array<double, kLimitsPerBond>;
+    /// The normalised limit functions of system entry k at diameter d (all > 0 while none is
+    /// reached; held ones at +1), with the load model prepared for the state being evaluated.
+    Limits limitsOf(std::size_t k, double d) const;
     /// Idle: not integrated (not intact, below sigma_a, or switched off). Corroding: in the
     /// CVODE system with the law's rate. Watched: below sigma_a, rate 0, but in the system with
     /// its tension, shear and activation roots (CorrodingBonds::watch, coupled models only).
@@ -178,6 +185,10 @@ class DiameterIntegrator final : private CvodeProblem {
     const BondLoadModel* m_model;
     DiameterIntegratorSettings m_settings;
     std::optional<CvodeSession> m_session;
+    /// True until the first CVODE step of a (re)initialised session: the only call whose tout
+    /// CVODE reads in one-step mode (for the first step's size), so the only one that needs
+    /// timeScaleGuess().
+    bool m_firstStep = true;
     std::vector<double> m_d;            ///< per slot, m
     std::vector<double> m_dRef;         ///< per slot: trigger reference, m
     std::vector<SlotState> m_state;     ///< per slot
