@@ -130,13 +130,16 @@ DiameterIntegrator::Limits DiameterIntegrator::limitsOf(std::size_t k, double d)
 }
 
 void DiameterIntegrator::roots(double /*t*/, std::span<const double> y, std::span<double> g) {
-    // One root function per bond, the minimum of its limits: it crosses zero downwards when
-    // the first of them does, and CVODE's root search scans one function per bond instead of
-    // one per limit. advance() tells which limit it was from the limits at the root.
+    // Two root functions per bond: the minimum of its strength, implosion and trigger limits
+    // (it crosses zero downwards when the first of them does; advance() tells which from the
+    // limits at the root), and its (de)activation, kept apart because a bond switched on or off
+    // at its threshold starts the next session with that function at exactly 0, where CVODE
+    // sees no crossing: inside the minimum it would hide the bond's other limits.
     prepareModel(y);
     for (std::size_t k = 0; k < y.size(); ++k) {
         const Limits l = limitsOf(k, y[k]);
-        g[k] = *std::min_element(l.begin(), l.end());
+        g[kRootsPerBond * k] = *std::min_element(l.begin(), l.begin() + kDeactivation);
+        g[kRootsPerBond * k + 1] = l[kDeactivation];
     }
 }
 
@@ -194,10 +197,10 @@ void DiameterIntegrator::restartSession(double t) {
         ++m_reinits;
     } else {
         m_session.reset();  // SUNDIALS 6.4 cannot resize: recreate
-        m_session.emplace(n, n, static_cast<CvodeProblem&>(*this), t, m_y,
+        m_session.emplace(n, n * kRootsPerBond, static_cast<CvodeProblem&>(*this), t, m_y,
                           CvodeOptions{m_settings.method, 100000, 0.0});
-        m_session->setRootDirection(std::vector<int>(n, -1));
-        m_rootsFound.assign(n, 0);
+        m_session->setRootDirection(std::vector<int>(n * kRootsPerBond, -1));
+        m_rootsFound.assign(n * kRootsPerBond, 0);
         ++m_done.sessions;
     }
     m_absTol.resize(n);
@@ -346,14 +349,18 @@ AdvanceResult DiameterIntegrator::advance(double tStop) {
         const double logBeta1 = std::log(m_law.beta1);
         for (std::size_t k = 0; k < m_system.size(); ++k) {
             const std::size_t i = m_system[k];
-            if (m_rootsFound[k] == 0) continue;
-            // Which limit the bond's root was: the lowest at the root, and any within
+            const int* found = m_rootsFound.data() + kRootsPerBond * k;
+            if (found[0] == 0 && found[1] == 0) continue;
+            // Which limit the bond's first root was: the lowest at the root, and any within
             // kSimultaneous of it (reached at the same instant, to the root's resolution).
-            const Limits l = limitsOf(k, m_d[i]);
-            const double lowest = *std::min_element(l.begin(), l.end());
             std::array<int, kLimitsPerBond> r{};
-            for (std::size_t c = 0; c < kLimitsPerBond; ++c)
-                r[c] = l[c] != kHeld && l[c] <= lowest + kSimultaneous ? 1 : 0;
+            if (found[0] != 0) {
+                const Limits l = limitsOf(k, m_d[i]);
+                const double lowest = *std::min_element(l.begin(), l.begin() + kDeactivation);
+                for (std::size_t c = 0; c < kDeactivation; ++c)
+                    r[c] = l[c] != kHeld && l[c] <= lowest + kSimultaneous ? 1 : 0;
+            }
+            r[kDeactivation] = found[1];
             if (m_state[i] == SlotState::Watched) {
                 if (r[kTension] != 0 || r[kShear] != 0) {
                     const engine::pbond::Stress s = m_model->stress(i, m_d[i]);

@@ -154,8 +154,10 @@ class DiameterIntegrator final : private CvodeProblem {
     void restoreStats(const IntegratorStats& s);
 
     /// Limits watched per bond (docs/physics.md, "Event clock"): tension, shear, implosion,
-    /// trigger, (de)activation. CVODE sees one root function per bond, their minimum.
+    /// trigger, (de)activation. CVODE sees two root functions per bond: the minimum of the
+    /// first four, and the (de)activation.
     static constexpr std::size_t kLimitsPerBond = 5;
+    static constexpr std::size_t kRootsPerBond = 2;
 
   private:
     enum RootKind : std::size_t { kTension = 0, kShear, kImplosion, kTrigger, kDeactivation };
