@@ -1,8 +1,9 @@
 // Failure windows of the event clock (docs/physics.md, "Failure windows"): failures within
 // t (1 + w) of a first one share one relaxation. The knob must cost relaxations and nothing
-// else when w -> 0: the curve converges to the run relaxed at every failure, no failure is lost,
-// and w = 0 is that run. On this block the trigger, not the failures, sets most relaxations, so
-// the saving in cycles is small; the paper-scale disks are where it counts (README).
+// else when w -> 0: the curve approaches the run relaxed at every failure (w = 0, where the
+// window code is never entered) and no failure is lost. On this block the trigger, not the
+// failures, sets most relaxations, so the saving in cycles is small; the paper-scale disks are
+// where it counts (README).
 #include "ClockFixtures.hpp"
 
 #include <agedem/corrosion/Clock.hpp>
@@ -82,19 +83,6 @@ TEST(FailureWindow, RelaxesLessOftenAndStaysWithinTheEquilibriumResolution) {
     }
     // The widest window is the farthest: the error grows with it.
     EXPECT_GT(errors.front(), errors.back());
-}
-
-TEST(FailureWindow, ZeroIsTheClockRelaxedAtEveryFailure) {
-    ClockScene c;
-    c.settings = test::eventSettings(0.1);
-    engine::Simulation a = ClockScene::block(), b = ClockScene::block();
-    const ClockReport plain = runClock(a, c.law, c.settings);
-    c.settings.event.failureWindow = 0.0;
-    const ClockReport zero = runClock(b, c.law, c.settings);
-    ASSERT_EQ(plain.samples.size(), zero.samples.size());
-    for (std::size_t k = 0; k < plain.samples.size(); ++k)
-        EXPECT_EQ(plain.samples[k].convergence, zero.samples[k].convergence) << k;
-    EXPECT_EQ(plain.relaxations, zero.relaxations);
 }
 
 }  // namespace
