@@ -84,6 +84,8 @@ void runEventClock(ClockRun& run) {
     double advanceSeconds = 0.0, refillSeconds = 0.0;
     const auto finish = [&] {
         run.report.integrator = integrator.stats();
+        run.report.windowsLearned = models.windowsLearned;
+        run.report.windowsDiscarded = models.windowsDiscarded;
         logger()->info(
             "clock: {:.3f} s advancing the diameters, {:.3f} s refilling the load "
             "model",

@@ -69,10 +69,17 @@ void EventModels::refill(const ClockRun& run) {
                         failures.end(), [](const engine::BondFailure& f) {
                             return f.cause != engine::FailureCause::Implosion;
                         });
-        startWindow = learner.learn(actual, d, bonds.intact, run.convergenceNow(), broken, lr);
-        if (startWindow) {
-            ++(broken ? windowsDiscarded : windowsLearned);
-            hasLearned = !broken;
+        if (broken && run.settings.event.keepLearnedAfterBreak) {
+            // The window is not learned from, but the sensitivities of the last learned one
+            // stay in force (docs/physics.md, "Learned redistribution", after a break).
+            startWindow = true;
+            ++windowsDiscarded;
+        } else {
+            startWindow = learner.learn(actual, d, bonds.intact, run.convergenceNow(), broken, lr);
+            if (startWindow) {
+                ++(broken ? windowsDiscarded : windowsLearned);
+                hasLearned = !broken;
+            }
         }
     }
     for (std::size_t i = 0; i < n; ++i) {

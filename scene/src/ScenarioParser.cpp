@@ -297,6 +297,7 @@ void parseClock(TableReader& r, corrosion::ClockSettings& c) {
     ev.relaxAfterImplosion = r.boolean("relax_after_implosion", ev.relaxAfterImplosion);
     ev.failureWindow = r.inRange("failure_window", ev.failureWindow, 0.0, 1.0, false, true);
     ev.predictOutputs = r.boolean("predict_outputs", ev.predictOutputs);
+    ev.keepLearnedAfterBreak = r.boolean("keep_learned_after_break", ev.keepLearnedAfterBreak);
     ev.learningFraction =
         r.inRange("learning_fraction", ev.learningFraction, 0.0, 1.0, true, false);
     if (const auto step = r.optionalPositive("step")) {  // fixed step; absent = PSC automatic

@@ -88,6 +88,12 @@ struct EventClockSettings {
     /// LearnedRedistribution only: while nothing is learned (start, discarded window) the
     /// trigger fraction is eps x learningFraction (in (0, 1]).
     double learningFraction = 0.2;
+    /// LearnedRedistribution only: a window in which a bond broke other than by implosion is
+    /// never learned from; false (the default) also drops what was learned before (rho -> 0,
+    /// frozen deformation, trigger eps x learningFraction until a window is learned again),
+    /// true keeps the last learned sensitivities and the full trigger (docs/physics.md,
+    /// "Learned redistribution").
+    bool keepLearnedAfterBreak = false;
     /// LearnedRedistribution only: output samples between equilibria are predicted by the
     /// learned platen sensitivity (convergence = last equilibrium + rhoPlaten Lambda(t)) instead
     /// of relaxing at every output time (the end state is relaxed regardless). Ignored (outputs
@@ -172,7 +178,11 @@ struct ClockReport {
     std::size_t relaxationsAtTrigger = 0;
     std::size_t relaxationsAtOutput = 0;
     IntegratorStats integrator;  ///< event clock only
-    bool completed = false;      ///< reached endTime (or quiescent with all samples written)
+    /// event clock, learned redistribution: windows between equilibria learned from, and those
+    /// discarded because a bond broke in them other than by implosion (LoadRedistribution.hpp).
+    std::size_t windowsLearned = 0;
+    std::size_t windowsDiscarded = 0;
+    bool completed = false;  ///< reached endTime (or quiescent with all samples written)
     /// Ended by ClockSettings::stopConvergence (then also completed, with the last sample at
     /// the stop time rather than at an output time).
     bool stoppedAtConvergence = false;
