@@ -190,6 +190,11 @@ void writeRunOutputs(const ScenarioSpec& spec, const RunResult& run, const fs::p
     j["cvode_steps"] = run.clock.integrator.steps;
     j["cvode_rhs_evals"] = run.clock.integrator.rhsEvals;
     j["cvode_root_evals"] = run.clock.integrator.rootEvals;
+    // Restarts: one per equilibrium, plus one per (de)activation between them.
+    j["cvode_reinits"] = run.clock.integrator.reinits;
+    j["cvode_sessions"] = run.clock.integrator.sessions;
+    j["redistribution_windows"] = {{"learned", run.clock.windowsLearned},
+                                   {"discarded", run.clock.windowsDiscarded}};
     j["final_convergence_m"] =
         run.clock.samples.empty() ? 0.0 : run.clock.samples.back().convergence;
     j["state_hash"] = fmt::format("{:016x}", run.stateHash);
