@@ -230,13 +230,16 @@ std::vector<LadderRun> compareLadder(const corrosion::ClockSettings& base, doubl
             add("event", "scene event settings, failure_window=" + fmt(w), cs, sceneTolerance);
         }
     // Keeping the learned response across a mechanical break (docs/physics.md, "Learned
-    // redistribution"): the scene's event settings with it.
+    // redistribution"), at the scene's eps.
     {
         auto cs = base;
         cs.kind = corrosion::ClockKind::Event;
         cs.event.loadModel = corrosion::LoadModelKind::LearnedRedistribution;
         cs.event.keepLearnedAfterBreak = true;
-        add("event", "scene event settings, keep_learned_after_break", cs, sceneTolerance);
+        add("event",
+            "redistribution eps=" + fmt(cs.event.integrator.reequilibrationFraction) +
+                " keep_learned_after_break",
+            cs, sceneTolerance);
     }
     const std::vector<double> fractions =
         quick ? std::vector<double>{0.25, 0.05} : std::vector<double>{0.25, 0.1, 0.05, 0.02};

@@ -190,7 +190,8 @@ void writeRunOutputs(const ScenarioSpec& spec, const RunResult& run, const fs::p
     j["cvode_steps"] = run.clock.integrator.steps;
     j["cvode_rhs_evals"] = run.clock.integrator.rhsEvals;
     j["cvode_root_evals"] = run.clock.integrator.rootEvals;
-    // Restarts: one per equilibrium, plus one per (de)activation between them.
+    // CVODE restarts (re-initialisations and rebuilds of a resized session): one per
+    // equilibrium, plus one per (de)activation between equilibria.
     j["cvode_reinits"] = run.clock.integrator.reinits;
     j["cvode_sessions"] = run.clock.integrator.sessions;
     j["redistribution_windows"] = {{"learned", run.clock.windowsLearned},
