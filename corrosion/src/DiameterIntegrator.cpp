@@ -105,20 +105,17 @@ DiameterIntegrator::Limits DiameterIntegrator::limitsOf(std::size_t k, double d)
     const std::size_t i = m_system[k];
     Limits g;
     g.fill(kHeld);
-    if (m_state[i] == SlotState::Watched) {
-        // Not corroding, but its stress moves with the load shed elsewhere (a coupled load
-        // model): watch its strength limits and its activation (sigma rising past sigma_a).
-        const engine::pbond::Stress s = m_model->stress(i, stressEvalDiameter(i, d));
-        g[kTension] = 1.0 - s.sigma / m_bonds->sigmaC[i];
-        g[kShear] = 1.0 - s.tau / m_bonds->tauC[i];
-        g[kDeactivation] = (m_law.activationStress - s.sigma) / m_bonds->sigmaC[i];
-        return g;
-    }
-    if (m_state[i] != SlotState::Corroding) return g;
+    if (m_state[i] != SlotState::Corroding && m_state[i] != SlotState::Watched) return g;
     const engine::pbond::Stress s = m_model->stress(i, stressEvalDiameter(i, d));
     const double sigmaC = m_bonds->sigmaC[i];
     g[kTension] = 1.0 - s.sigma / sigmaC;
     g[kShear] = 1.0 - s.tau / m_bonds->tauC[i];
+    if (m_state[i] == SlotState::Watched) {
+        // Not corroding, but its stress moves with the load shed elsewhere (a coupled load
+        // model): watch its strength limits and its activation (sigma rising past sigma_a).
+        g[kDeactivation] = (m_law.activationStress - s.sigma) / sigmaC;
+        return g;
+    }
     g[kImplosion] = d / m_bonds->diameter0[i] - m_law.implosionFraction;
     // Re-equilibration trigger on the bond's stiffness (kn_bar A ~ D^2) relative to its
     // initial value (docs/physics.md, "Event clock"): fires when (D/D0)^2 has dropped by eps

@@ -14,23 +14,16 @@ namespace agedem::corrosion {
 namespace {
 
 using test::ClockScene;
+using test::LadderRow;
 
 /// The clock block with shear strengths equal to the tensile ones (the block's own are ten
 /// times larger, so that shear never governs): redistributed load then breaks bonds in shear
 /// while others corrode, and every window with such a break in it is discarded.
-struct ShearBreakRun {
-    std::string name;
-    ClockReport report;
-    double error = 0.0;
-};
-
-ShearBreakRun runShearBlock(std::string name, const ClockSettings& settings,
-                            const ClockReport* ref) {
-    ClockScene c;
+LadderRow runShearBlock(std::string name, const ClockSettings& settings, const ClockReport* ref) {
     engine::Simulation sim = ClockScene::block();
     engine::BondStore& bonds = *sim.bonds();
     for (std::size_t b = 0; b < bonds.size(); ++b) bonds.tauC[b] = bonds.sigmaC[b];
-    ShearBreakRun out{std::move(name), runClock(sim, c.law, settings), 0.0};
+    LadderRow out{std::move(name), runClock(sim, ClockScene().law, settings), 0.0};
     if (ref) out.error = test::curveError(out.report, *ref);
     return out;
 }
@@ -45,24 +38,24 @@ ClockSettings redistribution(double eps, bool keep) {
 /// The default drops what was learned at every discarded window and runs the next interval on
 /// frozen deformation at eps x learning_fraction; keeping the learned response keeps the full
 /// trigger, so it relaxes less often at the trigger. On this block it is also the more accurate
-/// of the two against the tight frozen-deformation reference: the fallback's bias after each
-/// break costs more than sensitivities carried over a break.
+/// of the two against the tight frozen-deformation reference (README, "Engine throughput", on
+/// what the default's error there is made of).
 TEST(KeepLearnedAfterBreak, RelaxesLessOftenAtTheTriggerAndIsCloserToTheReference) {
     ClockSettings tight = test::eventSettings(0.01);
     tight.event.loadModel = LoadModelKind::FrozenDeformation;
-    const ShearBreakRun ref = runShearBlock("frozen-deformation 0.01", tight, nullptr);
+    const LadderRow ref = runShearBlock("frozen-deformation 0.01", tight, nullptr);
     ASSERT_TRUE(ref.report.completed) << ref.report.message;
-    const std::vector<ShearBreakRun> rows = {
+    const std::vector<LadderRow> rows = {
         runShearBlock("redistribution 0.1", redistribution(0.1, false), &ref.report),
         runShearBlock("0.1 keep learned", redistribution(0.1, true), &ref.report)};
-    for (const ShearBreakRun& row : rows) {
+    for (const LadderRow& row : rows) {
         const ClockReport& r = row.report;
         std::printf(
             "%-20s failures %zu, relaxations %zu (trigger %zu), windows learned %zu / "
             "discarded %zu, error %.3e\n",
-            row.name.c_str(), r.failures, r.relaxations, r.relaxationsAtTrigger, r.windowsLearned,
-            r.windowsDiscarded, row.error);
-        ASSERT_TRUE(r.completed) << row.name << ": " << r.message;
+            row.setting.c_str(), r.failures, r.relaxations, r.relaxationsAtTrigger,
+            r.windowsLearned, r.windowsDiscarded, row.error);
+        ASSERT_TRUE(r.completed) << row.setting << ": " << r.message;
     }
     const ClockReport& dropped = rows[0].report;
     const ClockReport& kept = rows[1].report;
