@@ -20,6 +20,12 @@ constexpr double kHeld = 1.0;
 /// Limits of one bond within this of the lowest at its root count as reached together (the
 /// limits are normalised to O(1); CVODE locates a root to about 1e-13 of t).
 constexpr double kSimultaneous = 1e-9;
+/// Half-width of the (de)activation band, as a fraction of sigma_c: a bond activates at
+/// sigma_a + kSwitchBand sigma_c and deactivates at sigma_a - kSwitchBand sigma_c, so that the
+/// (de)activation function of a bond that just switched, or starts a session at sigma_a, is at
+/// least kSwitchBand and never exactly 0, where CVODE cannot tell the direction of a root. The
+/// law's rate differs across the band by a factor exp(2 beta2 kSwitchBand), 1 to round-off.
+constexpr double kSwitchBand = 1e-9;
 
 void requireSetting(bool ok, const char* name, const char* what, double value) {
     engine::require(ok, std::string("corrosion.integrator.") + name, what, value);
@@ -63,16 +69,32 @@ void DiameterIntegrator::rhs(double /*t*/, std::span<const double> y, std::span<
     // y holds only the bonds of the system (m_system); a bond that failed since the last restart
     // keeps its rate at failure, so the right-hand side stays continuous and CVODE needs no
     // restart (its y entry is then a dummy: m_d keeps the diameter at failure).
+    // A watched bond's entry is a dummy too, moving at the law's rate at sigma_a, which is where
+    // it switches to corroding or back: y' is continuous through every (de)activation.
     const double logBeta1 = std::log(m_law.beta1);
     prepareModel(y);
     for (std::size_t k = 0; k < y.size(); ++k) {
         const std::size_t i = m_system[k];
-        if (m_state[i] != SlotState::Corroding) {
-            ydot[k] = m_state[i] == SlotState::Spent ? m_spentRate[i] : 0.0;
-            continue;
+        switch (m_state[i]) {
+            case SlotState::Corroding:
+                ydot[k] = rateAt(i, y[k] - m_offset[k], logBeta1);
+                break;
+            case SlotState::Spent:
+                ydot[k] = m_spentRate[i];
+                break;
+            case SlotState::Watched:
+                ydot[k] = m_waitRate[i];
+                break;
+            default:
+                ydot[k] = 0.0;
+                break;
         }
-        ydot[k] = rateAt(i, y[k], logBeta1);
     }
+}
+
+double DiameterIntegrator::diameterOf(std::size_t k, double yk) const {
+    const std::size_t i = m_system[k];
+    return m_state[i] == SlotState::Corroding ? yk - m_offset[k] : m_d[i];
 }
 
 void DiameterIntegrator::prepareModel(std::span<const double> y) {
@@ -80,10 +102,7 @@ void DiameterIntegrator::prepareModel(std::span<const double> y) {
     // A failed (spent) bond keeps its diameter at failure, so the shed load, like y', stays
     // continuous without a restart; the clock accounts for the rest of its load at the next
     // equilibrium (an imploded bond's rest is at most lambda_imp^2 of it).
-    for (std::size_t k = 0; k < y.size(); ++k) {
-        const std::size_t i = m_system[k];
-        m_trial[i] = m_state[i] == SlotState::Corroding ? y[k] : m_d[i];
-    }
+    for (std::size_t k = 0; k < y.size(); ++k) m_trial[m_system[k]] = diameterOf(k, y[k]);
     m_model->prepare(m_trial);
 }
 
@@ -113,7 +132,12 @@ DiameterIntegrator::Limits DiameterIntegrator::limitsOf(std::size_t k, double d)
     if (m_state[i] == SlotState::Watched) {
         // Not corroding, but its stress moves with the load shed elsewhere (a coupled load
         // model): watch its strength limits and its activation (sigma rising past sigma_a).
-        g[kDeactivation] = (m_law.activationStress - s.sigma) / sigmaC;
+        // A bond that fell below sigma_a in this session waits for the next equilibrium: its
+        // stress can sit at sigma_a (its own thinning lowers it, the shed load raises it), and
+        // watched for activation it would switch on and off without end.
+        g[kDeactivation] = m_deactivated[i] != 0
+                               ? kHeld
+                               : (m_law.activationStress - s.sigma) / sigmaC + kSwitchBand;
         return g;
     }
     g[kImplosion] = d / m_bonds->diameter0[i] - m_law.implosionFraction;
@@ -122,7 +146,7 @@ DiameterIntegrator::Limits DiameterIntegrator::limitsOf(std::size_t k, double d)
     // since the last equilibrium, so a bond near the end of its life (little stiffness left
     // to redistribute) does not dominate the trigger the way a relative test on D would.
     g[kTrigger] = m_eps > 0.0 ? trigger(d, m_dRef[i], m_bonds->diameter0[i], m_eps) : kHeld;
-    g[kDeactivation] = (s.sigma - m_law.activationStress) / sigmaC;
+    g[kDeactivation] = (s.sigma - m_law.activationStress) / sigmaC + kSwitchBand;
     return g;
 }
 
@@ -134,7 +158,7 @@ void DiameterIntegrator::roots(double /*t*/, std::span<const double> y, std::spa
     // sees no crossing: inside the minimum it would hide the bond's other limits.
     prepareModel(y);
     for (std::size_t k = 0; k < y.size(); ++k) {
-        const Limits l = limitsOf(k, y[k]);
+        const Limits l = limitsOf(k, diameterOf(k, y[k]));
         g[kRootsPerBond * k] = *std::min_element(l.begin(), l.begin() + kDeactivation);
         g[kRootsPerBond * k + 1] = l[kDeactivation];
     }
@@ -188,6 +212,7 @@ void DiameterIntegrator::restartSession(double t) {
     const std::size_t n = m_system.size();
     m_y.resize(n);
     for (std::size_t k = 0; k < n; ++k) m_y[k] = m_d[m_system[k]];
+    m_offset.assign(n, 0.0);
     accumulateStats();
     if (m_session && m_session->size() == n) {
         m_session->reinit(t, m_y);
@@ -221,6 +246,14 @@ void DiameterIntegrator::reinit(double t, std::span<const double> d, double trig
     m_dRef = m_d;
     m_state.assign(n, SlotState::Idle);
     m_spentRate.assign(n, 0.0);
+    m_waitRate.assign(n, 0.0);
+    m_deactivated.assign(n, 0);
+    const double logBeta1 = std::log(m_law.beta1);
+    for (std::size_t i = 0; i < n; ++i)
+        if (m_bonds->intact[i])
+            m_waitRate[i] = -clampedExp(
+                logBeta1 + m_law.beta2 * std::min(m_law.activationStress / m_bonds->sigmaC[i],
+                                                  kMaxStressRatio));
     m_trial = m_d;
     if (m_model->coupled()) m_model->prepare(m_trial);
     m_pending.clear();
@@ -320,10 +353,10 @@ AdvanceResult DiameterIntegrator::advance(double tStop) {
         const std::span<const double> y = m_session->y();
         for (std::size_t k = 0; k < y.size(); ++k) {
             const std::size_t i = m_system[k];
-            if (m_state[i] != SlotState::Corroding) continue;  // failed: D frozen at failure
+            if (m_state[i] != SlotState::Corroding) continue;  // D frozen (failed, watched)
             if (!std::isfinite(y[k]))
                 throw SolverError("corrosion.integrator.advance: non-finite diameter");
-            m_d[i] = y[k];
+            m_d[i] = y[k] - m_offset[k];
         }
         m_t = t;
 
@@ -340,9 +373,7 @@ AdvanceResult DiameterIntegrator::advance(double tStop) {
 
         // Root return: collect every root at this instant (CVODE groups simultaneous ones).
         m_session->rootInfo(m_rootsFound);
-        prepareModel(m_session->y());
-        bool deactivated = false;
-        bool activated = false;
+        prepareModel(y);
         const double logBeta1 = std::log(m_law.beta1);
         for (std::size_t k = 0; k < m_system.size(); ++k) {
             const std::size_t i = m_system[k];
@@ -365,11 +396,13 @@ AdvanceResult DiameterIntegrator::advance(double tStop) {
                         static_cast<engine::BondIndex>(i), m_t,
                         r[kTension] != 0 ? FailureLimit::Tension : FailureLimit::Shear, m_d[i],
                         s.sigma, s.tau, false});
-                    m_spentRate[i] = 0.0;  // it was not corroding: y' stays 0
+                    m_spentRate[i] = m_waitRate[i];  // its dummy's rate: y' stays continuous
                     m_state[i] = SlotState::Spent;
                 } else if (r[kDeactivation] != 0) {
-                    m_state[i] = SlotState::Corroding;  // activated: its rate jumps from 0
-                    activated = true;
+                    // Activated at sigma_a, where the law's rate is the dummy's: from here its
+                    // diameter is y - offset.
+                    m_offset[k] = y[k] - m_d[i];
+                    m_state[i] = SlotState::Corroding;
                 }
                 continue;
             }
@@ -398,8 +431,10 @@ AdvanceResult DiameterIntegrator::advance(double tStop) {
                 m_dRef[i] = m_d[i];  // re-arm: the next trigger is eps below this diameter
             }
             if (r[kDeactivation] != 0) {
-                m_state[i] = SlotState::Idle;
-                deactivated = true;
+                // Fallen below sigma_a: its diameter stays at m_d, its entry moves on at the
+                // law's rate at sigma_a, and it waits for the next equilibrium.
+                m_state[i] = SlotState::Watched;
+                m_deactivated[i] = 1;
             }
         }
         if (!result.failures.empty()) {
@@ -412,10 +447,7 @@ AdvanceResult DiameterIntegrator::advance(double tStop) {
                     m_absTol[k] = m_bonds->diameter0[m_system[k]];
             m_session->setTolerances(m_settings.relTol, m_absTol);
         }
-        // A deactivated bond's rate jumps to 0 (below sigma_a the law is off) and an activated
-        // one's from 0: the right-hand side is discontinuous, so restart from this instant.
-        // Failures and triggers change no rate: CVODE keeps its history.
-        if ((deactivated || activated) && corrodingCount() > 0) restartSession(m_t);
+        // No switch changes y' (the dummies' rates above): CVODE keeps its history.
         if (!result.failures.empty()) {
             result.status = AdvanceStatus::Failure;
             result.time = m_t;

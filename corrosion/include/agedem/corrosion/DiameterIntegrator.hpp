@@ -166,16 +166,21 @@ class DiameterIntegrator final : private CvodeProblem {
     /// reached; held ones at +1), with the load model prepared for the state being evaluated.
     Limits limitsOf(std::size_t k, double d) const;
     /// Idle: not integrated (not intact, below sigma_a, or switched off). Corroding: in the
-    /// CVODE system with the law's rate. Watched: below sigma_a, rate 0, but in the system with
-    /// its tension, shear and activation roots (CorrodingBonds::watch, coupled models only).
-    /// Spent: failed since the last restart; still in the system with its rate at failure as a
-    /// constant (a continuous right-hand side), roots held.
+    /// CVODE system with the law's rate; its diameter is y - m_offset. Watched: below sigma_a,
+    /// its diameter frozen in m_d, in the system with its tension, shear and activation roots
+    /// (CorrodingBonds::watch with coupled models, or a corroding bond that fell below sigma_a).
+    /// Spent: failed since the last restart, roots held. A Watched or Spent entry's y is a
+    /// dummy that moves at a constant rate, the law's at sigma_a (Watched) or at failure
+    /// (Spent), so that y' is continuous through every switch and no switch restarts CVODE
+    /// (docs/physics.md, "Event clock").
     enum class SlotState : std::uint8_t { Idle, Corroding, Watched, Spent };
 
     void rhs(double t, std::span<const double> y, std::span<double> ydot) override;
     void roots(double t, std::span<const double> y, std::span<double> g) override;
     double stressEvalDiameter(std::size_t i, double d) const;
     double rateAt(std::size_t i, double d, double logBeta1) const;  ///< dD/dt of slot i, m/s
+    /// Diameter of system entry k at the CVODE state value yk, m.
+    double diameterOf(std::size_t k, double yk) const;
     /// Scatters the system state y into m_trial (per slot) and calls the model's prepare().
     void prepareModel(std::span<const double> y);
     void restartSession(double t);
@@ -191,13 +196,16 @@ class DiameterIntegrator final : private CvodeProblem {
     /// CVODE reads in one-step mode (for the first step's size), so the only one that needs
     /// timeScaleGuess().
     bool m_firstStep = true;
-    std::vector<double> m_d;            ///< per slot, m
-    std::vector<double> m_dRef;         ///< per slot: trigger reference, m
-    std::vector<SlotState> m_state;     ///< per slot
-    std::vector<double> m_spentRate;    ///< per slot: dD/dt frozen at failure, m/s
-    std::vector<std::size_t> m_system;  ///< slot of each CVODE equation
-    std::vector<double> m_y;            ///< CVODE initial state (system order), m
-    std::vector<double> m_trial;        ///< per slot: diameters at the evaluation point, m
+    std::vector<double> m_d;                  ///< per slot, m
+    std::vector<double> m_dRef;               ///< per slot: trigger reference, m
+    std::vector<SlotState> m_state;           ///< per slot
+    std::vector<double> m_spentRate;          ///< per slot: dD/dt frozen at failure, m/s
+    std::vector<double> m_waitRate;           ///< per slot: dD/dt of the law at sigma_a, m/s
+    std::vector<double> m_offset;             ///< per system entry: y - D of a corroding bond, m
+    std::vector<std::uint8_t> m_deactivated;  ///< per slot: fell below sigma_a since reinit()
+    std::vector<std::size_t> m_system;        ///< slot of each CVODE equation
+    std::vector<double> m_y;                  ///< CVODE initial state (system order), m
+    std::vector<double> m_trial;              ///< per slot: diameters at the evaluation point, m
     std::vector<int> m_rootsFound;
     std::vector<double> m_absTol;
     std::vector<CorrosionFailure> m_pending;
