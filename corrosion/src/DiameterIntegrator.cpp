@@ -316,6 +316,15 @@ AdvanceResult DiameterIntegrator::advance(double tStop) {
     long steps = 0;
     for (;;) {
         if (corrodingCount() == 0) {
+            // A bond stopped at sigma_a waits for the next equilibrium, but the load shed since
+            // then may have lifted it past sigma_a again: with nothing left to shed, only an
+            // equilibrium can tell whether the model is quiescent.
+            if (m_model->coupled() &&
+                std::find(m_deactivated.begin(), m_deactivated.end(), 1) != m_deactivated.end()) {
+                result.status = AdvanceStatus::Reequilibrate;
+                result.time = m_t;
+                return result;
+            }
             // Nothing corrodes: D is frozen, no event can happen. Never call CVODE here.
             if (std::isinf(tStop)) {
                 result.status = AdvanceStatus::Quiescent;

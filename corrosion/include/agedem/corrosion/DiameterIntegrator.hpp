@@ -97,10 +97,13 @@ struct CorrosionFailure {
 };
 
 enum class AdvanceStatus : std::uint8_t {
-    Failure,        ///< one or more bonds failed at `time` (all of them in `failures`)
-    Reequilibrate,  ///< a corroding D shrank by eps (bonds in `triggered`): relax and reinit
-    StopTime,       ///< reached the requested stop time; no event before it
-    Quiescent,      ///< no bond corrodes: nothing will ever happen (time = +inf)
+    Failure,  ///< one or more bonds failed at `time` (all of them in `failures`)
+    /// A corroding D shrank by eps (bonds in `triggered`): relax and reinit. Also, with
+    /// `triggered` empty, when nothing corrodes any more but a bond that stopped at sigma_a
+    /// waits for an equilibrium (coupled models: the shed load may have lifted it again).
+    Reequilibrate,
+    StopTime,   ///< reached the requested stop time; no event before it
+    Quiescent,  ///< no bond corrodes: nothing will ever happen (time = +inf)
 };
 
 struct AdvanceResult {
