@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -47,9 +48,12 @@ const GeneratedSchedule kPaperDays = {
 
 /// A grain test in dir on the quick half-grain and a contact disk, whose [measured] is agedem's
 /// own grain convergence at kStrengthTrue (on days 1, 5, 20 unless `schedule` says otherwise).
+/// With `contactConvergence` (m, by sample index) the contact is not run and those values are
+/// used instead.
 fs::path generatedTest(const fs::path& dir, const std::string& letter, const fs::path& contactFile,
                        const std::vector<Override>& extra = {},
-                       const GeneratedSchedule& schedule = kPaperDays) {
+                       const GeneratedSchedule& schedule = kPaperDays,
+                       const std::vector<double>* contactConvergence = nullptr) {
     const std::string head = "schema_version = 1\nname = \"t" + letter + "\"\ntest = \"" + letter +
                              "\"\n[components]\nhalfgrain = \"" +
                              (kQuick / "components/halfgrain.toml").string() + "\"\ncontact = \"" +
@@ -59,11 +63,20 @@ fs::path generatedTest(const fs::path& dir, const std::string& letter, const fs:
     const RunResult half = runScene(test.halfGrain);
     std::vector<Override> o = strength(kStrengthTrue);
     o.insert(o.end(), extra.begin(), extra.end());
-    const RunResult contact =
-        runScene(grainTestComponent(test, GrainComponent::Contact, o, "gen", {}));
     EXPECT_TRUE(half.clock.completed) << half.clock.message;
-    EXPECT_TRUE(contact.clock.completed) << contact.clock.message;
-    EXPECT_EQ(half.clock.samples.size(), contact.clock.samples.size());
+    std::vector<double> c;
+    if (contactConvergence) {
+        c = *contactConvergence;
+    } else {
+        const RunResult contact =
+            runScene(grainTestComponent(test, GrainComponent::Contact, o, "gen", {}));
+        EXPECT_TRUE(contact.clock.completed) << contact.clock.message;
+        EXPECT_EQ(half.clock.samples.size(), contact.clock.samples.size());
+        for (std::size_t k = 0; k < contact.clock.samples.size(); ++k) {
+            EXPECT_EQ(contact.clock.samples[k].time, half.clock.samples.at(k).time) << k;
+            c.push_back(contact.clock.samples[k].convergence);
+        }
+    }
     std::vector<std::size_t> picked = schedule.measuredSamples;
     if (picked.empty())
         for (std::size_t k = 0; k < half.clock.samples.size(); ++k)
@@ -73,11 +86,9 @@ fs::path generatedTest(const fs::path& dir, const std::string& letter, const fs:
     std::string days = "[measured]\ndays = [", values = "]\nconvergence_nm = [";
     for (std::size_t n = 0; n < picked.size(); ++n) {
         const auto& h = half.clock.samples.at(picked[n]);
-        const auto& c = contact.clock.samples.at(picked[n]);
-        EXPECT_EQ(h.time, c.time);
         char d[64], v[64];
         std::snprintf(d, sizeof d, "%.17g", h.time / 86400.0);
-        std::snprintf(v, sizeof v, "%.17g", 2.0 * (h.convergence + c.convergence) * 1e9);
+        std::snprintf(v, sizeof v, "%.17g", 2.0 * (h.convergence + c.at(picked[n])) * 1e9);
         if (n) {
             days += ", ";
             values += ", ";
@@ -327,29 +338,51 @@ TEST_F(CalibrationOnTests, AGridPlansItsRunsOnceAndTheFitReadsThemFromTheKeptRun
 }
 
 TEST_F(CalibrationOnTests, TheContactsBeta1IsFittedByTheTimeShiftOfOneRunPerTest) {
-    // Both tests generated with the disk's beta1 at twice the quick disk's own 5e-15 m/s, on the
-    // time-scaled copy of the fit run's output schedule, so that the generating run and the fit
-    // run relax at the same scaled times and are the same run (the time-scale identity): the fit
-    // must then find beta1 to within the equilibrium noise, not the path difference of two
-    // output schedules. With bounds [2e-15, 5e-14] m/s, reference 5e-14 and measured days 1 to 5,
-    // the fit run samples 22 times log-spaced from 0.04 to 5 days (10 per decade), 0.04 x 5^(k/7)
-    // days; at the true beta1 (a time scale of 1/5) the generating run's samples 0.2 x 5^(k/7)
-    // days (k = 0..14, the first 15 of the fit run's, times 5) are the same run, and the measured
-    // days 1, 5^(4/7) and 5 (its samples k = 7, 11, 14) map onto the fit run's samples 7, 11, 14.
+    // "Measured" curves whose contact part is the disk's beta1 at 1e-14 m/s, a fifth of the
+    // fit's reference 5e-14: by the time-scale identity that is the reference run on a time
+    // axis multiplied by 5, which is how they are made here (the fit's own reference run of
+    // each disk, read at 5 t), so that the fit must return 1e-14 to round-off and any error of
+    // the time shift shows. The identity itself is TimeScaleTest's. Run instead at 1e-14, the
+    // disk differs from that reading by the equilibrium noise of two runs (about 0.5 % of its
+    // curve, as much as a change of beta1 by 1e-9 makes), which this flat objective (the quick
+    // half-grain carries most of the grain convergence) turns into up to ~15 % of beta1
+    // (docs/calibration.md, "Fitting on grain tests").
+    // With bounds [2e-15, 5e-14] m/s, reference 5e-14 and measured days 1 to 5, the fit run
+    // samples 22 times log-spaced from 0.04 to 5 days (10 per decade), 0.04 x 5^(k/7) days; the
+    // half-grain of the generated tests samples 0.2 x 5^(k/7) days (k = 0..14, the fit run's
+    // first 15 times 5), and the measured days 1, 5^(4/7) and 5 are its samples 7, 11, 14.
     constexpr double kBeta1True = 1e-14;  // m/s
+    constexpr double kScale = 5e-14 / kBeta1True;
     const fs::path dir = s_dir / "beta1";
     fs::create_directories(dir);
     const std::vector<Override> beta1 = {{"corrosion.beta1", kBeta1True}};
     const GeneratedSchedule scaled = {
         "[clock]\nend_time = 432000.0\n[output]\nfirst_time = 17280.0\ncount = 15\ntimes = []\n",
         {8, 12, 15}};
-    generatedTest(dir, "B", kQuick / "components/contact-B.toml", beta1, scaled);
-    generatedTest(dir, "R", s_dir / "contact-R.toml", beta1, scaled);
-    const CalibrationSpec s =
-        onTests(dir,
-                "set = { \"bonds.tensile_strength\" = 6e9, \"bonds.shear_strength\" = 6e9, "
-                "\"bonds.tensile_strength_sd\" = 1.2e9, \"bonds.shear_strength_sd\" = 1.2e9 }\n"
-                "[beta1]\nmin = 2e-15\nmax = 5e-14\nreference = 5e-14\n");
+    const std::string settings =
+        "set = { \"bonds.tensile_strength\" = 6e9, \"bonds.shear_strength\" = 6e9, "
+        "\"bonds.tensile_strength_sd\" = 1.2e9, \"bonds.shear_strength_sd\" = 1.2e9 }\n"
+        "[beta1]\nmin = 2e-15\nmax = 5e-14\nreference = 5e-14\n";
+    // First the files with the half-grain alone (to plan the fit's runs), then the contacts
+    // from the fit's own reference runs.
+    const std::vector<double> none(16, 0.0);
+    const std::array<std::pair<const char*, fs::path>, 2> disks = {
+        std::pair<const char*, fs::path>{"B", kQuick / "components/contact-B.toml"},
+        std::pair<const char*, fs::path>{"R", s_dir / "contact-R.toml"}};
+    for (const auto& [letter, file] : disks) generatedTest(dir, letter, file, beta1, scaled, &none);
+    {
+        const CalibrationSpec planning = onTests(dir, settings);
+        for (std::size_t t = 0; t < disks.size(); ++t) {
+            const RunResult ref = runScene(planning.trialComponent(t, kSeed, {}));
+            ASSERT_TRUE(ref.clock.completed) << ref.clock.message;
+            ASSERT_GE(ref.clock.samples.size(), 16u);
+            std::vector<double> contact;
+            for (std::size_t k = 0; k < 16; ++k)
+                contact.push_back(ref.clock.samples[k].convergence);
+            generatedTest(dir, disks[t].first, disks[t].second, beta1, scaled, &contact);
+        }
+    }
+    const CalibrationSpec s = onTests(dir, settings);
     ASSERT_TRUE(s.beta1Fitted);
     // Beta1 only: one trial, planned up front as a grid's (one run per test).
     ASSERT_EQ(plannedRuns(s).size(), 2u);
@@ -363,7 +396,7 @@ TEST_F(CalibrationOnTests, TheContactsBeta1IsFittedByTheTimeShiftOfOneRunPerTest
     // The alignment the generated tests rely on (see the top of this test).
     ASSERT_EQ(trial.clock.outputTimes.size(), 22u);
     for (std::size_t k = 0; k < 15; ++k)
-        EXPECT_NEAR(trial.clock.outputTimes[k] * 5.0,
+        EXPECT_NEAR(trial.clock.outputTimes[k] * kScale,
                     17280.0 * std::pow(25.0, static_cast<double>(k) / 14.0), 1e-12 * 432000.0)
             << "output " << k;
     // ... and only the fitted component: the half-grain keeps its own beta1.
@@ -374,15 +407,13 @@ TEST_F(CalibrationOnTests, TheContactsBeta1IsFittedByTheTimeShiftOfOneRunPerTest
 
     const FixedCurves fixed = runFixedComponents(s, 1, {});
     const SeedFit f = fitSeed(s, kSeed, 1, fixed);
-    std::printf("contact beta1: %.4g m/s (true %.4g) from %zu run(s) per test, objective %.3g\n",
+    std::printf("contact beta1: %.10g m/s (true %.4g) from %zu run(s) per test, objective %.3g\n",
                 f.beta1, kBeta1True, f.evaluations.size(), f.objective);
-    // One trial: beta1 costs no runs. What is left between the two runs is the equilibrium
-    // noise of the time-scale identity (the servo's displacement resolution, TimeScaleTest.cpp),
-    // which this flat objective (the quick half-grain carries most of the grain convergence)
-    // turns into a fraction of a per cent of beta1. The bounds leave room for that noise to
-    // differ between builds; an output schedule that is not the scaled copy moves the fit by
-    // 10-20 %, past them, and so would a time shift applied the wrong way.
-    constexpr double kBeta1LogBound = 0.02, kObjectiveBound = 0.003;
+    // One trial: beta1 costs no runs. The measured contact is the trial run itself on the
+    // scaled axis, so the fit returns beta1 to round-off (1e-6 and an objective of 1e-9 leave
+    // orders of magnitude of room above it); an output schedule
+    // that is not the scaled copy, or a time shift applied the wrong way, moves it by far more.
+    constexpr double kBeta1LogBound = 1e-6, kObjectiveBound = 1e-9;
     ASSERT_EQ(f.evaluations.size(), 1u);
     EXPECT_NEAR(std::log(f.beta1 / kBeta1True), 0.0, kBeta1LogBound);
     EXPECT_LT(f.objective, kObjectiveBound);
