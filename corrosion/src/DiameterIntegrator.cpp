@@ -153,9 +153,9 @@ DiameterIntegrator::Limits DiameterIntegrator::limitsOf(std::size_t k, double d)
 void DiameterIntegrator::roots(double /*t*/, std::span<const double> y, std::span<double> g) {
     // Two root functions per bond: the minimum of its strength, implosion and trigger limits
     // (it crosses zero downwards when the first of them does; advance() tells which from the
-    // limits at the root), and its (de)activation, kept apart because a bond switched on or off
-    // at its threshold starts the next session with that function at exactly 0, where CVODE
-    // sees no crossing: inside the minimum it would hide the bond's other limits.
+    // limits at the root), and its (de)activation, kept apart because a bond that just switched
+    // has that function at the switch band's width, next to 0: inside the minimum it would be
+    // the minimum and hide the bond's other limits (docs/physics.md, "Event clock").
     prepareModel(y);
     for (std::size_t k = 0; k < y.size(); ++k) {
         const Limits l = limitsOf(k, diameterOf(k, y[k]));
