@@ -166,6 +166,7 @@ TEST(WatchedBonds, BondBelowActivationStartsCorrodingWhenTheShedLoadLiftsIt) {
     model.indexContributors();
     DiameterIntegrator integ(law, bonds, model, tightTolerances());
     integ.reinit(0.0, bonds.diameter0);
+    const IntegratorStats before = integ.stats();
     ASSERT_EQ(integ.corrodingCount(), 1u);
     ASSERT_FALSE(integ.isCorroding(1));
     const double rate = law.rate(s0, kSigmaC);
@@ -183,53 +184,49 @@ TEST(WatchedBonds, BondBelowActivationStartsCorrodingWhenTheShedLoadLiftsIt) {
     EXPECT_GT(lost, 0.0);
     EXPECT_NEAR(lost, expectedLost, 0.05 * expectedLost);
     EXPECT_NEAR(integ.diameters()[0], kD0 - rate * 1.001 * tStar, 1e-8 * kD0);
-}
-
-/// The switch at sigma_a changes no rate CVODE sees (docs/physics.md, "Event clock"): a watched
-/// bond's entry already moves at the law's rate at sigma_a, so its activation restarts nothing.
-TEST(WatchedBonds, ActivationAtSigmaAKeepsTheCvodeHistory) {
-    const double sigmaA = 0.5 * kSigmaC;
-    const CorrosionLaw law = makeLaw(20.0, sigmaA);
-    CorrodingBonds bonds = makeBonds(2);
-    bonds.watch = {0, 1};
-    const double s0 = 0.6 * kSigmaC, s1 = 0.45 * kSigmaC;
-    LearnedRedistribution model = axialModel({s0, s1}, kD0);
-    const double w0 = s0 * area(kD0);
-    model.shedWeight = {w0, 0.0};
-    model.rhoSigma = {0.0, (sigmaA - s1) / (0.5 * w0)};
-    model.indexContributors();
-    DiameterIntegrator integ(law, bonds, model, tightTolerances());
-    integ.reinit(0.0, bonds.diameter0);
-    const IntegratorStats before = integ.stats();
-    const double rate = law.rate(s0, kSigmaC);
-    const double tStar = kD0 * (1.0 - std::sqrt(0.5)) / rate;
-    ASSERT_EQ(integ.advance(1.5 * tStar).status, AdvanceStatus::StopTime);
-    ASSERT_TRUE(integ.isCorroding(1));
+    // The switch changed no rate CVODE sees (the watched entry already moved at the law's rate
+    // at sigma_a; docs/physics.md, "Event clock"), so it restarted nothing.
     EXPECT_EQ(integ.stats().reinits, before.reinits);
     EXPECT_EQ(integ.stats().sessions, before.sessions);
 }
 
-/// Bond 1 is lifted past sigma_a by bond 0's shed load and corrodes; once bond 0 has imploded the
-/// shed load stays at its value at failure, and bond 1's own thinning lowers its (bending) stress
-/// until it is back at sigma_a, where it must stop: closed form sigma_1(D*) = sigma_a with
-/// sigma_1(D) = kn (un + theta D / 2) + rho Lambda_f, Lambda_f = w0 (1 - lambda_imp^2).
-TEST(WatchedBonds, ActivatedBondWhoseStressFallsBackStopsAtSigmaA) {
-    const double sigmaA = 0.5 * kSigmaC;
-    const CorrosionLaw law = makeLaw(20.0, sigmaA);
+/// Bond 0 corrodes at a constant axial 0.6 sigma_c and sheds w0 (1 - (D_0/D0)^2); bond 1 sits
+/// below sigma_a = 0.5 sigma_c with an axial 0.1 sigma_c and a bending part 0.3 sigma_c (D_1/D0),
+/// so that its own thinning lowers its stress: sigma_1 = kn (un + theta D_1 / 2) + rho Lambda.
+struct LiftedBendingBond {
+    double sigmaA = 0.5 * kSigmaC;
+    CorrosionLaw law = makeLaw(20.0, sigmaA);
     CorrodingBonds bonds = makeBonds(2);
-    bonds.watch = {0, 1};
-    const double s0 = 0.6 * kSigmaC;
-    LearnedRedistribution model = axialModel({s0, 0.0}, kD0);
-    const double un = 0.1 * kSigmaC / kKn;
-    const double theta = 2.0 * 0.3 * kSigmaC / (kKn * kD0);  // bending part 0.3 sigma_c at D0
-    model.frozen.assign(1, {un, 0.0, 0.0, theta}, kKn, kKn);
-    const double w0 = s0 * area(kD0);
-    model.shedWeight = {w0, 0.0};
-    const double rho = 0.1 * kSigmaC / (0.5 * w0);  // sigma_1 reaches sigma_a at Lambda = w0 / 2
-    model.rhoSigma = {0.0, rho};
-    model.indexContributors();
-    DiameterIntegrator integ(law, bonds, model, tightTolerances());
-    integ.reinit(0.0, bonds.diameter0);
+    double un = 0.1 * kSigmaC / kKn;
+    double theta = 2.0 * 0.3 * kSigmaC / (kKn * kD0);
+    double w0 = 0.6 * kSigmaC * area(kD0);
+    double rho;
+    LearnedRedistribution model = axialModel({0.6 * kSigmaC, 0.0}, kD0);
+
+    explicit LiftedBendingBond(double rhoSigma) : rho(rhoSigma) {
+        bonds.watch = {0, 1};
+        model.frozen.assign(1, {un, 0.0, 0.0, theta}, kKn, kKn);
+        model.shedWeight = {w0, 0.0};
+        model.rhoSigma = {0.0, rho};
+        model.indexContributors();
+    }
+    /// The shed load once bond 0 has imploded (its diameter stays at failure).
+    double lambdaAtImplosion() const {
+        return w0 * (1.0 - law.implosionFraction * law.implosionFraction);
+    }
+    double sigma1(double d1, double lambda) const {
+        return kKn * (un + 0.5 * theta * d1) + rho * lambda;
+    }
+};
+
+/// Bond 1 is lifted past sigma_a by bond 0's shed load and corrodes; once bond 0 has imploded the
+/// shed load stays at its value at failure, and bond 1's own thinning lowers its stress until it
+/// is back at sigma_a, where it must stop: closed form sigma_1(D*, Lambda_f) = sigma_a.
+TEST(WatchedBonds, ActivatedBondWhoseStressFallsBackStopsAtSigmaA) {
+    // sigma_1 reaches sigma_a at Lambda = w0 / 2.
+    const LiftedBendingBond c(0.1 * kSigmaC / (0.5 * 0.6 * kSigmaC * area(kD0)));
+    DiameterIntegrator integ(c.law, c.bonds, c.model, tightTolerances());
+    integ.reinit(0.0, c.bonds.diameter0);
     ASSERT_FALSE(integ.isCorroding(1));
     AdvanceResult r = integ.advance(kInf);
     ASSERT_EQ(r.status, AdvanceStatus::Failure);
@@ -242,36 +239,22 @@ TEST(WatchedBonds, ActivatedBondWhoseStressFallsBackStopsAtSigmaA) {
     r = integ.advance(kInf);
     ASSERT_EQ(r.status, AdvanceStatus::Reequilibrate) << "bond 1 was not stopped at sigma_a";
     EXPECT_FALSE(integ.isCorroding(1));
-    const double lambdaF = w0 * (1.0 - law.implosionFraction * law.implosionFraction);
-    const double dStop = 2.0 * ((sigmaA - rho * lambdaF) / kKn - un) / theta;
+    const double dStop = 2.0 * ((c.sigmaA - c.rho * c.lambdaAtImplosion()) / kKn - c.un) / c.theta;
     EXPECT_NEAR(integ.diameters()[1], dStop, 1e-6 * dStop);
 }
 
 /// Bond 1 is lifted to sigma_a late in bond 0's life, where its own thinning at the activation
-/// rate lowers its (bending) stress faster than the shed load raises it: once switched on it
-/// falls straight back. It must then stop (and wait for the next equilibrium), not corrode on
-/// below sigma_a; and when bond 0 has imploded and nothing corrodes, the load shed meanwhile has
+/// rate lowers its stress faster than the shed load raises it: once switched on it falls
+/// straight back. It must then stop (and wait for the next equilibrium), not corrode on below
+/// sigma_a; and when bond 0 has imploded and nothing corrodes, the load shed meanwhile has
 /// lifted it past sigma_a again, so the integrator asks for an equilibrium instead of reporting
 /// quiescence.
 TEST(WatchedBonds, BondThatFallsBackAtOnceStopsAndWaitsForAnEquilibrium) {
-    const double sigmaA = 0.5 * kSigmaC;
-    const CorrosionLaw law = makeLaw(20.0, sigmaA);
-    CorrodingBonds bonds = makeBonds(2);
-    bonds.watch = {0, 1};
-    const double s0 = 0.6 * kSigmaC;
-    LearnedRedistribution model = axialModel({s0, 0.0}, kD0);
-    const double un = 0.1 * kSigmaC / kKn;
-    const double theta = 2.0 * 0.3 * kSigmaC / (kKn * kD0);  // bending part 0.3 sigma_c at D0
-    model.frozen.assign(1, {un, 0.0, 0.0, theta}, kKn, kKn);
-    const double w0 = s0 * area(kD0);
-    model.shedWeight = {w0, 0.0};
     // sigma_1 = 0.4 sigma_c + 0.101 sigma_c (1 - (D_0/D0)^2): sigma_a at D_0 = 0.0995 D0, where
     // the shed load lifts it at 0.020 sigma_c r0/D0 and its thinning lowers it at 0.041.
-    const double rho = 0.101 * kSigmaC / w0;
-    model.rhoSigma = {0.0, rho};
-    model.indexContributors();
-    DiameterIntegrator integ(law, bonds, model, tightTolerances());
-    integ.reinit(0.0, bonds.diameter0);
+    const LiftedBendingBond c(0.101 * kSigmaC / (0.6 * kSigmaC * area(kD0)));
+    DiameterIntegrator integ(c.law, c.bonds, c.model, tightTolerances());
+    integ.reinit(0.0, c.bonds.diameter0);
     AdvanceResult r = integ.advance(kInf);
     ASSERT_EQ(r.status, AdvanceStatus::Failure);
     ASSERT_EQ(r.failures.size(), 1u);
@@ -281,9 +264,7 @@ TEST(WatchedBonds, BondThatFallsBackAtOnceStopsAndWaitsForAnEquilibrium) {
     // Its stress now, at the shed load of bond 0's failure: at or above sigma_a if it stopped
     // when it fell back (corroding on, it would have thinned below).
     const double d1 = integ.diameters()[1];
-    const double lambdaF = w0 * (1.0 - law.implosionFraction * law.implosionFraction);
-    const double sigma1 = kKn * (un + 0.5 * theta * d1) + rho * lambdaF;
-    EXPECT_GE(sigma1, sigmaA);
+    EXPECT_GE(c.sigma1(d1, c.lambdaAtImplosion()), c.sigmaA);
     EXPECT_LT(d1, kD0);  // it was switched on for a moment
     r = integ.advance(kInf);
     EXPECT_EQ(r.status, AdvanceStatus::Reequilibrate);
