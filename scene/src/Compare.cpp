@@ -229,16 +229,17 @@ std::vector<LadderRun> compareLadder(const corrosion::ClockSettings& base, doubl
             cs.event.failureWindow = w;
             add("event", "scene event settings, failure_window=" + fmt(w), cs, sceneTolerance);
         }
-    // Keeping the learned response across a mechanical break (docs/physics.md, "Learned
-    // redistribution"), at the scene's eps.
+    // The other choice for the learned response across a mechanical break (docs/physics.md,
+    // "Learned redistribution"), at the scene's eps.
     {
         auto cs = base;
         cs.kind = corrosion::ClockKind::Event;
         cs.event.loadModel = corrosion::LoadModelKind::LearnedRedistribution;
-        cs.event.keepLearnedAfterBreak = true;
+        cs.event.keepLearnedAfterBreak = !base.event.keepLearnedAfterBreak;
         add("event",
             "redistribution eps=" + fmt(cs.event.integrator.reequilibrationFraction) +
-                " keep_learned_after_break",
+                (cs.event.keepLearnedAfterBreak ? " keep_learned_after_break"
+                                                : " keep_learned_after_break=false"),
             cs, sceneTolerance);
     }
     const std::vector<double> fractions =
