@@ -105,11 +105,11 @@ TEST(ScenarioParser, ErrorsNameTheFileAndTheKey) {
     EXPECT_NE(errorOf(replaced(kSmallScene, "eps = 0.1", "eps = 0.1\nkeep_learned_after_break = 1"))
                   .find("scene.toml: clock.keep_learned_after_break"),
               std::string::npos);
-    EXPECT_TRUE(parseScenarioText(kSmallScene, "scene.toml").clock.event.keepLearnedAfterBreak);
-    EXPECT_FALSE(parseScenarioText(replaced(kSmallScene, "eps = 0.1",
-                                            "eps = 0.1\nkeep_learned_after_break = false"),
-                                   "scene.toml")
-                     .clock.event.keepLearnedAfterBreak);
+    EXPECT_FALSE(parseScenarioText(kSmallScene, "scene.toml").clock.event.keepLearnedAfterBreak);
+    EXPECT_TRUE(parseScenarioText(replaced(kSmallScene, "eps = 0.1",
+                                           "eps = 0.1\nkeep_learned_after_break = true"),
+                                  "scene.toml")
+                    .clock.event.keepLearnedAfterBreak);
     // A negative activation stress (corrosion in compression) only when asked for explicitly.
     EXPECT_NE(errorOf(replaced(kSmallScene, "activation_stress = 2e6", "activation_stress = -2e6"))
                   .find("scene.toml: corrosion.activation_stress: must be >= 0"),

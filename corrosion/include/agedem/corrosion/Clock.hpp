@@ -89,11 +89,11 @@ struct EventClockSettings {
     /// trigger fraction is eps x learningFraction (in (0, 1]).
     double learningFraction = 0.2;
     /// LearnedRedistribution only: a window in which a bond broke other than by implosion is
-    /// never learned from; true (the default) keeps the last learned sensitivities and the full
-    /// trigger, false also drops what was learned before (rho -> 0, frozen deformation, trigger
-    /// eps x learningFraction until a window is learned again; docs/physics.md, "Learned
-    /// redistribution").
-    bool keepLearnedAfterBreak = true;
+    /// never learned from; false (the default) also drops what was learned before (rho -> 0,
+    /// frozen deformation, trigger eps x learningFraction until a window is learned again),
+    /// true keeps the last learned sensitivities and the full trigger (docs/physics.md,
+    /// "Learned redistribution").
+    bool keepLearnedAfterBreak = false;
     /// LearnedRedistribution only: output samples between equilibria are predicted by the
     /// learned platen sensitivity (convergence = last equilibrium + rhoPlaten Lambda(t)) instead
     /// of relaxing at every output time (the end state is relaxed regardless). Ignored (outputs
