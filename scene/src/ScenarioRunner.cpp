@@ -191,7 +191,8 @@ void writeRunOutputs(const ScenarioSpec& spec, const RunResult& run, const fs::p
     j["cvode_rhs_evals"] = run.clock.integrator.rhsEvals;
     j["cvode_root_evals"] = run.clock.integrator.rootEvals;
     // CVODE restarts (re-initialisations and rebuilds of a resized session): one per
-    // equilibrium, plus one per (de)activation between equilibria.
+    // equilibrium; a (de)activation between equilibria restarts nothing (docs/physics.md,
+    // "Event clock").
     j["cvode_reinits"] = run.clock.integrator.reinits;
     j["cvode_sessions"] = run.clock.integrator.sessions;
     j["redistribution_windows"] = {{"learned", run.clock.windowsLearned},
