@@ -55,6 +55,7 @@ void ClockRun::runFromStart() {
         report.worstServoError = sim.servoError();
         m_platen0 = sim.wall(m_servoWall).point;
         m_normal = sim.wall(m_servoWall).normal.normalized();
+        report.platenAtLoad = m_platen0;
         report.samples.push_back(sample(0.0));
         if (settings.sampleObserver) settings.sampleObserver(sim, report.samples.back());
         if (settings.kind == ClockKind::Event)

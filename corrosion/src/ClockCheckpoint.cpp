@@ -289,6 +289,7 @@ void ClockRun::restore(const ClockResumeState& s) {
     m_wallBefore = s.report.wallSeconds;
     m_cleanPoints = s.cleanPoints;
     m_platen0 = s.platen0;
+    report.platenAtLoad = s.platen0;  // kept as platen0, not in the report's own record
     m_normal = s.normal;
     m_failuresBefore = s.failuresBefore;
     m_failuresAfterLoad = s.failuresAfterLoad;

@@ -132,6 +132,7 @@ RunResult resultOf(const BuildReport& build, const engine::Simulation& sim,
     RunResult out;
     out.build = build;
     out.clock = std::move(report);
+    out.loadApplicationTravel = loadApplicationTravel(build, out.clock);
     out.failures = sim.failures();
     out.stateHash = sim.stateHash();
     return out;

@@ -432,6 +432,7 @@ void writeGrainTestOutputs(const GrainTestSpec& spec, const GrainTestResult& res
         e["completed"] = c.value("completed", false);
         e["settings"] = c.value("settings", nlohmann::json::object());
         e["contact_points"] = c.value("contact_points", nlohmann::json::object());
+        e["load_application_travel_m"] = c.value("load_application_travel_m", nlohmann::json());
         completed = completed && c.value("completed", false);
         comps[key] = e;
     }
@@ -448,6 +449,10 @@ RunResult readRunOutputs(const fs::path& dir) {
     r.clock.completed = s.value("completed", false);
     r.clock.message = s.value("message", std::string());
     r.build.particles = s.value("particles", std::size_t{0});
+    const auto travel = s.find("load_application_travel_m");
+    r.loadApplicationTravel = travel != s.end() && travel->is_number()
+                                  ? travel->get<double>()
+                                  : std::numeric_limits<double>::quiet_NaN();
     return r;
 }
 

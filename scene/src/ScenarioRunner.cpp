@@ -8,6 +8,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <map>
 #include <sstream>
 
@@ -58,6 +59,12 @@ nlohmann::json settingsJson(const ScenarioSpec& spec) {
     return s;
 }
 
+double loadApplicationTravel(const BuildReport& build, const corrosion::ClockReport& clock) {
+    // The t = 0 sample exists only once the load application has converged (runClock).
+    if (clock.samples.empty()) return std::numeric_limits<double>::quiet_NaN();
+    return build.topZ - clock.platenAtLoad.z();
+}
+
 RunResult runScene(const ScenarioSpec& spec) {
     BuiltScene scene = buildScene(spec);
     RunResult out;
@@ -83,7 +90,11 @@ RunResult runScene(const ScenarioSpec& spec) {
         out.clock.wallSeconds =
             std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
         out.clock.loadApplicationSeconds = out.clock.wallSeconds;
+        out.clock.platenAtLoad = sim.wall(sim.servo().wall).point;
     }
+    out.loadApplicationTravel = loadApplicationTravel(out.build, out.clock);
+    if (!out.clock.completed && !spec.corrosion)
+        out.loadApplicationTravel = std::numeric_limits<double>::quiet_NaN();
     out.failures = sim.failures();
     out.stateHash = sim.stateHash();
     return out;
@@ -116,6 +127,7 @@ RunResult runFromLoaded(const LoadedScene& loaded, const corrosion::CorrosionLaw
     out.clock.loadApplicationSeconds += loaded.seconds;
     out.clock.loadApplicationFailures += loaded.failures;
     out.clock.failures += loaded.failures;
+    out.loadApplicationTravel = loadApplicationTravel(out.build, out.clock);
     out.failures = sim.failures();
     out.stateHash = sim.stateHash();
     return out;
@@ -187,6 +199,10 @@ void writeRunOutputs(const ScenarioSpec& spec, const RunResult& run, const fs::p
     j["worst_servo_error"] = run.clock.worstServoError;
     j["clock_wall_s"] = run.clock.wallSeconds;
     j["load_application_wall_s"] = run.clock.loadApplicationSeconds;
+    if (std::isfinite(run.loadApplicationTravel))
+        j["load_application_travel_m"] = run.loadApplicationTravel;
+    else
+        j["load_application_travel_m"] = nullptr;
     j["cvode_steps"] = run.clock.integrator.steps;
     j["cvode_rhs_evals"] = run.clock.integrator.rhsEvals;
     j["cvode_root_evals"] = run.clock.integrator.rootEvals;

@@ -88,6 +88,8 @@ TEST(CheckpointScene, ResumedFromTheLastCheckpointEndsAsTheUninterruptedRun) {
         EXPECT_EQ(resumed.run.clock.samples[k].convergence, plain.clock.samples[k].convergence);
     EXPECT_EQ(resumed.run.clock.relaxations, plain.clock.relaxations);
     EXPECT_EQ(resumed.run.build.bonds, plain.build.bonds);
+    EXPECT_GT(plain.loadApplicationTravel, 0.0);
+    EXPECT_EQ(resumed.run.loadApplicationTravel, plain.loadApplicationTravel);
 
     // A foreign file in its place is refused, naming it.
     std::ofstream(checkpointPath(spec.output.dir), std::ios::trunc) << "not a checkpoint at all";

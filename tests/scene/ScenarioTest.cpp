@@ -1,4 +1,5 @@
 // Scene files: parsing, validation messages, the CLI's exit codes, and a small run end to end.
+#include <agedem/corrosion/Clock.hpp>
 #include <agedem/scene/ScenarioBuilder.hpp>
 #include <agedem/scene/ScenarioParser.hpp>
 #include <agedem/scene/ScenarioRunner.hpp>
@@ -7,6 +8,7 @@
 #include <agedem/test/SmallScene.hpp>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -245,6 +247,43 @@ TEST(ScenarioRun, SceneWithoutCorrosionRunsNoClock) {
     EXPECT_EQ(run.clock.relaxations, 0u);
     EXPECT_EQ(run.clock.integrator.sessions, 0);  // no ODE solver was ever created
     EXPECT_EQ(run.clock.samples.size(), 1u);
+}
+
+TEST(ScenarioRun, LoadApplicationTravelIsThePlatenApproachBeforeTheCurve) {
+    // The platen starts touching the highest particle at zero force (BuildReport::topZ) and
+    // travels until the load is carried; the convergence curve starts at that equilibrium.
+    std::string staticText = kSmallScene;
+    staticText = staticText.substr(0, staticText.find("[corrosion]"));
+    const RunResult loadOnly = runScene(parseScenarioText(staticText, "static.toml"));
+    ASSERT_TRUE(loadOnly.clock.completed) << loadOnly.clock.message;
+    ASSERT_TRUE(std::isfinite(loadOnly.loadApplicationTravel));
+    EXPECT_GT(loadOnly.loadApplicationTravel, 0.0);
+
+    // The clock's own load application is the same relaxation from the same state: the same
+    // travel, and none of the creep that follows it.
+    const ScenarioSpec spec = parseScenarioText(kSmallScene, "small.toml");
+    BuiltScene scene = buildScene(spec);
+    const agedem::corrosion::ClockReport clock =
+        agedem::corrosion::runClock(scene.sim, *spec.corrosion, spec.clock);
+    ASSERT_TRUE(clock.completed) << clock.message;
+    const double travel = loadApplicationTravel(scene.report, clock);
+    EXPECT_EQ(travel, loadOnly.loadApplicationTravel);
+    const double creep = clock.samples.back().convergence;
+    ASSERT_GT(creep, 0.0);
+    // Origin and sign: load application plus creep is the platen's whole approach from its
+    // starting position (the builder's platen faces -z).
+    const double approach = scene.report.topZ - scene.sim.wall(scene.sim.servo().wall).point.z();
+    EXPECT_NEAR(travel + creep, approach, 1e-12 * approach);
+    EXPECT_EQ(runScene(spec).loadApplicationTravel, travel);  // runScene reports the same
+
+    // A stiffening contact network: twice the load travels further, but less than twice as
+    // far (more particles take the platen as it descends, none let go at this load).
+    const RunResult twice = runScene(
+        parseScenarioText(replaced(staticText, "force = 1e-4", "force = 2e-4"), "static2.toml"));
+    ASSERT_TRUE(twice.clock.completed) << twice.clock.message;
+    EXPECT_EQ(twice.failures.size(), 0u);
+    EXPECT_GT(twice.loadApplicationTravel, loadOnly.loadApplicationTravel);
+    EXPECT_LE(twice.loadApplicationTravel, 2.0 * loadOnly.loadApplicationTravel);
 }
 
 TEST(ScenarioRun, ClockWithoutCorrosionIsRejected) {

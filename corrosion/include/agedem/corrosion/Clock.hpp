@@ -166,6 +166,10 @@ struct ClockReport {
     /// s of wall-clock time of the t = 0 relaxation alone (the same for both clocks); the
     /// clock's own cost is wallSeconds - loadApplicationSeconds.
     double loadApplicationSeconds = 0.0;
+    /// Servo platen position at the t = 0 equilibrium (m): the origin of every sample's
+    /// convergence. With the platen's position before the load this gives the load
+    /// application's own platen travel (scene::RunResult::loadApplicationTravel).
+    engine::Vec3 platenAtLoad = engine::Vec3::Zero();
     double relaxSeconds = 0.0;  ///< s of wall time in the relaxations after load application
     /// s of wall time advancing the diameters: CVODE (event) or the corrosion steps (stepped),
     /// including the per-step stress evaluations and the load-model refills.

@@ -16,7 +16,17 @@ struct RunResult {
     corrosion::ClockReport clock;
     std::vector<engine::BondFailure> failures;  ///< every failure, load application included
     std::uint64_t stateHash = 0;  ///< Simulation::stateHash() of the end state (determinism)
+    /// Servo platen travel during the load application (m, positive = towards the model): from
+    /// its initial position at the top of the particles (BuildReport::topZ), where it touches
+    /// the highest one at zero force, to the t = 0 equilibrium under the full load. The
+    /// convergence curve starts after it (docs/outputs.md). NaN when the load application did
+    /// not reach an equilibrium.
+    double loadApplicationTravel = 0.0;
 };
+
+/// RunResult::loadApplicationTravel from the build and the clock's t = 0 equilibrium (the
+/// builder's platen faces -z).
+double loadApplicationTravel(const BuildReport& build, const corrosion::ClockReport& clock);
 
 /// Builds the scene and runs it: load application, then the clock when the scene has
 /// corrosion. Throws ScenarioError / engine::ParameterError for bad set-ups.
