@@ -19,7 +19,7 @@ struct RunResult {
     /// Servo platen travel during the load application (m, positive = towards the model): from
     /// its initial position at the top of the particles (BuildReport::topZ), where it touches
     /// the highest one at zero force, to the t = 0 equilibrium under the full load. The
-    /// convergence curve starts after it (docs/outputs.md). NaN when the load application did
+    /// convergence curve starts after it (README, "Outputs"). NaN when the load application did
     /// not reach an equilibrium.
     double loadApplicationTravel = 0.0;
 };
