@@ -449,10 +449,6 @@ RunResult readRunOutputs(const fs::path& dir) {
     r.clock.completed = s.value("completed", false);
     r.clock.message = s.value("message", std::string());
     r.build.particles = s.value("particles", std::size_t{0});
-    const auto travel = s.find("load_application_travel_m");
-    r.loadApplicationTravel = travel != s.end() && travel->is_number()
-                                  ? travel->get<double>()
-                                  : std::numeric_limits<double>::quiet_NaN();
     return r;
 }
 
