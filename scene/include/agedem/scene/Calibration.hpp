@@ -181,13 +181,12 @@ struct FixedCurves {
     double wallSeconds = 0.0;
 };
 
-/// Runs the fixed components (`threads` engine threads each; distinct ones at once when
-/// `concurrent`) and, when outDir is not empty, writes each one's outputs into
-/// outDir/fixed-NAME. Throws ScenarioError when one does not complete (nothing to score against).
-/// One-scene calibrations get an empty result.
-/// A component found in `kept` is not run again (its outputs are then not rewritten); one that
-/// runs is kept, and with an enabled store it checkpoints there like a trial and a killed one
-/// resumes (hooks reach the run).
+/// Runs the distinct fixed components one after another (`threads` engine threads each, so a
+/// rank's cores all work on the one running) and, when outDir is not empty, writes each one's
+/// outputs into outDir/fixed-NAME. Throws ScenarioError when one does not complete (nothing to
+/// score against). One-scene calibrations get an empty result. A component found in `kept` is not
+/// run again (its outputs are then not rewritten); one that runs is kept, and with an enabled store
+/// it checkpoints there like a trial and a killed one resumes (hooks reach the run).
 FixedCurves runFixedComponents(const CalibrationSpec& spec, int threads,
                                const std::filesystem::path& outDir,
                                const KeptRuns& kept = KeptRuns{}, const RunHooks& hooks = {});
