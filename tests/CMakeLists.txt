@@ -43,7 +43,8 @@ target_compile_definitions(agedem_app_tests PRIVATE
 # ResumeTest runs the agedem command on tests/app/data scenes as a subprocess.
 add_dependencies(agedem_app_tests agedem)
 target_compile_definitions(agedem_app_tests PRIVATE
-  AGEDEM_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/app/data")
+  AGEDEM_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/app/data"
+  AGEDEM_SHIPPED_SCENES_DIR="${PROJECT_SOURCE_DIR}/scenarios")
 # SweepCommandTest runs `mpirun -n 2 agedem sweep` when the build has MPI.
 if(MPI_CXX_FOUND)
   target_compile_definitions(agedem_app_tests PRIVATE AGEDEM_MPIEXEC="${MPIEXEC_EXECUTABLE}")

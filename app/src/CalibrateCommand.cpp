@@ -34,23 +34,21 @@ int calibrateCommand(const std::filesystem::path& file, const std::string& outOv
         scene::FixedCurves fixed;
         // Without a store (keep_runs = false) the fit could not read the planned runs back:
         // each rank then fits its seeds as with an optimiser.
-        const std::vector<scene::PlannedRun> planned =
+        std::vector<scene::PlannedRun> planned =
             kept.enabled() ? scene::plannedRuns(spec) : std::vector<scene::PlannedRun>{};
         if (!planned.empty()) {
-            // A grid's runs (or a beta1-only fit's) do not depend on each other: spread them
-            // over the ranks and cores, keep each, then fit every seed on rank 0 from the kept
-            // runs.
+            // A grid's runs (or a beta1-only fit's) do not depend on each other, nor on the
+            // fixed components (the trials need their curves only to be scored): spread them
+            // all over the ranks and cores, the fixed components first, keep each, then fit
+            // every seed on rank 0 from the kept runs.
+            // The rank that runs a fixed component writes its outputs (OUT/fixed-NAME).
+            std::vector<scene::PlannedRun> fixedRuns = scene::fixedComponentRuns(spec, spec.outDir);
+            planned.insert(planned.begin(), std::make_move_iterator(fixedRuns.begin()),
+                           std::make_move_iterator(fixedRuns.end()));
             const std::vector<std::size_t> mine =
                 scene::variantsOfRank(planned.size(), ranks.rank(), ranks.size());
             const CoreSplit split =
                 splitCores(ranks.cores(), mine.size(), spec.concurrent, spec.threadsPerRun);
-            if (ranks.root()) {
-                fixed =
-                    scene::runFixedComponents(spec, std::max(1, ranks.cores()), spec.outDir, kept);
-                if (spec.onTests())
-                    std::cout << "agedem: calibrate: fixed components in " << fixed.wallSeconds
-                              << " s\n";
-            }
             std::mutex printing;
             const std::vector<std::string> runs =
                 runConcurrently(mine.size(), split.concurrent, [&](std::size_t k) {
@@ -74,7 +72,9 @@ int calibrateCommand(const std::filesystem::path& file, const std::string& outOv
                             std::cout << " (stop " << c.stopConvergence * 1e9 << " nm)";
                         std::cout << ", " << c.wallSeconds << " s\n" << std::flush;
                     };
-                    const scene::KeptRun run = kept.run(s, p.identity, hooks);
+                    scene::PlannedRun withThreads = p;
+                    withThreads.scene = s;
+                    const scene::KeptRun run = scene::runPlanned(withThreads, kept, hooks);
                     std::ostringstream line;
                     line << "agedem: calibrate: " << p.label << ": "
                          << (run.completed ? "completed" : "did not complete") << " ("
@@ -94,6 +94,9 @@ int calibrateCommand(const std::filesystem::path& file, const std::string& outOv
                 auto [identity, run] = scene::decodeKeptRun(r);
                 if (!kept.find(identity)) kept.keep(identity, run);
             }
+            // Every fixed component is kept now: this reads their curves (and throws, naming
+            // it, if one did not complete).
+            fixed = scene::runFixedComponents(spec, 1, {}, kept);
             for (const std::uint64_t seed : spec.seeds) {
                 all.push_back(scene::encodeSeedFit(scene::fitSeed(spec, seed, 1, fixed, kept)));
                 scene::writeAtomically(spec.outDir / ("seed-" + std::to_string(seed) + ".json"),

@@ -950,15 +950,8 @@ SeedFit fitSeed(const CalibrationSpec& spec, std::uint64_t seed, int threads,
 std::vector<CalibrationRunStatus> calibrationStatus(const CalibrationSpec& spec) {
     const KeptRuns kept = spec.keptRuns();
     std::vector<CalibrationRunStatus> out;
-    std::vector<std::string> seen;
-    const char* what = spec.fittedComponent == GrainComponent::Contact ? "half-grain" : "contact";
-    for (std::size_t k = 0; k < spec.runTargetCount(); ++k) {
-        const std::string identity = spec.fixedComponentIdentity(k);
-        if (std::find(seen.begin(), seen.end(), identity) != seen.end()) continue;
-        seen.push_back(identity);
-        out.push_back({std::string("fixed ") + what + " of test " + spec.runTarget(k).name,
-                       spec.fixedComponent(k).clock.stopConvergence, kept.status(identity)});
-    }
+    for (const PlannedRun& p : fixedComponentRuns(spec, {}))
+        out.push_back({p.label, p.scene.clock.stopConvergence, kept.status(p.identity)});
     for (const PlannedRun& p : plannedRuns(spec))
         out.push_back({p.label, p.scene.clock.stopConvergence, kept.status(p.identity)});
     return out;
@@ -1167,64 +1160,64 @@ std::vector<ProvisionalFit> provisionalFits(const CalibrationSpec& spec,
     return out;
 }
 
+std::vector<PlannedRun> fixedComponentRuns(const CalibrationSpec& spec, const fs::path& outDir) {
+    std::vector<PlannedRun> out;
+    if (!spec.onTests()) return out;
+    const char* what = spec.fittedComponent == GrainComponent::Contact ? "half-grain" : "contact";
+    // Targets whose fixed component is the same run share it (Tests B, C and E share one
+    // half-grain at 2.4 N): the same identity, as in the store, so that a test's own seed or
+    // clock kind makes its component a run of its own.
+    for (std::size_t k = 0; k < spec.runTargetCount(); ++k) {
+        const std::string identity = spec.fixedComponentIdentity(k);
+        if (std::any_of(out.begin(), out.end(),
+                        [&](const PlannedRun& r) { return r.identity == identity; }))
+            continue;
+        PlannedRun r;
+        r.label = std::string("fixed ") + what + " of test " + spec.runTarget(k).name;
+        r.identity = identity;
+        r.scene = spec.fixedComponent(k);
+        if (!outDir.empty()) r.outputs = outDir / ("fixed-" + spec.runTarget(k).name);
+        out.push_back(std::move(r));
+    }
+    return out;
+}
+
+KeptRun runPlanned(const PlannedRun& p, const KeptRuns& kept, const RunHooks& hooks) {
+    // A kept run has only its curve: the full outputs come with a run of its own.
+    const auto writeOutputs = [&](const RunResult& run) {
+        if (!p.outputs.empty() && run.clock.completed) writeRunOutputs(p.scene, run, p.outputs);
+    };
+    if (kept.enabled()) return kept.run(p.scene, p.identity, hooks, writeOutputs);
+    const RunResult run = runScene(p.scene);  // no store: nothing to checkpoint into
+    writeOutputs(run);
+    KeptRun curve;
+    curve.completed = run.clock.completed;
+    curve.message = run.clock.message;
+    curve.samples = run.clock.samples;
+    curve.wallSeconds = run.clock.wallSeconds;
+    return curve;
+}
+
 FixedCurves runFixedComponents(const CalibrationSpec& spec, int threads, const fs::path& outDir,
                                const KeptRuns& kept, const RunHooks& hooks) {
     FixedCurves out;
     if (!spec.onTests()) return out;
     const auto t0 = std::chrono::steady_clock::now();
     out.samples.resize(spec.runTargetCount());
-    // Targets whose fixed component is the same run share it (Tests B, C and E share one
-    // half-grain at 2.4 N): the same identity, as in the store, so that a test's own seed or
-    // clock kind makes its component a run of its own.
-    std::vector<std::string> identities;
-    for (std::size_t k = 0; k < spec.runTargetCount(); ++k)
-        identities.push_back(spec.fixedComponentIdentity(k));
-    std::vector<std::size_t> owner(spec.runTargetCount());
-    for (std::size_t k = 0; k < spec.runTargetCount(); ++k)
-        owner[k] = static_cast<std::size_t>(
-            std::find(identities.begin(), identities.end(), identities[k]) - identities.begin());
-    for (std::size_t k = 0; k < spec.runTargetCount(); ++k) {
-        if (owner[k] != k) continue;
-        ScenarioSpec scene = spec.fixedComponent(k);
-        if (threads > 0) scene.threads = threads;
-        const char* what =
-            spec.fittedComponent == GrainComponent::Contact ? "half-grain" : "contact";
-        // A kept run has only its curve: the full outputs come with a run of its own.
-        const std::string& identity = identities[k];
-        KeptRun curve;
-        if (std::optional<KeptRun> found = kept.find(identity)) {
-            logger()->info("calibrate: the fixed {} of test {} ({}), kept in {}", what,
-                           spec.runTarget(k).name, scene.file.string(),
-                           kept.runDir(identity).string());
-            curve = std::move(*found);
-        } else {
-            logger()->info("calibrate: the fixed {} of test {} ({}), run once", what,
-                           spec.runTarget(k).name, scene.file.string());
-            const fs::path outputs =
-                outDir.empty() ? fs::path{} : outDir / ("fixed-" + spec.runTarget(k).name);
-            if (kept.enabled()) {
-                // Through the store like a trial: it checkpoints, and a killed one resumes.
-                curve = kept.run(scene, identity, hooks, [&](const RunResult& run) {
-                    if (!outputs.empty() && run.clock.completed)
-                        writeRunOutputs(scene, run, outputs);
-                });
-            } else {
-                RunResult run = runScene(scene);
-                if (!outputs.empty() && run.clock.completed) writeRunOutputs(scene, run, outputs);
-                curve.completed = run.clock.completed;
-                curve.message = run.clock.message;
-                curve.samples = std::move(run.clock.samples);
-                curve.wallSeconds = run.clock.wallSeconds;
-            }
-        }
+    for (PlannedRun p : fixedComponentRuns(spec, outDir)) {
+        if (threads > 0) p.scene.threads = threads;
+        if (kept.find(p.identity))
+            logger()->info("calibrate: the {} ({}), kept in {}", p.label, p.scene.file.string(),
+                           kept.runDir(p.identity).string());
+        else
+            logger()->info("calibrate: the {} ({}), run once", p.label, p.scene.file.string());
+        KeptRun curve = runPlanned(p, kept, hooks);
         if (!curve.completed)
-            throw ScenarioError(spec.file.string() + ": tests: the fixed component " +
-                                scene.file.string() + " of test " + spec.runTarget(k).name +
-                                " did not complete: " + curve.message);
-        out.samples[k] = std::move(curve.samples);
+            throw ScenarioError(spec.file.string() + ": tests: the " + p.label + " (" +
+                                p.scene.file.string() + ") did not complete: " + curve.message);
+        for (std::size_t k = 0; k < spec.runTargetCount(); ++k)
+            if (spec.fixedComponentIdentity(k) == p.identity) out.samples[k] = curve.samples;
     }
-    for (std::size_t k = 0; k < spec.runTargetCount(); ++k)
-        if (owner[k] != k) out.samples[k] = out.samples[owner[k]];
     out.wallSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     return out;
 }

@@ -268,6 +268,72 @@ TEST(CalibrateCommand, AGridKeepsEveryRunAndASecondCallRunsNone) {
     EXPECT_EQ(a, b);
 }
 
+TEST(CalibrateCommand, OnTestsTheFixedComponentsShareTheCoresWithTheTrials) {
+    // The fixed half-grains of a calibration on tests depend on nothing, and the trials need
+    // their curves only to be scored: they go into the pool of planned runs (a line each, kept,
+    // their outputs in OUT/fixed-NAME) instead of running one after another before any trial.
+    // The fit must be the one of the path that runs them first (no store).
+    const fs::path out = scratchDir("calibrate-on-tests");
+    fs::create_directories(out);
+    const fs::path quick = fs::path(AGEDEM_SHIPPED_SCENES_DIR) / "quick";
+    // Two tests whose half-grains differ (Test E's components at another seed): two distinct
+    // fixed components, and two trials.
+    const auto test = [&](const std::string& letter, const std::string& extra) {
+        std::ifstream in(quick / ("test" + letter + ".toml"));
+        std::ostringstream text;
+        text << in.rdbuf();
+        std::string t = text.str();
+        for (const std::string c : {"components/halfgrain.toml", "components/contact-B.toml",
+                                    "components/contact-E.toml"}) {
+            const std::size_t at = t.find("\"" + c + "\"");
+            if (at != std::string::npos) t.replace(at + 1, c.size(), (quick / c).string());
+        }
+        const std::size_t table = t.find("[components]\n");
+        t.insert(table + 13, extra);
+        std::ofstream(out / ("t" + letter + ".toml")) << t;
+    };
+    test("B", "");
+    test("E", "seed = 7\n");
+    const std::string head =
+        "schema_version = 1\ntests = [\"tB.toml\", \"tE.toml\"]\ncomponent = \"contact\"\n"
+        "concurrent = 2\nthreads_per_run = 1\nstop_factor = 0\n"
+        "[beta1]\nmin = 1e-15\nmax = 1e-13\nreference = 1e-13\n";
+    std::ofstream(out / "kept.toml") << "runs = \"runs\"\n" << head;
+    std::ofstream(out / "unkept.toml") << "keep_runs = false\n" << head;
+    const fs::path err = out / "err", log = out / "log";
+    std::ostringstream call;
+    call << "cd '" << out.string() << "' && '" << kAgedem.string()
+         << "' calibrate kept.toml --out kept > '" << log.string() << "' 2> '" << err.string()
+         << "'";
+    ASSERT_EQ(std::system(call.str().c_str()), 0) << slurp(err);
+    const std::string printed = slurp(log);
+    for (const char* name : {"B", "E"}) {
+        EXPECT_NE(printed.find(std::string("calibrate: fixed half-grain of test ") + name +
+                               ": completed ("),
+                  std::string::npos)
+            << printed;
+        EXPECT_TRUE(fs::exists(out / "kept" / (std::string("fixed-") + name) / "convergence.csv"))
+            << name;
+    }
+    std::ostringstream status;
+    status << "cd '" << out.string() << "' && '" << kAgedem.string()
+           << "' calibrate kept.toml --out kept --status > '" << log.string() << "' 2> '"
+           << err.string() << "'";
+    ASSERT_EQ(std::system(status.str().c_str()), 0) << slurp(err);
+    EXPECT_NE(slurp(log).find("4 of 4 runs kept"), std::string::npos) << slurp(log);
+
+    ASSERT_EQ(agedem("calibrate '" + (out / "unkept.toml").string() + "' --out '" +
+                         (out / "unkept").string() + "'",
+                     err),
+              0)
+        << slurp(err);
+    nlohmann::json a = nlohmann::json::parse(slurp(out / "kept" / "calibration.json")),
+                   b = nlohmann::json::parse(slurp(out / "unkept" / "calibration.json"));
+    a.erase("calibration_file");
+    b.erase("calibration_file");
+    EXPECT_EQ(a, b);
+}
+
 #ifdef AGEDEM_MPIEXEC
 TEST(CalibrateCommand, AGridOnTwoMpiRanksGivesTheFitOfOneProcess) {
     const fs::path one = scratchDir("calibrate-grid-one"), two = scratchDir("calibrate-grid-two");

@@ -278,7 +278,22 @@ struct PlannedRun {
     std::string label;     ///< "test E, seed 9, bonds.tensile_strength = 5e+09"
     std::string identity;  ///< KeptRuns identity
     ScenarioSpec scene;
+    /// Where the run's full outputs go when it runs to its end (a fixed component's
+    /// OUT/fixed-NAME); empty: only its curve is kept (a trial).
+    std::filesystem::path outputs;
 };
+
+/// The distinct fixed components of a calibration on tests (targets whose fixed component is
+/// the same run share one, as in the store), in target order, labelled "fixed half-grain of
+/// test B", their outputs in outDir/fixed-NAME (none when outDir is empty). Empty for a
+/// one-scene calibration. They depend on nothing, so they share the cores with the trials.
+std::vector<PlannedRun> fixedComponentRuns(const CalibrationSpec& spec,
+                                           const std::filesystem::path& outDir);
+
+/// Runs one planned run through the store (kept: read, checkpointed: resumed, else run and
+/// kept; without a store it just runs), writing its outputs when it ran to its end and
+/// `outputs` is set.
+KeptRun runPlanned(const PlannedRun& run, const KeptRuns& kept, const RunHooks& hooks = {});
 
 /// Every trial run of a grid calibration, test by test in the file's order (list the cheap
 /// tests first: they finish first), then seed by seed, then grid point by grid point in the
