@@ -159,6 +159,15 @@ int calibrateCommand(const std::filesystem::path& file, const std::string& outOv
                 std::cout << result.mean[k] << " +- " << result.spread[k];
             std::cout << " over " << result.fits.size() << " seed(s)\n";
         }
+        if (result.gridJoint) {
+            const scene::CalibrationResult::GridPoint& g = *result.gridJoint;
+            std::cout << "agedem: calibrate: the grid point best on average over the seeds:";
+            for (std::size_t k = 0; k < spec.parameters.size() && k < g.values.size(); ++k)
+                std::cout << (k ? ", " : " ") << spec.parameters[k].key << " = " << g.values[k];
+            std::cout << " (mean objective " << g.meanObjective
+                      << "), corrosion.beta1 = " << std::pow(10.0, g.beta1MeanLog10) << " (x/ "
+                      << std::pow(10.0, g.beta1SpreadLog10) << ")\n";
+        }
         // The predicted tests at the fitted beta1 (mean +- spread over the seeds).
         for (std::size_t k = 0; k < spec.predictions.size(); ++k) {
             std::cout << "agedem: calibrate: prediction of test " << spec.predictions[k].name

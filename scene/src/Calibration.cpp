@@ -1261,6 +1261,37 @@ CalibrationResult summarizeCalibration(const CalibrationSpec& spec, std::vector<
         out.mean.push_back(mean);
         out.spread.push_back(spread);
     }
+    if (spec.method == OptimizerMethod::Grid && !spec.parameters.empty() && !out.fits.empty()) {
+        // Every seed ran every point (the grid's runs are planned up front); a point a seed did
+        // not complete cannot be compared with the others, so it is not a candidate.
+        std::vector<std::vector<double>> points;
+        for (const Evaluation& e : out.fits.front().evaluations)
+            if (std::find(points.begin(), points.end(), e.values) == points.end())
+                points.push_back(e.values);
+        for (const std::vector<double>& point : points) {
+            CalibrationResult::GridPoint g;
+            g.values = point;
+            bool everySeed = true;
+            for (const SeedFit& f : out.fits) {
+                const auto e = std::find_if(
+                    f.evaluations.begin(), f.evaluations.end(), [&](const Evaluation& x) {
+                        return x.values == point && x.completed && std::isfinite(x.beta1);
+                    });
+                if (e == f.evaluations.end()) {
+                    everySeed = false;
+                    break;
+                }
+                g.meanObjective += e->objective / static_cast<double>(out.fits.size());
+                g.beta1.push_back(e->beta1);
+            }
+            if (!everySeed) continue;
+            std::vector<double> logs;
+            for (double b : g.beta1) logs.push_back(std::log10(b));
+            std::tie(g.beta1MeanLog10, g.beta1SpreadLog10) = meanAndSpread(logs);
+            if (!out.gridJoint || g.meanObjective < out.gridJoint->meanObjective)
+                out.gridJoint = std::move(g);
+        }
+    }
     for (std::size_t k = 0; k < spec.predictions.size(); ++k) {
         const std::size_t times = spec.predictions[k].measured.time.size();
         std::vector<double> mean(times), spread(times);
@@ -1404,6 +1435,22 @@ void writeCalibrationOutputs(const CalibrationSpec& spec, const CalibrationResul
         est[result.names[k]] = e;
     }
     j["estimate"] = est;
+    if (result.gridJoint) {
+        const CalibrationResult::GridPoint& g = *result.gridJoint;
+        nlohmann::json vals = nlohmann::json::object();
+        for (std::size_t k = 0; k < spec.parameters.size() && k < g.values.size(); ++k)
+            vals[spec.parameters[k].key] = g.values[k];
+        j["grid_joint"] = {
+            {"values", vals},
+            {"mean_objective", g.meanObjective},
+            {"beta1",
+             {{"value", std::pow(10.0, g.beta1MeanLog10)},
+              {"factor", std::pow(10.0, g.beta1SpreadLog10)},
+              {"per_seed", g.beta1}}},
+            {"meaning",
+             "the grid point with the lowest objective averaged over the seeds, and each seed's "
+             "best beta1 there"}};
+    }
     nlohmann::json fits = nlohmann::json::array();
     for (const SeedFit& f : result.fits) {
         nlohmann::json fj;

@@ -6,14 +6,17 @@
 
 #include <gtest/gtest.h>
 
+#include <unistd.h>
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <sstream>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 using namespace agedem::test;
 
@@ -183,6 +186,68 @@ TEST(Calibration, AGridRunsEveryValueAndKeepsTheTrueOne) {
     }
     std::printf("grid over beta2 {30, 20, 12}: objectives %.3g %.3g %.3g\n",
                 f.evaluations[0].objective, f.evaluations[1].objective, f.evaluations[2].objective);
+}
+
+/// Seeds of a grid may pick different points, and the mean of their picks is then no point of
+/// the grid (no run stands behind it). The joint point is the one whose objective averaged over
+/// the seeds is lowest among the points every seed completed, with each seed's beta1 there.
+TEST(Calibration, AGridsJointPointIsTheBestOnAverageOverTheSeeds) {
+    const CalibrationSpec s = parseCalibrationFile(kData / "calibration-grid-block.toml");
+    ASSERT_EQ(s.seeds, (std::vector<std::uint64_t>{3, 4}));
+    // beta2, beta1 (m/s), objective, completed: seed 3 is best at 20, seed 4 at 16; 20 would
+    // also win on average if seed 4's run of it counted, but seed 4 did not complete it.
+    struct Row {
+        double beta2, beta1, objective;
+        bool completed;
+    };
+    const auto fitOf = [](std::uint64_t seed, const std::vector<Row>& rows) {
+        SeedFit f;
+        f.seed = seed;
+        f.objective = std::numeric_limits<double>::infinity();
+        for (const Row& r : rows) {
+            Evaluation e;
+            e.seed = seed;
+            e.index = static_cast<int>(f.evaluations.size());
+            e.values = {r.beta2};
+            e.beta1 = r.completed ? r.beta1 : std::numeric_limits<double>::quiet_NaN();
+            e.objective = r.objective;
+            e.completed = r.completed;
+            f.evaluations.push_back(e);
+            if (r.completed && r.objective < f.objective) {
+                f.objective = r.objective;
+                f.values = e.values;
+                f.beta1 = r.beta1;
+            }
+        }
+        return f;
+    };
+    const std::vector<SeedFit> fits = {
+        fitOf(4, {{16.0, 1.5e-10, 0.01, true}, {20.0, 0, 1e30, false}, {24.0, 3e-10, 0.09, true}}),
+        fitOf(3,
+              {{16.0, 1e-10, 0.05, true}, {20.0, 2e-10, 1e-3, true}, {24.0, 4e-10, 0.04, true}})};
+    const CalibrationResult r = summarizeCalibration(s, fits);
+    EXPECT_DOUBLE_EQ(r.mean[0], 18.0);  // the per-seed picks 20 and 16: no grid point
+    ASSERT_TRUE(r.gridJoint);
+    EXPECT_EQ(r.gridJoint->values, std::vector<double>{16.0});
+    EXPECT_DOUBLE_EQ(r.gridJoint->meanObjective, 0.03);                    // (0.05 + 0.01) / 2
+    EXPECT_EQ(r.gridJoint->beta1, (std::vector<double>{1e-10, 1.5e-10}));  // spec seed order
+    EXPECT_NEAR(r.gridJoint->beta1MeanLog10, 0.5 * (std::log10(1e-10) + std::log10(1.5e-10)),
+                1e-12);
+    EXPECT_NEAR(r.gridJoint->beta1SpreadLog10, std::log10(1.5) / std::sqrt(2.0), 1e-12);
+
+    const fs::path dir =
+        fs::temp_directory_path() / ("agedem-grid-joint-" + std::to_string(::getpid()));
+    writeCalibrationOutputs(s, r, dir);
+    std::ifstream in(dir / "calibration.json");
+    std::ostringstream text;
+    text << in.rdbuf();
+    EXPECT_NE(text.str().find("\"grid_joint\""), std::string::npos) << text.str();
+    fs::remove_all(dir);
+
+    // Without a grid there is no joint point: the per-seed fits are the estimate.
+    const CalibrationSpec beta1Only =
+        spec(generated(kBeta1True, kBeta2True, 3), std::string("seeds = [3, 4]\n") + kBeta1Bounds);
+    EXPECT_FALSE(summarizeCalibration(beta1Only, fits).gridJoint);
 }
 
 /// A beta1-only calibration scored part-way (docs/calibration.md, "Provisional fits"): a run at

@@ -401,6 +401,17 @@ struct CalibrationResult {
     std::vector<std::string> names;
     std::vector<bool> log10;
     std::vector<double> mean, spread;
+    /// A grid with parameters: the per-seed picks above may lie at different grid points, and
+    /// their mean is then no point of the grid. This is the one point whose objective, averaged
+    /// over the seeds, is lowest among the points every seed completed: one consistent set of
+    /// constants, with each seed's best beta1 there (docs/calibration.md, "The uncertainty").
+    struct GridPoint {
+        std::vector<double> values;  ///< the parameters, spec order
+        double meanObjective = 0.0;
+        std::vector<double> beta1;  ///< per seed (spec.seeds order), m/s
+        double beta1MeanLog10 = 0.0, beta1SpreadLog10 = 0.0;
+    };
+    std::optional<GridPoint> gridJoint;
 };
 
 CalibrationResult summarizeCalibration(const CalibrationSpec& spec, std::vector<SeedFit> fits);
