@@ -119,7 +119,8 @@ RelaxResult Simulation::relax(const RelaxSettings& s) {
 }
 
 RelaxResult Simulation::relaxDamped(const RelaxSettings& s) {
-    // Trace only: the active bonds of one particle (a scan of every bond).
+    // Trace and the runaway message only: the active bonds of one particle (a scan of every
+    // bond).
     auto bondsOf = [&](std::size_t p) {
         std::size_t c = 0;
         if (m_bonds)
@@ -194,7 +195,8 @@ RelaxResult Simulation::relaxDamped(const RelaxSettings& s) {
             std::ostringstream os;
             os << "runaway: particle " << p << " left the model (at " << x.x() << " " << x.y()
                << " " << x.z() << " m, more than the model's size " << size
-               << " m outside its box) after " << cycles
+               << " m outside its box, " << bondsOf(static_cast<std::size_t>(p))
+               << " active bonds) after " << cycles
                << " cycles; a load drives it with nothing to resist, so there is no equilibrium";
             r.message = os.str();
             r.cycles = cycles;
