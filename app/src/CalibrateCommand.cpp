@@ -52,9 +52,8 @@ int calibrateCommand(const std::filesystem::path& file, const std::string& outOv
             std::mutex printing;
             const std::vector<std::string> runs =
                 runConcurrently(mine.size(), split.concurrent, [&](std::size_t k) {
-                    const scene::PlannedRun& p = planned[mine[k]];
-                    scene::ScenarioSpec s = p.scene;
-                    if (split.threads > 0) s.threads = split.threads;
+                    scene::PlannedRun p = planned[mine[k]];
+                    if (split.threads > 0) p.scene.threads = split.threads;
                     // A line per run every few minutes: a paper-scale trial takes hours.
                     scene::RunHooks hooks;
                     auto last = std::chrono::steady_clock::now();
@@ -72,9 +71,7 @@ int calibrateCommand(const std::filesystem::path& file, const std::string& outOv
                             std::cout << " (stop " << c.stopConvergence * 1e9 << " nm)";
                         std::cout << ", " << c.wallSeconds << " s\n" << std::flush;
                     };
-                    scene::PlannedRun withThreads = p;
-                    withThreads.scene = s;
-                    const scene::KeptRun run = scene::runPlanned(withThreads, kept, hooks);
+                    const scene::KeptRun run = scene::runPlanned(p, kept, hooks);
                     std::ostringstream line;
                     line << "agedem: calibrate: " << p.label << ": "
                          << (run.completed ? "completed" : "did not complete") << " ("
