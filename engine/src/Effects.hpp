@@ -15,6 +15,7 @@
 #include "SimulationState.hpp"
 
 #include <cstddef>
+#include <span>
 #include <vector>
 
 namespace agedem::engine::detail {
@@ -53,9 +54,14 @@ void rebuildNeighbours(State& st, const ParticleStore& ps);
 /// True when a particle or a wall moved more than half the skin since the last rebuild (a pair
 /// not listed could then touch). False when no effect uses the lists.
 bool verletSkinExceeded(const State& st, const ParticleStore& ps);
-/// The box within which a particle can touch a bonded or fixed particle (State::reach), from
-/// the reference positions of the last rebuild and the bonds active now.
+/// The box within which a particle can touch the body of the model (State::reach): the fixed
+/// particles and the bonded clusters that carry a load or are the largest, at the reference
+/// positions of the last rebuild and with the bonds active now; the other bonded clusters are
+/// the fragments. Reads the forces of the last evaluation.
 void updateModelReach(State& st, const ParticleStore& ps, const BondStore* bonds);
+/// True when the summed force on these particles is zero up to the rounding of the per-particle
+/// sums: the bonds between them cancel and nothing else acts on them.
+bool carriesNoNetLoad(const ParticleStore& ps, std::span<const ParticleIndex> members);
 
 // ---- walls (effects/Walls.cpp) -----------------------------------------------------------------
 

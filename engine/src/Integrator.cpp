@@ -8,6 +8,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <span>
+#include <vector>
 
 namespace agedem::engine::detail {
 
@@ -16,6 +18,49 @@ namespace {
 bool outsideModelReach(const State& st, const Vec3& x) {
     return st.reach.lo.x() <= st.reach.hi.x() &&
            ((x.array() < st.reach.lo.array()).any() || (x.array() > st.reach.hi.array()).any());
+}
+
+std::span<const ParticleIndex> membersOfFragment(const State& st, std::size_t f) {
+    const auto& r = st.reach;
+    return {r.fragmentMembers.data() + r.fragmentStart[f],
+            r.fragmentStart[f + 1] - r.fragmentStart[f]};
+}
+
+/// The fragments (State::reach) that lie wholly outside the model's reach with no net load on
+/// them: their bonds pull their members together, but nothing moves them as a whole.
+std::vector<std::size_t> fragmentsAdrift(const State& st, const ParticleStore& ps) {
+    std::vector<std::size_t> out;
+    const std::size_t fragments =
+        st.reach.fragmentStart.empty() ? 0 : st.reach.fragmentStart.size() - 1;
+    const auto& pos = ps.position();
+    for (std::size_t f = 0; f < fragments; ++f) {
+        const auto m = membersOfFragment(st, f);
+        const bool outside = std::all_of(m.begin(), m.end(), [&](ParticleIndex p) {
+            return st.invMass[p] > 0.0 && outsideModelReach(st, pos[p]);
+        });
+        if (outside && carriesNoNetLoad(ps, m)) out.push_back(f);
+    }
+    return out;
+}
+
+/// Takes the drift out of a fragment's step: its members' mean velocity (by scaled mass) and
+/// the move it made. What stays is their motion relative to each other, which the bonds and the
+/// damping bring to rest, so the fragment settles where it is instead of coasting away.
+void stopDrift(const State& st, ParticleStore& ps, std::size_t f) {
+    const auto m = membersOfFragment(st, f);
+    auto& pos = ps.position();
+    auto& vel = ps.velocity();
+    Vec3 momentum = Vec3::Zero();
+    double mass = 0.0;
+    for (const ParticleIndex p : m) {
+        momentum += vel[p] / st.invMass[p];
+        mass += 1.0 / st.invMass[p];
+    }
+    const Vec3 drift = momentum / mass;
+    for (const ParticleIndex p : m) {
+        vel[p] -= drift;
+        pos[p] -= drift * st.dt;
+    }
 }
 
 // FIRE constants (Bitzek et al. 2006, their recommended values). The step itself is not
@@ -124,6 +169,10 @@ void leapfrog(State& st, ParticleStore& ps, const IntegratorSettings& is) {
     }
     const std::size_t n = ps.size();
     const double dt = st.dt;
+    // Free fragments wholly out of reach, from the positions before the move (the same test as
+    // a single particle's below, for a bonded cluster).
+    std::vector<std::size_t> drifting;
+    if (alpha > 0.0) drifting = fragmentsAdrift(st, ps);
     auto& pos = ps.position();
     auto& vel = ps.velocity();
     auto& omg = ps.angularVelocity();
@@ -159,6 +208,7 @@ void leapfrog(State& st, ParticleStore& ps, const IntegratorSettings& is) {
         omg[p] = keep * omg[p] + t * (gain * st.invInertia[p] * dt);
         pos[p] += vel[p] * dt;
     }
+    for (const std::size_t f : drifting) stopDrift(st, ps, f);
     for (auto& wd : st.walls) wd.wall.point += wd.wall.velocity * dt;
 }
 

@@ -152,8 +152,13 @@ struct State {
     // The box within which a particle can touch the bonded or fixed part of the model (their
     // reference positions, grown by a contact reach). A function of the saved state, so it is
     // not saved: recomputed whenever a rebuild or a broken bond may have changed it.
+    // Fragments: the bonded clusters outside the body (docs/physics.md, "Damping and density
+    // scaling"), member lists in CSR form, members of fragment f at
+    // fragmentMembers[fragmentStart[f] .. fragmentStart[f + 1]).
     struct Reach {
         Vec3 lo = Vec3::Constant(1.0), hi = Vec3::Constant(-1.0);  // empty: lo > hi
+        std::vector<std::uint32_t> fragmentStart;
+        std::vector<ParticleIndex> fragmentMembers;
         bool dirty = true;
     } reach;
     double skin = 0.0;

@@ -190,6 +190,73 @@ TEST(LocalDamping, AFragmentWithinReachCoastsUntilItLeavesIt) {
     EXPECT_EQ(sim.particles().velocity()[loose], Vec3::Zero());
 }
 
+namespace {
+
+/// The block of blockWithLooseParticle with a bonded pair beside it instead: centres at x and
+/// x - 2 radii, both moving away from the block at `speed` radii per cycle, the outer one
+/// `kick` radii per cycle faster, so that the bond between them vibrates as well.
+Simulation blockWithBondedPair(double x, double speed, double kick, ParticleIndex& first) {
+    Simulation sim;
+    buildBondedBlock(sim, 5, 5, 5, kR, 3);
+    first = sim.particles().add(Vec3(x * kR, 4.0 * kR, 5.0 * kR), kR, 2650);
+    const ParticleIndex second =
+        sim.particles().add(Vec3((x - 2.0) * kR, 4.0 * kR, 5.0 * kR), kR, 2650);
+    BondMaterial m;
+    m.youngsModulus = 70e9;
+    sim.addBond(first, second, m, 1e12, 1e12);
+    sim.particles().velocity()[first] = Vec3(-speed * kR, 0.0, 0.0);
+    sim.particles().velocity()[second] = Vec3(-(speed + kick) * kR, 0.0, 0.0);
+    addServoPlatens(sim, kR, 0.05);
+    return sim;
+}
+
+}  // namespace
+
+TEST(LocalDamping, ABondedFragmentOutOfReachSettlesWhereItIs) {
+    // A bonded pair that broke away from the model, drifting off with its bond vibrating (the
+    // frictionless contact disk's hard case: squeezed out at load application). Its bond
+    // forces are never zero, but they cancel: nothing moves the pair as a whole. Out of reach
+    // of the block (4 r from its face) it loses its drift and its vibration dies out in place,
+    // so the relaxation converges instead of following the pair out of the model.
+    ParticleIndex first = 0;
+    Simulation sim = blockWithBondedPair(-4.0, 0.05, 0.02, first);
+    const Vec3 centre =
+        0.5 * (sim.particles().position()[first] + sim.particles().position()[first + 1]);
+    RelaxSettings s = tight();
+    s.ratio = 1e-6;
+    const RelaxResult r = sim.relax(s);
+    ASSERT_TRUE(r.converged) << r.message;
+    const Vec3 end =
+        0.5 * (sim.particles().position()[first] + sim.particles().position()[first + 1]);
+    // Equal masses: the pair's centre is where its drift was first taken out, after the one
+    // step it made before (the first step moves it by its speed, 0.06 r at most).
+    EXPECT_LT((end - centre).norm(), 0.07 * kR);
+    // Coasting at 0.05 r per cycle it would cross half the skin every other cycle.
+    EXPECT_LT(r.neighbourRebuilds, static_cast<std::size_t>(r.cycles / 50 + 2));
+    // The bond came to rest too: its force is within the criterion, not frozen mid-vibration.
+    const double bondForce = sim.particles().force()[first].norm();
+    EXPECT_LE(bondForce, s.ratio * sim.diagnostics().meanInteractionForce);
+}
+
+TEST(LocalDamping, ABondedFragmentWithALoadOnItIsARunawayNotAFragmentAtRest) {
+    // The same pair with a load on one member that nothing resists: no equilibrium exists, and
+    // taking the drift out would hide that. The relaxation reports the runaway, naming a
+    // particle of the pair and its bond.
+    ParticleIndex first = 0;
+    Simulation sim = blockWithBondedPair(-4.0, 0.0, 0.0, first);
+    sim.applyLoad(first, Vec3(-1e-3, 0, 0));
+    RelaxSettings s = tight();
+    s.maxCycles = 1000000;
+    const RelaxResult r = sim.relax(s);
+    EXPECT_FALSE(r.converged);
+    const bool named =
+        r.message.find("runaway: particle " + std::to_string(first)) != std::string::npos ||
+        r.message.find("runaway: particle " + std::to_string(first + 1)) != std::string::npos;
+    EXPECT_TRUE(named) << r.message;
+    EXPECT_NE(r.message.find(", 1 active bonds)"), std::string::npos) << r.message;
+    EXPECT_LT(r.cycles, s.maxCycles / 10) << r.message;
+}
+
 TEST(LocalDamping, WithoutDampingAFragmentStillFliesAtItsSpeed) {
     // The stop belongs to local damping, not to the integrator: undamped dynamics keeps a free
     // particle's momentum exactly, in reach of the model or not.
