@@ -26,7 +26,7 @@ namespace detail {
 namespace {
 
 constexpr std::uint64_t kMagic = 0x5453444d45474141ull;  // "AAGEMDST" read little-endian
-constexpr std::uint64_t kVersion = 3;
+constexpr std::uint64_t kVersion = 4;
 constexpr std::uint64_t kEndTag = 0x444e45ull;  // "END"
 
 void writeMaterial(BinaryWriter& w, const ContactMaterial& m) {
@@ -149,6 +149,11 @@ struct StateIo {
         writeIncidence(w, st.pairIncidence);
         w.vector(st.refPosition);
         w.f64(st.skin);
+        w.vec3(st.reach.lo);
+        w.vec3(st.reach.hi);
+        w.vector(st.reach.fragmentStart);
+        w.vector(st.reach.fragmentMembers);
+        w.boolean(st.reach.dirty);
 
         w.u64(st.walls.size());
         for (const State::WallData& wd : st.walls) {
@@ -320,6 +325,17 @@ struct StateIo {
         st.pairIncidence = readIncidence(r);
         st.refPosition = r.vector<Vec3>();
         st.skin = r.f64();
+        st.reach.lo = r.vec3();
+        st.reach.hi = r.vec3();
+        st.reach.fragmentStart = r.vector<std::uint32_t>();
+        st.reach.fragmentMembers = r.vector<ParticleIndex>();
+        st.reach.dirty = r.boolean();
+        if (!st.reach.fragmentStart.empty() &&
+            (st.reach.fragmentStart.front() != 0 ||
+             st.reach.fragmentStart.back() != st.reach.fragmentMembers.size()))
+            throw ParameterError("checkpoint: malformed fragment lists");
+        for (const ParticleIndex p : st.reach.fragmentMembers)
+            if (p >= ps.size()) throw ParameterError("checkpoint: malformed fragment lists");
 
         const std::uint64_t nw = r.u64();
         for (std::uint64_t k = 0; k < nw; ++k) {

@@ -149,9 +149,10 @@ struct State {
     Incidence pairIncidence;
     std::vector<Vec3> refPosition;      // positions at the last list build
     std::size_t neighbourRebuilds = 0;  // list builds so far (a cost counter, not state)
-    // The box within which a particle can touch the bonded or fixed part of the model (their
-    // reference positions, grown by a contact reach). A function of the saved state, so it is
-    // not saved: recomputed whenever a rebuild or a broken bond may have changed it.
+    // The box within which a particle can touch the body of the model (the reference positions
+    // of its fixed particles and load-carrying bonded clusters, grown by a contact reach),
+    // recomputed whenever a rebuild or a broken bond may have changed it. Saved, because which
+    // clusters carry a load is read from the forces at the time it was computed.
     // Fragments: the bonded clusters outside the body (docs/physics.md, "Damping and density
     // scaling"), member lists in CSR form, members of fragment f at
     // fragmentMembers[fragmentStart[f] .. fragmentStart[f + 1]).

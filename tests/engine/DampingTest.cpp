@@ -192,20 +192,25 @@ TEST(LocalDamping, AFragmentWithinReachCoastsUntilItLeavesIt) {
 
 namespace {
 
-/// The block of blockWithLooseParticle with a bonded pair beside it instead: centres at x and
-/// x - 2 radii, both moving away from the block at `speed` radii per cycle, the outer one
-/// `kick` radii per cycle faster, so that the bond between them vibrates as well.
-Simulation blockWithBondedPair(double x, double speed, double kick, ParticleIndex& first) {
+/// The block of blockWithLooseParticle with a bonded chain of `members` particles beside it
+/// instead: centres at x, x - 2, x - 4 ... radii, moving away from the block at `speed` radii
+/// per cycle, member k faster by `kick` k^2, so that the bonds vibrate as well (unevenly along
+/// a chain of three, whose middle member has twice the scaled mass).
+Simulation blockWithBondedChain(double x, double speed, double kick, ParticleIndex& first,
+                                int members = 2) {
     Simulation sim;
     buildBondedBlock(sim, 5, 5, 5, kR, 3);
-    first = sim.particles().add(Vec3(x * kR, 4.0 * kR, 5.0 * kR), kR, 2650);
-    const ParticleIndex second =
-        sim.particles().add(Vec3((x - 2.0) * kR, 4.0 * kR, 5.0 * kR), kR, 2650);
     BondMaterial m;
     m.youngsModulus = 70e9;
-    sim.addBond(first, second, m, 1e12, 1e12);
-    sim.particles().velocity()[first] = Vec3(-speed * kR, 0.0, 0.0);
-    sim.particles().velocity()[second] = Vec3(-(speed + kick) * kR, 0.0, 0.0);
+    for (int k = 0; k < members; ++k) {
+        const ParticleIndex p =
+            sim.particles().add(Vec3((x - 2.0 * k) * kR, 4.0 * kR, 5.0 * kR), kR, 2650);
+        sim.particles().velocity()[p] = Vec3(-(speed + kick * k * k) * kR, 0.0, 0.0);
+        if (k == 0)
+            first = p;
+        else
+            sim.addBond(p - 1, p, m, 1e12, 1e12);
+    }
     addServoPlatens(sim, kR, 0.05);
     return sim;
 }
@@ -219,7 +224,7 @@ TEST(LocalDamping, ABondedFragmentOutOfReachSettlesWhereItIs) {
     // of the block (4 r from its face) it loses its drift and its vibration dies out in place,
     // so the relaxation converges instead of following the pair out of the model.
     ParticleIndex first = 0;
-    Simulation sim = blockWithBondedPair(-4.0, 0.05, 0.02, first);
+    Simulation sim = blockWithBondedChain(-4.0, 0.05, 0.02, first);
     const Vec3 centre =
         0.5 * (sim.particles().position()[first] + sim.particles().position()[first + 1]);
     RelaxSettings s = tight();
@@ -238,12 +243,31 @@ TEST(LocalDamping, ABondedFragmentOutOfReachSettlesWhereItIs) {
     EXPECT_LE(bondForce, s.ratio * sim.diagnostics().meanInteractionForce);
 }
 
+TEST(LocalDamping, ACheckpointKeepsTheFragmentsAndContinuesBitForBit) {
+    // The reach and its fragments are saved with the state (which clusters carry a load is read
+    // from the forces when they were found), so a run resumed while a fragment settles goes on
+    // exactly as the uninterrupted one.
+    ParticleIndex first = 0;
+    Simulation sim = blockWithBondedChain(-4.0, 0.05, 0.02, first, 3);
+    for (int c = 0; c < 2; ++c) sim.cycle();  // the chain's bonds still vibrating
+    std::stringstream buffer;
+    sim.saveState(buffer);
+    Simulation back = Simulation::loadState(buffer);
+    const Vec3 where = sim.particles().position()[first];
+    for (int c = 0; c < 200; ++c) {
+        sim.cycle();
+        back.cycle();
+    }
+    EXPECT_EQ(sim.stateHash(), back.stateHash());
+    EXPECT_LT((back.particles().position()[first] - where).norm(), 0.1 * kR);
+}
+
 TEST(LocalDamping, ABondedFragmentWithALoadOnItIsARunawayNotAFragmentAtRest) {
     // The same pair with a load on one member that nothing resists: no equilibrium exists, and
     // taking the drift out would hide that. The relaxation reports the runaway, naming a
     // particle of the pair and its bond.
     ParticleIndex first = 0;
-    Simulation sim = blockWithBondedPair(-4.0, 0.0, 0.0, first);
+    Simulation sim = blockWithBondedChain(-4.0, 0.0, 0.0, first);
     sim.applyLoad(first, Vec3(-1e-3, 0, 0));
     RelaxSettings s = tight();
     s.maxCycles = 1000000;
