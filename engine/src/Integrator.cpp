@@ -1,8 +1,8 @@
 /// Leapfrog (velocity Verlet) with Cundall local damping per degree of freedom,
 /// F_d = -alpha |F| sign(v) (PFC manual, "local damping"; docs/physics.md "damping and density
 /// scaling"), or undamped after a FIRE velocity update (Bitzek et al. 2006; docs/physics.md
-/// "Damping"). Under local damping a fragment out of the model's reach stops. Walls move
-/// kinematically with their velocities.
+/// "Damping"). Under local damping a loose particle out of the model's reach stops, and a
+/// bonded fragment out of it loses its drift. Walls move kinematically with their velocities.
 
 #include "Effects.hpp"
 
@@ -35,9 +35,8 @@ std::vector<std::size_t> fragmentsAdrift(const State& st, const ParticleStore& p
     const auto& pos = ps.position();
     for (std::size_t f = 0; f < fragments; ++f) {
         const auto m = membersOfFragment(st, f);
-        const bool outside = std::all_of(m.begin(), m.end(), [&](ParticleIndex p) {
-            return st.invMass[p] > 0.0 && outsideModelReach(st, pos[p]);
-        });
+        const bool outside = std::all_of(
+            m.begin(), m.end(), [&](ParticleIndex p) { return outsideModelReach(st, pos[p]); });
         if (outside && carriesNoNetLoad(ps, m)) out.push_back(f);
     }
     return out;

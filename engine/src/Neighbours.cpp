@@ -133,9 +133,10 @@ void updateModelReach(State& st, const ParticleStore& ps, const BondStore* bonds
     auto membersOf = [&](std::size_t c) {
         return std::span<const ParticleIndex>(members.data() + start[c], count[c]);
     };
-    // The body: the largest cluster (the first of equal ones) and every cluster that something
-    // outside it loads. A cluster with no net load is a fragment (docs/physics.md, "Damping and
-    // density scaling", "A fragment out of reach stops").
+    // The body: the largest cluster (the first of equal ones), every cluster with a fixed
+    // member and every one that something outside it loads. A cluster with no net load is a
+    // fragment (docs/physics.md, "Damping and density scaling", "A fragment out of reach
+    // stops").
     std::size_t largest = 0;
     for (std::size_t c = 1; c < clusters; ++c)
         if (count[c] > count[largest]) largest = c;
@@ -143,7 +144,9 @@ void updateModelReach(State& st, const ParticleStore& ps, const BondStore* bonds
     st.reach.fragmentStart.push_back(0);
     for (std::size_t c = 0; c < clusters; ++c) {
         const auto m = membersOf(c);
-        if (c == largest || !carriesNoNetLoad(ps, m)) {
+        const bool anchored =
+            std::any_of(m.begin(), m.end(), [&](ParticleIndex p) { return held[p] != 0; });
+        if (c == largest || anchored || !carriesNoNetLoad(ps, m)) {
             for (const ParticleIndex p : m) held[p] = 1;
             continue;
         }
