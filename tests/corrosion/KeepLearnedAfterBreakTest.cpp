@@ -38,7 +38,7 @@ ClockSettings redistribution(double eps, bool keep) {
 /// The default drops what was learned at every discarded window and runs the next interval on
 /// frozen deformation at eps x learning_fraction; keeping the learned response keeps the full
 /// trigger, so it relaxes less often at the trigger. On this block it is also the more accurate
-/// of the two against the tight frozen-deformation reference (README, "Engine throughput", on
+/// of the two against the tight frozen-deformation reference (docs/throughput.md, on
 /// what the default's error there is made of).
 TEST(KeepLearnedAfterBreak, RelaxesLessOftenAtTheTriggerAndIsCloserToTheReference) {
     ClockSettings tight = test::eventSettings(0.01);
