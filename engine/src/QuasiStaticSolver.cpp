@@ -147,11 +147,13 @@ constexpr double kBondRefreshAreaFraction = 0.9;
 /// refactored locally (downdate the old modes, update the current ones), so the factor follows
 /// the geometry without a global refactorization.
 constexpr double kFrameRefreshCosine = 0.9998;
-/// Rank updates walk the elimination tree once per mode, a factorization sweeps it once for all:
-/// past this many modes per degree of freedom a fresh factorization is the cheaper way to bring
-/// the factor up to date (after a damped fallback, or a load application, most interactions
-/// changed).
-constexpr double kMaxUpdateModesPerDof = 0.05;
+/// Rank updates walk the elimination tree once per mode, through the dense top separators, a
+/// factorization sweeps it once for all: past this many modes per degree of freedom a fresh
+/// factorization is the cheaper way to bring the factor up to date (after a damped fallback, a
+/// load application, or corrosion that thinned every bond; the crossover is measured on the
+/// paper-scale half-grain and bench disk in docs/throughput.md, "Implicit equilibrium on the
+/// half-grain").
+constexpr double kMaxUpdateModesPerDof = 0.01;
 /// ... but a few modes are always updated: on a small model a factorization is cheap anyway,
 /// and an event's own modes (a bond, the contacts around it) must not refactor it.
 constexpr double kMinUpdateModes = 64.0;
