@@ -3,6 +3,7 @@
 #include "Log.hpp"
 #include "SimulationState.hpp"
 
+#include <dlfcn.h>
 #include <suitesparse/cholmod.h>
 #include <Eigen/SparseCore>
 
@@ -11,6 +12,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
+#include <cstring>
 #include <limits>
 #include <sstream>
 
@@ -183,12 +185,32 @@ QuasiStaticSolver::ContactRecord QuasiStaticSolver::wallRecord(const WallData& w
             atCoulombLimit(wd.shear[p], wd.material.friction, wd.normalForce[p])};
 }
 
+namespace {
+
+/// The BLAS that CHOLMOD's supernodal factorization calls may split its dense kernels over
+/// threads, and how it splits them changes the rounding, so the implicit solver's results would
+/// depend on the machine's core count; two processes' BLAS threads also crowd each other's
+/// cores. With one BLAS thread the results depend on nothing but the state, as the damped
+/// relaxation's fixed-order sums do (ARCHITECTURE.md, "Execution model"). OpenBLAS is looked up
+/// at run time: another BLAS is left as it is.
+void useOneBlasThread() {
+    void* symbol = dlsym(RTLD_DEFAULT, "openblas_set_num_threads");
+    if (!symbol) return;
+    void (*setThreads)(int) = nullptr;
+    static_assert(sizeof(setThreads) == sizeof(symbol));
+    std::memcpy(&setThreads, &symbol, sizeof(symbol));
+    setThreads(1);
+}
+
+}  // namespace
+
 struct QuasiStaticSolver::Cholmod {
     cholmod_common c{};
     cholmod_factor* L = nullptr;
     std::vector<int> pinv;  ///< original dof -> row of the permuted factor
 
     Cholmod() {
+        useOneBlasThread();
         cholmod_start(&c);
         // Factor supernodally (dense blocks, fast), then keep the simplicial LDL' that
         // cholmod_updown modifies in place.
