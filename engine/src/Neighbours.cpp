@@ -160,11 +160,8 @@ void updateModelReach(State& st, const ParticleStore& ps, const BondStore* bonds
         lo = lo.cwiseMin(st.refPosition[p]);
         hi = hi.cwiseMax(st.refPosition[p]);
     }
-    if (!(lo.x() <= hi.x())) {  // nothing bonded or fixed: no particle is out of reach
-        st.reach.fragmentStart.assign(1, 0);
-        st.reach.fragmentMembers.clear();
-        return;
-    }
+    // Nothing bonded or fixed: no particle is out of reach (and, with no cluster, no fragment).
+    if (!(lo.x() <= hi.x())) return;
     // Reach: a particle within 2 rmax + skin of a listed position can touch that particle
     // before the next rebuild; wider than any contact the lists can hold.
     const auto& rad = ps.radius();
