@@ -170,11 +170,22 @@ int calibrateCommand(const std::filesystem::path& file, const std::string& outOv
             std::cout << "agedem: calibrate: prediction of test " << spec.predictions[k].name
                       << ", grain convergence:";
             const std::vector<double>& times = spec.predictions[k].measured.time;
-            for (std::size_t i = 0; i < times.size(); ++i)
-                std::cout << (i ? "," : "") << " day " << times[i] / 86400.0 << " "
-                          << result.predictionMean[k][i] * 1e9 << " +- "
-                          << result.predictionSpread[k][i] * 1e9 << " nm";
+            for (std::size_t i = 0; i < times.size(); ++i) {
+                std::cout << (i ? "," : "") << " day " << times[i] / 86400.0 << " ";
+                // NaN: no seed's run reached this time at its fitted beta1 (they failed first).
+                if (std::isnan(result.predictionMean[k][i]))
+                    std::cout << "not reached";
+                else
+                    std::cout << result.predictionMean[k][i] * 1e9 << " +- "
+                              << result.predictionSpread[k][i] * 1e9 << " nm";
+            }
             std::cout << "\n";
+            for (const scene::SeedFit& f : result.fits)
+                if (k < f.predictions.size() && !f.predictions[k].completed)
+                    std::cout << "agedem: calibrate: prediction of test "
+                              << spec.predictions[k].name << ", seed " << f.seed
+                              << ": its run did not complete, read up to where it reached ("
+                              << f.predictions[k].message << ")\n";
         }
         std::cout << "agedem: calibrate: outputs in " << spec.outDir.string() << " ("
                   << ranks.size() << (ranks.size() == 1 ? " process" : " MPI ranks") << ")\n";
@@ -267,7 +278,10 @@ void printProvisionalFit(const scene::ProvisionalFit& f, const scene::Calibratio
     for (const scene::ProvisionalTarget& t : f.predictions) {
         std::ostringstream head;
         head << "  prediction of test " << t.name << ": ";
-        if (t.reachedTime > 0.0)
+        if (t.reachedTime > 0.0 && !t.endedBecause.empty())
+            head << "run ended at day " << t.reachedTime / 86400.0
+                 << " of its clock, read up to there (" << t.endedBecause << ")";
+        else if (t.reachedTime > 0.0)
             head << "run at day " << t.reachedTime / 86400.0 << " of its clock";
         else
             head << "no sample yet";

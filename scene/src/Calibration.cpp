@@ -915,11 +915,16 @@ SeedFit fitSeed(const CalibrationSpec& spec, std::uint64_t seed, int threads,
                 const KeptRun run = kept.run(scene, spec.trialComponentIdentity(k, seed, {}));
                 p.completed = run.completed;
                 p.message = run.message;
-                if (run.completed)
-                    for (double t : spec.runTarget(k).measured.time) {
-                        p.time.push_back(t);
-                        p.grain.push_back(grainAt(run.samples, fixed.samples[k], t, timeScale));
-                    }
+                // A run that ended in a failure (a model that lost its equilibrium) still holds
+                // valid equilibria up to its last sample: at this beta1 the measured times it
+                // reaches are predicted, the later ones are not (docs/calibration.md,
+                // "Predictions").
+                const double reached = run.samples.empty() ? 0.0 : run.samples.back().time;
+                for (double t : spec.runTarget(k).measured.time) {
+                    if (!run.completed && !(t * timeScale <= reached)) break;
+                    p.time.push_back(t);
+                    p.grain.push_back(grainAt(run.samples, fixed.samples[k], t, timeScale));
+                }
             } catch (const std::exception& ex) {
                 p.completed = false;
                 p.message = ex.what();
@@ -979,8 +984,9 @@ void recordStateAt(ProvisionalPoint& pt, const std::vector<corrosion::Convergenc
     pt.failuresByCauseAtJoint = smp.failuresByCause;
 }
 
-/// A run's samples so far, from where it stands in the store: a completed run's, or an
-/// interrupted one's up to its last checkpoint (none for a failed run or one not started).
+/// A run's samples so far, from where it stands in the store: a completed run's, an
+/// interrupted one's up to its last checkpoint, or a failed one's up to its failure (none for
+/// a run not started).
 struct RunSoFar {
     std::vector<corrosion::ConvergenceSample> samples;
     bool finished = false, failed = false;
@@ -993,6 +999,7 @@ RunSoFar runSoFar(const KeptRunStatus& st) {
         r.samples = st.kept->samples;
         r.finished = true;
     } else if (st.state == KeptRunStatus::State::Failed) {
+        r.samples = st.kept->samples;
         r.failed = true;
         r.message = st.kept->message;
     } else if (st.state == KeptRunStatus::State::InProgress) {
@@ -1005,7 +1012,6 @@ RunSoFar runSoFar(const KeptRunStatus& st) {
 /// the run's clock (docs/calibration.md, "The time-scale identity"); a completed run (or one
 /// stopped past the fit's reach) covers every beta1 as the final fit will.
 double coveredAt(const CalibrationSpec& spec, const RunSoFar& run, double measuredTime) {
-    if (run.failed) return 0.0;
     if (run.finished) return spec.beta1Max;
     if (run.samples.empty()) return 0.0;
     return std::min(spec.beta1Max, spec.beta1Reference * run.samples.back().time / measuredTime);
@@ -1019,6 +1025,7 @@ ProvisionalTarget describedTarget(const std::string& name, const RunSoFar& run) 
         t.reachedTime = run.samples.back().time;
         t.contactsAtStart = run.samples.front().platenContacts;
     }
+    if (run.failed) t.endedBecause = run.message;
     return t;
 }
 
@@ -1298,8 +1305,7 @@ CalibrationResult summarizeCalibration(const CalibrationSpec& spec, std::vector<
         for (std::size_t i = 0; i < times; ++i) {
             std::vector<double> v;
             for (const SeedFit& f : out.fits)
-                if (k < f.predictions.size() && f.predictions[k].completed &&
-                    i < f.predictions[k].grain.size())
+                if (k < f.predictions.size() && i < f.predictions[k].grain.size())
                     v.push_back(f.predictions[k].grain[i]);
             std::tie(mean[i], spread[i]) = meanAndSpread(v);
         }

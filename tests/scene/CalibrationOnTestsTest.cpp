@@ -547,6 +547,101 @@ TEST_F(CalibrationOnTests, APredictedTestIsReadAtTheFittedBeta1FromItsRunAtTheRe
         << errorOf("predict = [\"tQ.toml\"]\n" + beta1);
 }
 
+TEST_F(CalibrationOnTests, APredictionWhoseRunFailedIsReadUpToWhereItReached) {
+    // A predicted disk that loses its equilibrium part-way (a crumbling frictionless disk ends
+    // in a runaway) still holds equilibria up to its failure: at the fitted beta1 the days its
+    // run reached are predicted, the later ones are not, and the fit is untouched. Test F is
+    // test R without its measurement, on a copy of R's disk under another description, so it
+    // is a run of its own; its record in the store is R's run cut short and marked failed.
+    const fs::path dir = s_dir / "predict-failed";
+    fs::create_directories(dir);
+    {
+        std::ifstream in(s_dir / "contact-R.toml");
+        std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+        const std::string from = "description = \"";
+        ASSERT_NE(text.find(from), std::string::npos);
+        text.insert(text.find(from) + from.size(), "crumbling copy of ");
+        std::ofstream(s_dir / "contact-F.toml") << text;
+    }
+    {
+        const fs::path f = unmeasuredCopy(s_dir, "R", "F");
+        std::ifstream in(f);
+        std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+        const std::string from = (s_dir / "contact-R.toml").string();
+        ASSERT_NE(text.find(from), std::string::npos);
+        text.replace(text.find(from), from.size(), (s_dir / "contact-F.toml").string());
+        in.close();
+        std::ofstream(f) << text;
+    }
+    const std::string beta1 = "[beta1]\nmin = 1e-15\nmax = 1e-14\nreference = 1e-14\n";
+    const std::string runs = "runs = \"" + (dir / "runs").string() + "\"\n";
+    const CalibrationSpec fitOnly = onTests(s_dir, runs + beta1);
+    const CalibrationSpec s = onTests(s_dir, "predict = [\"tF.toml\"]\n" + runs + beta1);
+    const std::vector<PlannedRun> planned = plannedRuns(s);
+    ASSERT_EQ(planned.size(), 3u);
+    ASSERT_NE(planned[2].identity, planned[1].identity) << "F must be a run of its own";
+    const KeptRuns kept = s.keptRuns();
+    for (std::size_t k = 0; k < 2; ++k)
+        ASSERT_TRUE(kept.run(planned[k].scene, planned[k].identity).completed);
+    const FixedCurves fixed = runFixedComponents(s, 1, {}, kept);
+    const SeedFit fit = fitSeed(fitOnly, kSeed, 1, runFixedComponents(fitOnly, 1, {}, kept), kept);
+    ASSERT_TRUE(std::isfinite(fit.beta1));
+    const double timeScale = fit.beta1 / s.beta1Reference;
+
+    // F's record: R's samples up to the first one at or past day 5 at the fitted beta1.
+    const std::optional<KeptRun> r0 = kept.find(planned[1].identity);
+    ASSERT_TRUE(r0);
+    const std::vector<agedem::corrosion::ConvergenceSample>& whole = r0->samples;
+    std::size_t cut = 0;
+    while (cut + 1 < whole.size() && whole[cut].time < 5.0 * 86400.0 * timeScale) ++cut;
+    KeptRun failed;
+    failed.completed = false;
+    failed.message = "relaxation at t = 1 s: runaway: particle 7 left the model";
+    failed.samples.assign(whole.begin(), whole.begin() + static_cast<std::ptrdiff_t>(cut) + 1);
+    ASSERT_GE(failed.samples.back().time, 5.0 * 86400.0 * timeScale);
+    ASSERT_LT(failed.samples.back().time, 20.0 * 86400.0 * timeScale)
+        << "the cut must leave day 20 out of reach at the fitted beta1";
+    kept.keep(planned[2].identity, failed);
+
+    const SeedFit f = fitSeed(s, kSeed, 1, fixed, kept);
+    EXPECT_EQ(f.beta1, fit.beta1) << "a prediction does not move the fit";
+    ASSERT_EQ(f.predictions.size(), 1u);
+    const TargetPrediction& p = f.predictions[0];
+    EXPECT_FALSE(p.completed);
+    EXPECT_EQ(p.message, failed.message);
+    ASSERT_EQ(p.grain.size(), 2u) << "days 1 and 5 reached, day 20 not";
+    const Curve& r = s.targets[1].measured;
+    for (std::size_t i = 0; i < 2; ++i) {
+        EXPECT_EQ(p.time[i], r.time[i]);
+        EXPECT_NEAR(p.grain[i], r.convergence[i] + f.targets[1].residuals.at(i),
+                    1e-12 * std::abs(r.convergence[i]))
+            << "day " << p.time[i] / 86400.0 << ": R's fitted model, read from the cut run";
+    }
+    // Through the MPI record and the summary: the unreached day has no mean.
+    const CalibrationResult result = summarizeCalibration(s, {decodeSeedFit(encodeSeedFit(f))});
+    ASSERT_EQ(result.predictionMean.at(0).size(), 3u);
+    EXPECT_EQ(result.predictionMean[0][0], p.grain[0]);
+    EXPECT_EQ(result.predictionMean[0][1], p.grain[1]);
+    EXPECT_TRUE(std::isnan(result.predictionMean[0][2]));
+    // Part-way, --status reads the failed run the same way and says why it ended.
+    const std::vector<ProvisionalFit> pf = provisionalFits(s, std::nullopt);
+    ASSERT_EQ(pf.size(), 1u);
+    ASSERT_TRUE(pf[0].joint);
+    EXPECT_EQ(pf[0].joint->beta1, f.beta1);
+    ASSERT_EQ(pf[0].predictions.size(), 1u);
+    const ProvisionalTarget& t = pf[0].predictions[0];
+    EXPECT_EQ(t.endedBecause, failed.message);
+    EXPECT_EQ(t.reachedTime, failed.samples.back().time);
+    ASSERT_EQ(t.points.size(), 3u);
+    for (std::size_t i = 0; i < 2; ++i) {
+        ASSERT_TRUE(t.points[i].modelAtJoint) << i;
+        EXPECT_EQ(*t.points[i].modelAtJoint, p.grain[i]);
+    }
+    EXPECT_FALSE(t.points[2].modelAtJoint);
+    EXPECT_DOUBLE_EQ(t.points[2].coveredBeta1,
+                     s.beta1Reference * failed.samples.back().time / (20.0 * 86400.0));
+}
+
 TEST_F(CalibrationOnTests, AFixedComponentKilledPartWayResumesFromItsCheckpoint) {
     // The half-grain of a paper calibration runs for tens of minutes before any trial: it goes
     // through the store like a trial, so a kill costs at most one checkpoint interval, and the

@@ -248,7 +248,9 @@ struct TargetPrediction {
     std::string name;
     std::vector<double> time;   ///< s
     std::vector<double> grain;  ///< m: 2 x (half-grain + contact)
-    bool completed = false;     ///< its run completed (else `grain` is empty)
+    /// Its run completed; else `grain` holds the measured times (a prefix) that the run
+    /// reached at this beta1 before it failed, and `message` says why it failed.
+    bool completed = false;
     std::string message;
 };
 
@@ -343,6 +345,9 @@ struct ProvisionalTarget {
     /// s on the fit run's clock: the last output sample of its run so far (its end time once
     /// completed; 0 when it has not started).
     double reachedTime = 0.0;
+    /// Why the run failed at reachedTime (empty while it runs or once it has completed): its
+    /// samples up to there are still equilibria, so a prediction reads them.
+    std::string endedBecause;
     /// Contact points on the platen at the t = 0 equilibrium of the fitted component's run.
     std::optional<std::size_t> contactsAtStart;
     /// m/s: every measured time of this curve maps onto the run's samples so far for beta1 up
