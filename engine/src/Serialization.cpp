@@ -27,6 +27,10 @@ namespace {
 
 constexpr std::uint64_t kMagic = 0x5453444d45474141ull;  // "AAGEMDST" read little-endian
 constexpr std::uint64_t kVersion = 4;
+// Version 3 lacks the reach and its fragments (State::reach): read with the reach left to be
+// found again at the next update, as the engines that wrote it did on resuming it
+// (docs/checkpoints.md, "Simulation state").
+constexpr std::uint64_t kOldestReadable = 3;
 constexpr std::uint64_t kEndTag = 0x444e45ull;  // "END"
 
 void writeMaterial(BinaryWriter& w, const ContactMaterial& m) {
@@ -210,9 +214,10 @@ struct StateIo {
     static Simulation read(BinaryReader& r) {
         if (r.u64() != kMagic) throw ParameterError("checkpoint: not an agedem simulation state");
         const std::uint64_t version = r.u64();
-        if (version != kVersion)
+        if (version < kOldestReadable || version > kVersion)
             throw ParameterError("checkpoint: simulation state version " + std::to_string(version) +
-                                 " (this agedem reads version " + std::to_string(kVersion) + ")");
+                                 " (this agedem reads versions " + std::to_string(kOldestReadable) +
+                                 " to " + std::to_string(kVersion) + ")");
         Simulation sim;
         IntegratorSettings& is = sim.m_integrator;
         is.dt = r.f64();
@@ -325,11 +330,13 @@ struct StateIo {
         st.pairIncidence = readIncidence(r);
         st.refPosition = r.vector<Vec3>();
         st.skin = r.f64();
-        st.reach.lo = r.vec3();
-        st.reach.hi = r.vec3();
-        st.reach.fragmentStart = r.vector<std::uint32_t>();
-        st.reach.fragmentMembers = r.vector<ParticleIndex>();
-        st.reach.dirty = r.boolean();
+        if (version >= 4) {
+            st.reach.lo = r.vec3();
+            st.reach.hi = r.vec3();
+            st.reach.fragmentStart = r.vector<std::uint32_t>();
+            st.reach.fragmentMembers = r.vector<ParticleIndex>();
+            st.reach.dirty = r.boolean();
+        }
         if (!st.reach.fragmentStart.empty() &&
             (st.reach.fragmentStart.front() != 0 ||
              st.reach.fragmentStart.back() != st.reach.fragmentMembers.size()))

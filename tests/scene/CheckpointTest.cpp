@@ -141,3 +141,45 @@ TEST(CheckpointScene, AnAdaptiveViscousRunResumedMidwayEndsAsTheUninterruptedRun
 }
 
 }  // namespace
+
+TEST(CheckpointScene, ACheckpointOfTheLastStateVersionResumesToTheUninterruptedRun) {
+    // tests/data/checkpoint-state-v3: the small bonded block of scenarios/quick (end time 1e5 s)
+    // killed part-way by the agedem before simulation state version 4, which did not save the
+    // model's reach. Such a checkpoint (hours of a calibration run) stays resumable: the reach
+    // is found again at the next update, as that agedem did on resuming, and for this model,
+    // which has no bonded fragments, the resumed run ends in the uninterrupted run's state.
+    // A change to what a run computes makes the second half differ; old checkpoints then stop
+    // resuming to anything meaningful, and this fixture and kOldestReadable go together.
+    const fs::path fixture =
+        fs::path(AGEDEM_SHARED_TEST_DATA_DIR) / "checkpoint-state-v3" / "checkpoint.bin";
+    std::string bytes;
+    {
+        std::ifstream in(fixture, std::ios::binary);
+        ASSERT_TRUE(in) << fixture;
+        bytes.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+    }
+    const std::size_t magic = bytes.find("AAGEMDST");  // the state record, version after it
+    ASSERT_NE(magic, std::string::npos);
+    ASSERT_EQ(static_cast<int>(bytes.at(magic + 8)), 3) << "the fixture must be version 3";
+
+    const fs::path dir = fs::temp_directory_path() / "agedem_test_checkpoint_v3";
+    fs::remove_all(dir);
+    fs::create_directories(dir / "run");
+    fs::copy_file(fixture, dir / "run" / "checkpoint.bin");
+    const CheckpointStatus status = readCheckpointStatus(dir / "run");
+    EXPECT_GT(status.time, 0.0);
+    EXPECT_LT(status.time, status.endTime) << "killed part-way";
+    const ResumedRun resumed = resumeScene(dir / "run");
+    ASSERT_TRUE(resumed.run.clock.completed) << resumed.run.clock.message;
+    ScenarioSpec spec = resumed.spec;
+    spec.output.dir = dir / "plain";
+    spec.output.checkpointInterval = 0.0;
+    const RunResult plain = runScene(spec);
+    ASSERT_TRUE(plain.clock.completed) << plain.clock.message;
+    EXPECT_GT(plain.clock.failures, status.failures) << "bonds must break after the checkpoint";
+    EXPECT_EQ(resumed.run.stateHash, plain.stateHash);
+    ASSERT_EQ(resumed.run.clock.samples.size(), plain.clock.samples.size());
+    for (std::size_t k = 0; k < plain.clock.samples.size(); ++k)
+        EXPECT_EQ(resumed.run.clock.samples[k].convergence, plain.clock.samples[k].convergence);
+    fs::remove_all(dir);
+}
