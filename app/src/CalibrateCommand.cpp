@@ -217,7 +217,8 @@ std::string readings(const scene::ProvisionalTarget& t, const scene::Provisional
     if (p.modelAtJoint) {
         os << "; " << what << " at the joint best " << *p.modelAtJoint * 1e9 << " nm";
         if (t.contactsAtStart && p.contactsAtJoint && p.failuresAtJoint) {
-            os << " (fitted component there: contact points " << *t.contactsAtStart << " -> "
+            os << " (fitted component at its sample of day " << p.stateTime / 86400.0
+               << ": contact points " << *t.contactsAtStart << " -> "
                << *p.contactsAtJoint << ", " << *p.failuresAtJoint << " failures";
             if (p.failuresByCauseAtJoint) {
                 const char* sep = ": ";
@@ -271,6 +272,13 @@ void printProvisionalFit(const scene::ProvisionalFit& f, const scene::Calibratio
                 pl << "; closest at " << *p.closestBeta1 << " m/s, model - measured "
                    << p.missAtClosest * 1e9 << " nm";
             pl << readings(t, p, f, asked, "model");
+            std::cout << pl.str() << "\n";
+        }
+        // The test's other output times (the paper's day 25): read, not scored.
+        for (const scene::ProvisionalPoint& p : t.unmeasured) {
+            std::ostringstream pl;
+            pl << "    day " << p.time / 86400.0 << " (not measured): beta1 up to "
+               << p.coveredBeta1 << " m/s covered" << readings(t, p, f, asked, "model");
             std::cout << pl.str() << "\n";
         }
     }

@@ -979,6 +979,7 @@ void recordStateAt(ProvisionalPoint& pt, const std::vector<corrosion::Convergenc
     if (run.empty()) return;
     const corrosion::ConvergenceSample& smp =
         sampleAtOrBefore(run, pt.time * (beta1 / beta1Reference));
+    pt.stateTime = smp.time / (beta1 / beta1Reference);
     pt.contactsAtJoint = smp.platenContacts;
     pt.failuresAtJoint = smp.failures;
     pt.failuresByCauseAtJoint = smp.failuresByCause;
@@ -1137,6 +1138,34 @@ std::vector<ProvisionalFit> provisionalFits(const CalibrationSpec& spec,
                     pt.modelAtJoint = modelAt(k, pt.time, pf.joint->beta1 / spec.beta1Reference);
                     recordStateAt(pt, runs[k], pf.joint->beta1, spec.beta1Reference);
                 }
+        }
+        // A fitted test's output times past or between its measurements (the paper's day 25,
+        // where it reports contact points and broken bonds): read at the joint best where the run
+        // reaches. A run stopped past its measurements covers only what it ran.
+        for (std::size_t k = 0; k < n && spec.onTests(); ++k) {
+            const Curve& measured = spec.targets[k].measured;
+            for (double time : spec.targets[k].test.component(spec.fittedComponent).output.times) {
+                if (!(time > 0.0) || std::find(measured.time.begin(), measured.time.end(), time) !=
+                                         measured.time.end())
+                    continue;
+                ProvisionalPoint pt;
+                pt.time = time;
+                pt.measured = std::numeric_limits<double>::quiet_NaN();
+                if (!runs[k].empty())
+                    pt.coveredBeta1 =
+                        std::min(spec.beta1Max, spec.beta1Reference * runs[k].back().time / time);
+                if (pf.joint && pf.joint->beta1 <= pt.coveredBeta1) {
+                    pt.modelAtJoint = modelAt(k, time, pf.joint->beta1 / spec.beta1Reference);
+                    recordStateAt(pt, runs[k], pf.joint->beta1, spec.beta1Reference);
+                }
+                if (askedBeta1 && *askedBeta1 <= pt.coveredBeta1)
+                    pt.modelAtAsked = modelAt(k, time, *askedBeta1 / spec.beta1Reference);
+                pf.targets[k].unmeasured.push_back(pt);
+            }
+            std::sort(pf.targets[k].unmeasured.begin(), pf.targets[k].unmeasured.end(),
+                      [](const ProvisionalPoint& a, const ProvisionalPoint& b) {
+                          return a.time < b.time;
+                      });
         }
         // The predicted tests: their runs so far, read at the joint best and the asked beta1
         // wherever they already reach (the same time shift; nothing is scored).

@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdio>
@@ -640,6 +641,65 @@ TEST_F(CalibrationOnTests, APredictionWhoseRunFailedIsReadUpToWhereItReached) {
     EXPECT_FALSE(t.points[2].modelAtJoint);
     EXPECT_DOUBLE_EQ(t.points[2].coveredBeta1,
                      s.beta1Reference * failed.samples.back().time / (20.0 * 86400.0));
+}
+
+TEST_F(CalibrationOnTests, AFittedTestsUnmeasuredOutputTimeIsReadAtTheJointBest) {
+    // The paper reports contact points and broken bonds at day 25, past the last measurement:
+    // a fitted test's own output times that are not measured are read, not scored. Test R here
+    // gains an output time between its measurements, and test U is R without its measurement
+    // (the same run, by identity), so U's prediction there is the oracle: the same run, the
+    // same half-grain, the same time shift.
+    const fs::path dir = s_dir / "unmeasured";
+    fs::create_directories(dir);
+    fs::copy_file(s_dir / "tB.toml", dir / "tB.toml", fs::copy_options::overwrite_existing);
+    {
+        std::ifstream in(s_dir / "tR.toml");
+        std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+        const std::string from = "times = [86400.0, 432000.0, 1728000.0]";
+        ASSERT_NE(text.find(from), std::string::npos);
+        text.replace(text.find(from), from.size(), "times = [86400.0, 432000.0, 1e6, 1728000.0]");
+        std::ofstream(dir / "tR.toml") << text;
+    }
+    unmeasuredCopy(dir, "R", "U");
+    const std::string beta1 = "[beta1]\nmin = 1e-15\nmax = 1e-14\nreference = 1e-14\n";
+    const std::string runs = "runs = \"" + (dir / "runs").string() + "\"\n";
+    const CalibrationSpec s = onTests(dir, "predict = [\"tU.toml\"]\n" + runs + beta1);
+    const std::vector<PlannedRun> planned = plannedRuns(s);
+    ASSERT_EQ(planned.size(), 3u);
+    ASSERT_EQ(planned[2].identity, planned[1].identity);
+    const KeptRuns kept = s.keptRuns();
+    for (const PlannedRun& p : planned) ASSERT_TRUE(kept.run(p.scene, p.identity).completed);
+    runFixedComponents(s, 1, {}, kept);
+    const double asked = 3e-15;
+    const std::vector<ProvisionalFit> pf = provisionalFits(s, asked);
+    ASSERT_EQ(pf.size(), 1u);
+    ASSERT_TRUE(pf[0].joint);
+    EXPECT_TRUE(pf[0].targets[0].unmeasured.empty()) << "test B has no unmeasured times";
+    const ProvisionalTarget& r = pf[0].targets.at(1);
+    ASSERT_EQ(r.points.size(), 3u) << "scored on its measurements only";
+    ASSERT_EQ(r.unmeasured.size(), 1u);
+    const ProvisionalPoint& u = r.unmeasured[0];
+    EXPECT_EQ(u.time, 1e6);
+    EXPECT_TRUE(std::isnan(u.measured));
+    EXPECT_FALSE(u.closestBeta1);
+    EXPECT_EQ(u.coveredBeta1, s.beta1Max) << "the run at the reference reached day 20";
+    const auto oracle =
+        std::find_if(pf[0].predictions.at(0).points.begin(), pf[0].predictions[0].points.end(),
+                     [](const ProvisionalPoint& p) { return p.time == 1e6; });
+    ASSERT_NE(oracle, pf[0].predictions[0].points.end());
+    ASSERT_TRUE(u.modelAtJoint && oracle->modelAtJoint);
+    EXPECT_EQ(*u.modelAtJoint, *oracle->modelAtJoint);
+    ASSERT_TRUE(u.modelAtAsked && oracle->modelAtAsked);
+    EXPECT_EQ(*u.modelAtAsked, *oracle->modelAtAsked);
+    EXPECT_LT(*u.modelAtAsked, *u.modelAtJoint) << "creep: the slower beta1 converges less";
+    // Between the measured days 5 and 20 on the monotone creep curve.
+    EXPECT_GT(*u.modelAtJoint, *r.points[1].modelAtJoint);
+    EXPECT_LT(*u.modelAtJoint, *r.points[2].modelAtJoint);
+    ASSERT_TRUE(u.contactsAtJoint && oracle->contactsAtJoint);
+    EXPECT_EQ(*u.contactsAtJoint, *oracle->contactsAtJoint);
+    EXPECT_EQ(u.stateTime, oracle->stateTime);
+    EXPECT_LE(u.stateTime, u.time) << "the state is the run's sample at or before that day";
+    EXPECT_GT(u.stateTime, r.points[1].time * 0.5);
 }
 
 TEST_F(CalibrationOnTests, AFixedComponentKilledPartWayResumesFromItsCheckpoint) {

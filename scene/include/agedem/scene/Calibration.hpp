@@ -335,6 +335,9 @@ struct ProvisionalPoint {
     /// before that time of its run): contact points on the platen (the paper's Fig. 11) and
     /// bonds broken since t = 0.
     std::optional<std::size_t> contactsAtJoint, failuresAtJoint;
+    /// s on the measured time axis: where that sample lies at the joint best (at or before
+    /// `time`; the runs' output samples are log-spaced, so two nearby days can share one).
+    double stateTime = 0.0;
     /// Those failures by cause, indexed by engine::FailureCause (the paper's Fig. 12).
     std::optional<std::array<std::size_t, engine::kFailureCauseCount>> failuresByCauseAtJoint;
 };
@@ -360,6 +363,10 @@ struct ProvisionalTarget {
     /// may fit better once the run reaches further.
     bool aloneAtCoverageEdge = false;
     std::vector<ProvisionalPoint> points;  ///< in the measured order
+    /// A fitted test's own output times that are not measured (the paper's day 25), read at the
+    /// joint best where its run reaches (`measured` NaN, no closest beta1): the grain and the
+    /// fitted component's contact points and failures by cause there.
+    std::vector<ProvisionalPoint> unmeasured;
 };
 
 /// What the runs kept so far already say about a calibration that fits beta1 only (no
