@@ -128,6 +128,24 @@ RelaxResult Simulation::relaxDamped(const RelaxSettings& s) {
                 c += (m_bonds->i[b] == p || m_bonds->j[b] == p) ? 1 : 0;
         return c;
     };
+    // The runaway message only: what acts on one particle (a scan of the pairs), so that a
+    // user can tell a side load from a contact push or a wall.
+    auto loadsOn = [&](std::size_t p) {
+        const detail::State& st = *m_state;
+        std::size_t touching = 0, walls = 0;
+        for (std::size_t k = 0; k < st.pairI.size(); ++k)
+            touching += (st.pairNormal[k] != 0.0 && (st.pairI[k] == p || st.pairJ[k] == p)) ? 1 : 0;
+        for (const auto& wd : st.walls) walls += wd.normalForce[p] > 0.0 ? 1 : 0;
+        bool carrier = false;
+        for (std::size_t k = 0; k < st.lateralCarrier.size(); ++k)
+            carrier =
+                carrier || (st.lateralCarrier[k] == p && st.lateralCarrierMagnitude[k] != 0.0);
+        std::ostringstream os;
+        os << "force " << m_particles.force()[p].norm() << " N, touching " << touching
+           << " particles and " << walls << " walls"
+           << (carrier ? ", a lateral-pressure carrier" : "");
+        return os.str();
+    };
     RelaxResult r;
     const std::size_t failuresBefore = m_failures.size();
     const std::size_t rebuildsBefore = m_state->neighbourRebuilds;
@@ -196,7 +214,7 @@ RelaxResult Simulation::relaxDamped(const RelaxSettings& s) {
             os << "runaway: particle " << p << " left the model (at " << x.x() << " " << x.y()
                << " " << x.z() << " m, more than the model's size " << size
                << " m outside its box, " << bondsOf(static_cast<std::size_t>(p))
-               << " active bonds) after " << cycles
+               << " active bonds, " << loadsOn(static_cast<std::size_t>(p)) << ") after " << cycles
                << " cycles; a load drives it with nothing to resist, so there is no equilibrium";
             r.message = os.str();
             r.cycles = cycles;

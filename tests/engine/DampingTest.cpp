@@ -277,7 +277,7 @@ TEST(LocalDamping, ABondedFragmentWithALoadOnItIsARunawayNotAFragmentAtRest) {
         r.message.find("runaway: particle " + std::to_string(first)) != std::string::npos ||
         r.message.find("runaway: particle " + std::to_string(first + 1)) != std::string::npos;
     EXPECT_TRUE(named) << r.message;
-    EXPECT_NE(r.message.find(", 1 active bonds)"), std::string::npos) << r.message;
+    EXPECT_NE(r.message.find(", 1 active bonds, force "), std::string::npos) << r.message;
     EXPECT_LT(r.cycles, s.maxCycles / 10) << r.message;
 }
 

@@ -124,8 +124,12 @@ TEST(Relaxation, ReportsARunawayParticleInsteadOfCyclingOn) {
     EXPECT_FALSE(res.converged);
     EXPECT_NE(res.message.find("runaway: particle " + std::to_string(loose)), std::string::npos)
         << res.message;
-    // The message says whether the runaway is a loose particle or part of a bonded fragment.
-    EXPECT_NE(res.message.find(", 0 active bonds)"), std::string::npos) << res.message;
+    // The message says whether the runaway is a loose particle or part of a bonded fragment,
+    // and what drives it: here the applied load alone, touching nothing.
+    EXPECT_NE(
+        res.message.find(", 0 active bonds, force 0.001 N, touching 0 particles and 0 walls)"),
+        std::string::npos)
+        << res.message;
     EXPECT_LT(res.cycles, rs.maxCycles / 10) << "it must stop soon after the particle left";
     // The same block without the load on the loose particle is in equilibrium: the guard does
     // not fire on a quiet model.
