@@ -173,6 +173,10 @@ RelaxResult Simulation::relaxDamped(const RelaxSettings& s) {
                 return static_cast<long>(p);
         return -1;
     };
+    // Where the servo platen started: a model that collapses shows as a platen that travels
+    // far during one relaxation (the runaway message reports it).
+    const Vec3 platenStart =
+        m_state->servo ? m_state->walls[m_state->servo->wall].wall.point : Vec3::Zero();
     long cycles = 0;
     for (;;) {
         double ratio = 0.0;
@@ -215,7 +219,13 @@ RelaxResult Simulation::relaxDamped(const RelaxSettings& s) {
                << " " << x.z() << " m, more than the model's size " << size
                << " m outside its box, " << bondsOf(static_cast<std::size_t>(p))
                << " active bonds, " << loadsOn(static_cast<std::size_t>(p)) << ") after " << cycles
-               << " cycles; a load drives it with nothing to resist, so there is no equilibrium";
+               << " cycles";
+            if (m_state->servo) {
+                const auto& w = m_state->walls[m_state->servo->wall].wall;
+                os << ", the servo platen having moved " << (w.point - platenStart).dot(w.normal)
+                   << " m towards the model in them";
+            }
+            os << "; a load drives it with nothing to resist, so there is no equilibrium";
             r.message = os.str();
             r.cycles = cycles;
             break;

@@ -130,6 +130,7 @@ TEST(Relaxation, ReportsARunawayParticleInsteadOfCyclingOn) {
         res.message.find(", 0 active bonds, force 0.001 N, touching 0 particles and 0 walls)"),
         std::string::npos)
         << res.message;
+    EXPECT_EQ(res.message.find("servo platen"), std::string::npos) << "no servo here";
     EXPECT_LT(res.cycles, rs.maxCycles / 10) << "it must stop soon after the particle left";
     // The same block without the load on the loose particle is in equilibrium: the guard does
     // not fire on a quiet model.
