@@ -295,6 +295,8 @@ void ClockRun::restore(const ClockResumeState& s) {
     m_failuresAfterLoad = s.failuresAfterLoad;
     m_nextOutput = s.nextOutput;
     m_atResumePoint = true;
+    // A clean point lies right after an accepted equilibrium: the restored state is it.
+    m_lastEquilibrium = sample(sim.time());
 }
 
 void ClockRun::cleanPoint(const std::function<void(ClockResumeState&)>& fill) {

@@ -111,9 +111,16 @@ bool ClockRun::relax(const engine::RelaxSettings& criterion) {
     if (!r.converged) {
         report.message = "relaxation at t = " + str(sim.time()) + " s: " + r.message;
         logger()->warn("clock: {}", report.message);
+        // The run ends without an equilibrium here, but its last one is still a point of the
+        // curve: without it the curve would end at the last output time, up to an output
+        // interval earlier.
+        if (m_lastEquilibrium &&
+            (report.samples.empty() || m_lastEquilibrium->time > report.samples.back().time))
+            report.samples.push_back(*m_lastEquilibrium);
         return false;
     }
     report.worstServoError = std::max(report.worstServoError, sim.servoError());
+    m_lastEquilibrium = sample(sim.time());
     if (settings.stopConvergence > 0.0 && convergenceNow() > settings.stopConvergence) {
         // The run has gone past what its caller asked for: end it here, at an equilibrium,
         // with that equilibrium as the last sample (docs/calibration.md, "Stopping a trial").

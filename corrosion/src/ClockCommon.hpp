@@ -17,6 +17,7 @@
 #include <cstddef>
 #include <functional>
 #include <limits>
+#include <optional>
 #include <span>
 #include <string>
 #include <vector>
@@ -96,6 +97,9 @@ class ClockRun {
     std::size_t m_failuresBefore = 0;
     std::size_t m_failuresAfterLoad = 0;
     std::size_t m_nextOutput = 0;
+    /// The state at the last accepted equilibrium after t = 0: a run whose next relaxation
+    /// fails ends with it as its last sample (docs/physics.md, "When a run fails").
+    std::optional<ConvergenceSample> m_lastEquilibrium;
 };
 
 /// The event clock's three load models and what they learn; one of them is used

@@ -340,3 +340,51 @@ TEST(ClockHardCases, StiffPfcServoAndSteepLawStayStable) {
     const auto& rb = sim.bonds()->radius;
     for (std::size_t b = 0; b < rb.size(); ++b) EXPECT_LE(rb[b], r0[b]) << "bond " << b;
 }
+
+namespace agedem::corrosion {
+namespace {
+
+// N on a corner sphere, diagonally outwards, at beta2 = 10: its three bonds then corrode
+// through within the run (below about 3.0e-2 N they outlive it) without breaking at load
+// application (from about 3.35e-2 N).
+constexpr double kPull = 3.15e-2;
+
+TEST(Clock, ARunWhoseRelaxationFailsEndsWithItsLastEquilibrium) {
+    // A corner sphere of the clock block pulled sideways: its bonds are in tension, corrode and
+    // break, and then the pull has nothing to resist it, so the next relaxation finds no
+    // equilibrium (a runaway) and the run ends part-way. Its curve must not end at the last
+    // output time before that, up to an output interval early, but at its last equilibrium.
+    const Case c;
+    engine::Simulation sim = Case::block();
+    const auto& pos = sim.particles().position();
+    std::size_t corner = 0;
+    for (std::size_t p = 1; p < pos.size(); ++p)
+        if (pos[p].sum() < pos[corner].sum()) corner = p;
+    sim.applyLoad(static_cast<engine::ParticleIndex>(corner),
+                  -kPull * engine::Vec3(1.0, 1.0, 1.0).normalized());
+    CorrosionLaw law = c.law;
+    law.beta2 = 10.0;
+    const ClockReport r = runClock(sim, law, c.settings);
+    ASSERT_FALSE(r.completed) << "the pull must end the run part-way";
+    ASSERT_NE(r.message.find("runaway"), std::string::npos) << r.message;
+    ASSERT_GE(r.samples.size(), 2u);
+    const ConvergenceSample& last = r.samples.back();
+    // Not an output time: the equilibrium after the last event before the failing relaxation.
+    EXPECT_EQ(std::count(c.settings.outputTimes.begin(), c.settings.outputTimes.end(), last.time),
+              0)
+        << last.time;
+    EXPECT_GT(last.time, r.samples[r.samples.size() - 2].time);
+    EXPECT_LT(last.time, sim.time()) << "an equilibrium before the one that failed";
+    // It is that equilibrium's state: every failure up to it, none of the failing event's.
+    std::size_t upTo = 0, after = 0;
+    for (std::size_t k = r.loadApplicationFailures; k < sim.failures().size(); ++k)
+        (sim.failures()[k].time <= last.time ? upTo : after) += 1;
+    EXPECT_EQ(last.failures, upTo);
+    EXPECT_GT(after, 0u) << "the failing relaxation followed a failure";
+    EXPECT_TRUE(std::isfinite(last.convergence));
+    EXPECT_GE(last.convergence,
+              r.samples[r.samples.size() - 2].convergence - test::displacementNoise());
+}
+
+}  // namespace
+}  // namespace agedem::corrosion
