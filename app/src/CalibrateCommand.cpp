@@ -218,8 +218,8 @@ std::string readings(const scene::ProvisionalTarget& t, const scene::Provisional
         os << "; " << what << " at the joint best " << *p.modelAtJoint * 1e9 << " nm";
         if (t.contactsAtStart && p.contactsAtJoint && p.failuresAtJoint) {
             os << " (fitted component at its sample of day " << p.stateTime / 86400.0
-               << ": contact points " << *t.contactsAtStart << " -> "
-               << *p.contactsAtJoint << ", " << *p.failuresAtJoint << " failures";
+               << ": contact points " << *t.contactsAtStart << " -> " << *p.contactsAtJoint << ", "
+               << *p.failuresAtJoint << " failures";
             if (p.failuresByCauseAtJoint) {
                 const char* sep = ": ";
                 for (std::size_t c = 0; c < p.failuresByCauseAtJoint->size(); ++c, sep = ", ")
