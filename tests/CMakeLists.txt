@@ -26,7 +26,7 @@ endfunction()
 agedem_module_tests(engine agedem_engine)
 agedem_module_tests(surface agedem_surface)
 agedem_module_tests(corrosion agedem_corrosion)
-agedem_module_tests(scene agedem_scene)
+agedem_module_tests(scene agedem_scene nlohmann_json::nlohmann_json)
 # ShippedScenesTest parses every scenarios/**/*.toml.
 target_compile_definitions(agedem_scene_tests PRIVATE
   AGEDEM_SHIPPED_SCENES_DIR="${PROJECT_SOURCE_DIR}/scenarios")

@@ -129,6 +129,15 @@ int calibrateCommand(const std::filesystem::path& file, const std::string& outOv
         for (const std::string& r : all) fits.push_back(scene::decodeSeedFit(r));
         const scene::CalibrationResult result = scene::summarizeCalibration(spec, std::move(fits));
         scene::writeCalibrationOutputs(spec, result, spec.outDir);
+        // A beta1-only fit on tests: its runs are read again at the joint best, which is then the
+        // fit, for the counts that calibration.json does not carry (the paper's Figs. 11, 12).
+        if (spec.onTests() && spec.beta1Fitted && spec.parameters.empty() &&
+            spec.beta1Min < spec.beta1Max && spec.keptRuns().enabled()) {
+            scene::writeAtomically(spec.outDir / "figures.json",
+                                   scene::provisionalFitsJson(scene::provisionalFits(spec)) + "\n");
+            std::cout << "agedem: calibrate: contact points and failures by cause at the fit in "
+                      << (spec.outDir / "figures.json").string() << "\n";
+        }
         std::vector<std::uint64_t> seeds;
         for (const scene::SeedFit& f : result.fits) seeds.push_back(f.seed);
         std::vector<std::string> targets;

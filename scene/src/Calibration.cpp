@@ -1392,6 +1392,61 @@ double numberOf(const nlohmann::json& j) {
 
 }  // namespace
 
+std::string provisionalFitsJson(const std::vector<ProvisionalFit>& fits) {
+    const auto reading = [](const ProvisionalPoint& p) {
+        nlohmann::json j = {{"day", p.time / 86400.0},
+                            {"measured_m", number(p.measured)},
+                            {"covered_beta1_m_per_s", p.coveredBeta1}};
+        if (p.modelAtJoint) j["grain_m"] = *p.modelAtJoint;
+        if (p.contactsAtJoint) j["contact_points"] = *p.contactsAtJoint;
+        if (p.failuresAtJoint) j["failures"] = *p.failuresAtJoint;
+        if (p.failuresByCauseAtJoint) {
+            nlohmann::json by = nlohmann::json::object();
+            for (std::size_t c = 0; c < p.failuresByCauseAtJoint->size(); ++c)
+                by[std::string(engine::toString(static_cast<engine::FailureCause>(c)))] =
+                    (*p.failuresByCauseAtJoint)[c];
+            j["failures_by_cause"] = by;
+        }
+        if (p.contactsAtJoint) j["sample_day"] = p.stateTime / 86400.0;
+        return j;
+    };
+    const auto target = [&](const ProvisionalTarget& t) {
+        nlohmann::json j = {{"reached_run_s", t.reachedTime}};
+        if (t.contactsAtStart) j["contact_points_start"] = *t.contactsAtStart;
+        if (!t.endedBecause.empty()) j["ended_because"] = t.endedBecause;
+        std::vector<ProvisionalPoint> all = t.points;
+        all.insert(all.end(), t.unmeasured.begin(), t.unmeasured.end());
+        std::sort(all.begin(), all.end(), [](const ProvisionalPoint& a, const ProvisionalPoint& b) {
+            return a.time < b.time;
+        });
+        nlohmann::json days = nlohmann::json::array();
+        for (const ProvisionalPoint& p : all) days.push_back(reading(p));
+        j["days"] = days;
+        return j;
+    };
+    nlohmann::json out = nlohmann::json::array();
+    for (const ProvisionalFit& f : fits) {
+        nlohmann::json j = {{"seed", f.seed}};
+        if (f.joint) {
+            j["beta1_m_per_s"] = f.joint->beta1;
+            j["objective"] = f.joint->objective;
+        }
+        if (!f.unavailable.empty()) j["unavailable"] = f.unavailable;
+        nlohmann::json tests = nlohmann::json::object(), predictions = nlohmann::json::object();
+        for (const ProvisionalTarget& t : f.targets) tests[t.name] = target(t);
+        for (const ProvisionalTarget& t : f.predictions) predictions[t.name] = target(t);
+        j["tests"] = tests;
+        j["predictions"] = predictions;
+        out.push_back(j);
+    }
+    return nlohmann::json({{"what",
+                            "at each seed's joint best beta1: grain convergence and the "
+                            "fitted component's contact points and failures by cause "
+                            "(the paper's Figs. 11 and 12)"},
+                           {"seeds", out}})
+        .dump(2);
+}
+
 std::string encodeSeedFit(const SeedFit& fit) {
     return fitJson(fit).dump();
 }

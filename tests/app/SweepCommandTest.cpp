@@ -315,6 +315,26 @@ TEST(CalibrateCommand, OnTestsTheFixedComponentsShareTheCoresWithTheTrials) {
         EXPECT_TRUE(fs::exists(out / "kept" / (std::string("fixed-") + name) / "convergence.csv"))
             << name;
     }
+    // A beta1-only fit on tests also writes the Figs. 11 and 12 counts at the fitted beta1.
+    {
+        const nlohmann::json cal = nlohmann::json::parse(slurp(out / "kept" / "calibration.json"));
+        const nlohmann::json fig = nlohmann::json::parse(slurp(out / "kept" / "figures.json"));
+        const nlohmann::json& seed = fig.at("seeds").at(0);
+        EXPECT_EQ(seed.at("beta1_m_per_s").get<double>(),
+                  cal.at("fits").at(0).at("values").at("corrosion.beta1").get<double>());
+        for (const char* name : {"B", "E"}) {
+            // Every measured day is covered at the fit (an unmeasured later one may not be).
+            std::size_t measured = 0;
+            for (const nlohmann::json& d : seed.at("tests").at(name).at("days")) {
+                if (d.at("measured_m").is_null()) continue;
+                ++measured;
+                EXPECT_TRUE(d.contains("grain_m")) << name << " " << d.dump();
+                EXPECT_TRUE(d.contains("contact_points")) << name << " " << d.dump();
+                EXPECT_TRUE(d.contains("failures_by_cause")) << name << " " << d.dump();
+            }
+            EXPECT_GT(measured, 0u) << name;
+        }
+    }
     std::ostringstream status;
     status << "cd '" << out.string() << "' && '" << kAgedem.string()
            << "' calibrate kept.toml --out kept --status > '" << log.string() << "' 2> '"
@@ -332,6 +352,7 @@ TEST(CalibrateCommand, OnTestsTheFixedComponentsShareTheCoresWithTheTrials) {
     a.erase("calibration_file");
     b.erase("calibration_file");
     EXPECT_EQ(a, b);
+    EXPECT_FALSE(fs::exists(out / "unkept" / "figures.json")) << "no store to read them from";
 }
 
 #ifdef AGEDEM_MPIEXEC

@@ -7,6 +7,7 @@
 
 #include <gtest/gtest.h>
 #include <unistd.h>
+#include <nlohmann/json.hpp>
 
 #include <algorithm>
 #include <array>
@@ -700,6 +701,27 @@ TEST_F(CalibrationOnTests, AFittedTestsUnmeasuredOutputTimeIsReadAtTheJointBest)
     EXPECT_EQ(u.stateTime, oracle->stateTime);
     EXPECT_LE(u.stateTime, u.time) << "the state is the run's sample at or before that day";
     EXPECT_GT(u.stateTime, r.points[1].time * 0.5);
+
+    // figures.json's record of the same readings: every day of test R in time order, the
+    // unmeasured one with no measurement.
+    const nlohmann::json j = nlohmann::json::parse(provisionalFitsJson(pf));
+    const nlohmann::json& seed = j.at("seeds").at(0);
+    EXPECT_EQ(seed.at("beta1_m_per_s").get<double>(), pf[0].joint->beta1);
+    const nlohmann::json& tr = seed.at("tests").at("R");
+    EXPECT_EQ(tr.at("contact_points_start").get<std::size_t>(), *r.contactsAtStart);
+    const nlohmann::json& days = tr.at("days");
+    ASSERT_EQ(days.size(), 4u);
+    EXPECT_DOUBLE_EQ(days[2].at("day").get<double>(), 1e6 / 86400.0);
+    EXPECT_TRUE(days[2].at("measured_m").is_null());
+    EXPECT_EQ(days[2].at("grain_m").get<double>(), *u.modelAtJoint);
+    EXPECT_EQ(days[2].at("contact_points").get<std::size_t>(), *u.contactsAtJoint);
+    EXPECT_EQ(days[2].at("failures").get<std::size_t>(), *u.failuresAtJoint);
+    std::size_t byCause = 0;
+    for (const auto& [cause, n] : days[2].at("failures_by_cause").items())
+        byCause += n.get<std::size_t>();
+    EXPECT_EQ(byCause, *u.failuresAtJoint) << "the causes partition the failures";
+    EXPECT_EQ(days[3].at("measured_m").get<double>(), r.points[2].measured);
+    EXPECT_TRUE(seed.at("predictions").contains("U"));
 }
 
 TEST_F(CalibrationOnTests, AFixedComponentKilledPartWayResumesFromItsCheckpoint) {

@@ -398,6 +398,13 @@ struct ProvisionalFit {
 std::vector<ProvisionalFit> provisionalFits(const CalibrationSpec& spec,
                                             std::optional<double> askedBeta1 = std::nullopt);
 
+/// The readings of provisional fits as JSON: per seed its joint best beta1 and, per fitted and
+/// predicted test, the contact points at the start and, at every measured and output day, the
+/// grain and the fitted component's contact points and failures by cause at the joint best
+/// (the paper's Figs. 11 and 12 counts). What `agedem calibrate` writes to `figures.json` once
+/// a beta1-only calibration on tests has completed, where the joint best is the fit.
+std::string provisionalFitsJson(const std::vector<ProvisionalFit>& fits);
+
 /// The objective of a run that failed: worse than any completed run can score against data
 /// that is not all zero.
 inline constexpr double kFailedRunObjective = 10.0;
