@@ -282,14 +282,22 @@ RunResult runOrResumeScene(const ScenarioSpec& spec, const RunHooks& hooks, bool
             resumed = true;
             return run;
         } catch (const ScenarioError& e) {
-            // A checkpoint cut short (a full disk) or of an older format: the run starts again
-            // and writes its own. The run's own errors are not the checkpoint's: rethrown.
+            // A checkpoint cut short (a full disk) or of a format this agedem cannot read (an
+            // older one, or a newer agedem's): the run starts again and writes its own. The
+            // unreadable one is kept aside, not overwritten: it may be hours of a run that the
+            // agedem which wrote it can still resume. The run's own errors are rethrown.
             if (!std::string(e.what()).starts_with(checkpointPath(dir).string())) throw;
-            logger()->warn("{}; running it again", e.what());
+            const fs::path aside = unreadableCheckpointPath(dir);
+            fs::rename(checkpointPath(dir), aside);
+            logger()->warn("{}; kept as {}, running it again", e.what(), aside.string());
         }
     }
     if (spec.output.checkpointInterval > 0.0) fs::create_directories(dir);
     return runSceneWithCheckpoints(spec, hooks);
+}
+
+fs::path unreadableCheckpointPath(const fs::path& dir) {
+    return dir / "checkpoint.unreadable.bin";
 }
 
 void removeCheckpoint(const fs::path& dir) {

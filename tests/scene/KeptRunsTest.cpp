@@ -11,6 +11,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <stdexcept>
 #include <string>
 
@@ -130,6 +131,10 @@ TEST_F(KeptRunsTest, AnUnreadableCheckpointIsRunAgainNotTrusted) {
     const KeptRun run = kept.run(m_spec, "identity");
     EXPECT_EQ(run.source, KeptRun::Source::Run);
     expectThePlainCurve(run);
+    // It is kept aside, not overwritten: another agedem may still read it.
+    std::ifstream aside(unreadableCheckpointPath(kept.runDir("identity")));
+    std::string text((std::istreambuf_iterator<char>(aside)), std::istreambuf_iterator<char>());
+    EXPECT_EQ(text, "cut short");
 }
 
 TEST_F(KeptRunsTest, ARecordOfAnotherIdentityOrACorruptOneIsNotFound) {

@@ -35,6 +35,9 @@ struct RunHooks {
 
 /// DIR/checkpoint.bin.
 std::filesystem::path checkpointPath(const std::filesystem::path& dir);
+/// DIR/checkpoint.unreadable.bin: where runOrResumeScene moves a checkpoint it cannot read
+/// before it runs again (a newer or older agedem's, or one cut short), so that nothing is lost.
+std::filesystem::path unreadableCheckpointPath(const std::filesystem::path& dir);
 
 /// runScene() with progress reports and, when spec.output.checkpointInterval > 0, checkpoints
 /// into spec.output.dir (created). The result is the same as runScene(spec)'s (wall times
