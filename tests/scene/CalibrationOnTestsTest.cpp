@@ -454,6 +454,19 @@ fs::path unmeasuredCopy(const fs::path& dir, const std::string& letter, const st
     return file;
 }
 
+/// Copies `from` to `to` (which may be the same file) with the first `find` replaced by
+/// `replacement`; `find` must be there.
+void copyReplacing(const fs::path& from, const fs::path& to, const std::string& find,
+                   const std::string& replacement) {
+    std::ifstream in(from);
+    std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    in.close();
+    const std::size_t at = text.find(find);
+    ASSERT_NE(at, std::string::npos) << find << " in " << from;
+    text.replace(at, find.size(), replacement);
+    std::ofstream(to) << text;
+}
+
 }  // namespace
 
 TEST_F(CalibrationOnTests, APredictedTestIsReadAtTheFittedBeta1FromItsRunAtTheReference) {
@@ -557,24 +570,11 @@ TEST_F(CalibrationOnTests, APredictionWhoseRunFailedIsReadUpToWhereItReached) {
     // is a run of its own; its record in the store is R's run cut short and marked failed.
     const fs::path dir = s_dir / "predict-failed";
     fs::create_directories(dir);
-    {
-        std::ifstream in(s_dir / "contact-R.toml");
-        std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-        const std::string from = "description = \"";
-        ASSERT_NE(text.find(from), std::string::npos);
-        text.insert(text.find(from) + from.size(), "crumbling copy of ");
-        std::ofstream(s_dir / "contact-F.toml") << text;
-    }
-    {
-        const fs::path f = unmeasuredCopy(s_dir, "R", "F");
-        std::ifstream in(f);
-        std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-        const std::string from = (s_dir / "contact-R.toml").string();
-        ASSERT_NE(text.find(from), std::string::npos);
-        text.replace(text.find(from), from.size(), (s_dir / "contact-F.toml").string());
-        in.close();
-        std::ofstream(f) << text;
-    }
+    copyReplacing(s_dir / "contact-R.toml", s_dir / "contact-F.toml", "description = \"",
+                  "description = \"crumbling copy of ");
+    const fs::path testF = unmeasuredCopy(s_dir, "R", "F");
+    copyReplacing(testF, testF, (s_dir / "contact-R.toml").string(),
+                  (s_dir / "contact-F.toml").string());
     const std::string beta1 = "[beta1]\nmin = 1e-15\nmax = 1e-14\nreference = 1e-14\n";
     const std::string runs = "runs = \"" + (dir / "runs").string() + "\"\n";
     const CalibrationSpec fitOnly = onTests(s_dir, runs + beta1);
@@ -653,14 +653,8 @@ TEST_F(CalibrationOnTests, AFittedTestsUnmeasuredOutputTimeIsReadAtTheJointBest)
     const fs::path dir = s_dir / "unmeasured";
     fs::create_directories(dir);
     fs::copy_file(s_dir / "tB.toml", dir / "tB.toml", fs::copy_options::overwrite_existing);
-    {
-        std::ifstream in(s_dir / "tR.toml");
-        std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-        const std::string from = "times = [86400.0, 432000.0, 1728000.0]";
-        ASSERT_NE(text.find(from), std::string::npos);
-        text.replace(text.find(from), from.size(), "times = [86400.0, 432000.0, 1e6, 1728000.0]");
-        std::ofstream(dir / "tR.toml") << text;
-    }
+    copyReplacing(s_dir / "tR.toml", dir / "tR.toml", "times = [86400.0, 432000.0, 1728000.0]",
+                  "times = [86400.0, 432000.0, 1e6, 1728000.0]");
     unmeasuredCopy(dir, "R", "U");
     const std::string beta1 = "[beta1]\nmin = 1e-15\nmax = 1e-14\nreference = 1e-14\n";
     const std::string runs = "runs = \"" + (dir / "runs").string() + "\"\n";
