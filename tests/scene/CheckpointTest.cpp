@@ -143,7 +143,7 @@ TEST(CheckpointScene, AnAdaptiveViscousRunResumedMidwayEndsAsTheUninterruptedRun
 }  // namespace
 
 TEST(CheckpointScene, ACheckpointOfTheLastStateVersionResumesToTheUninterruptedRun) {
-    // tests/data/checkpoint-state-v3: the small bonded block of scenarios/quick (end time 1e5 s)
+    // tests/data/checkpoint-state-v3: the small bonded block of scenarios/quick (end time 3000 s)
     // killed part-way by the agedem before simulation state version 4, which did not save the
     // model's reach. Such a checkpoint (hours of a calibration run) stays resumable: the reach
     // is found again at the next update, as that agedem did on resuming, and for this model,
