@@ -103,10 +103,14 @@ void checkCurve(detail::Keys& r, const Curve& c) {
 namespace {
 
 /// The overrides of one trial: every run's `set`, the seed, the parameters and their tied keys.
+/// `ownSeed` is the seed of the scene the trial runs (for `seed_offsets`).
 std::vector<Override> trialOverrides(const CalibrationSpec& spec, std::uint64_t seed,
-                                     const std::vector<double>& values) {
+                                     const std::vector<double>& values, std::uint64_t ownSeed) {
     std::vector<Override> o = spec.set;
-    if (!spec.scenesKeepTheirSeeds) o.push_back({"seed", static_cast<std::int64_t>(seed)});
+    if (!spec.scenesKeepTheirSeeds)
+        o.push_back({"seed", static_cast<std::int64_t>(seed)});
+    else if (seed != spec.seedLabelBase)  // offset 0 leaves the scene as it is
+        o.push_back({"seed", static_cast<std::int64_t>(ownSeed + (seed - spec.seedLabelBase))});
     for (std::size_t k = 0; k < spec.parameters.size(); ++k) {
         o.push_back({spec.parameters[k].key, values.at(k)});
         for (const auto& [key, factor] : spec.parameters[k].tied)
@@ -145,7 +149,7 @@ FitRunClock fitRunClock(const CalibrationSpec& spec, const Curve& measured) {
 /// Every override of a one-scene trial: the trial's, plus the fit-run clock.
 std::vector<Override> sceneTrialOverrides(const CalibrationSpec& spec, std::uint64_t seed,
                                           const std::vector<double>& values) {
-    std::vector<Override> o = trialOverrides(spec, seed, values);
+    std::vector<Override> o = trialOverrides(spec, seed, values, spec.seedLabelBase);
     const FitRunClock c = fitRunClock(spec, spec.measured);
     o.push_back({"corrosion.beta1", spec.beta1Reference});
     o.push_back({"clock.end_time", c.end});
@@ -167,7 +171,8 @@ std::vector<Override> sceneTrialOverrides(const CalibrationSpec& spec, std::uint
 std::vector<Override> componentTrialOverrides(const CalibrationSpec& spec, std::size_t k,
                                               std::uint64_t seed,
                                               const std::vector<double>& values) {
-    std::vector<Override> o = trialOverrides(spec, seed, values);
+    std::vector<Override> o = trialOverrides(
+        spec, seed, values, spec.runTarget(k).test.component(spec.fittedComponent).seed);
     // A fitted beta1 of the component: its runs at beta1Reference (the fit-run clock is laid
     // over the test's settings in trialComponent).
     if (spec.beta1Fitted) o.push_back({"corrosion.beta1", spec.beta1Reference});
@@ -398,7 +403,24 @@ CalibrationSpec parseCalibrationText(const std::string& text, const fs::path& fi
     s.checkpointInterval = top.number("checkpoint_interval", s.checkpointInterval);
     if (!(s.checkpointInterval >= 0.0 && s.checkpointInterval <= 86400.0 * 365.0))
         top.fail("checkpoint_interval", "must be >= 0 s of wall time (0: no checkpoints)");
-    if (const toml::array* seeds = top.array("seeds")) {
+    if (top.array("seeds") && top.array("seed_offsets"))
+        top.fail("seed_offsets", "and seeds exclude each other: give one of them");
+    if (const toml::array* offsets = top.array("seed_offsets")) {
+        // Each scene at its own seed + the offset: on tests whose scenes have seeds of their
+        // own, a second seed without changing the first's runs (offset 0).
+        s.scenesKeepTheirSeeds = true;
+        s.seedLabelBase = baseSpec.seed;
+        std::set<std::int64_t> seen;
+        for (const auto& e : *offsets) {
+            const auto v = e.value_exact<std::int64_t>();
+            if (!v || *v < 0 || *v > 1000000)
+                top.fail("seed_offsets", "must be an array of integers in [0, 1e6]");
+            if (!seen.insert(*v).second)
+                top.fail("seed_offsets", "duplicate offset " + std::to_string(*v));
+            s.seeds.push_back(baseSpec.seed + static_cast<std::uint64_t>(*v));
+        }
+        if (s.seeds.empty()) top.fail("seed_offsets", "must list at least one offset");
+    } else if (const toml::array* seeds = top.array("seeds")) {
         std::set<std::uint64_t> seen;
         for (const auto& e : *seeds) {
             const auto v = e.value_exact<std::int64_t>();
@@ -413,6 +435,7 @@ CalibrationSpec parseCalibrationText(const std::string& text, const fs::path& fi
         // packing (the fit is labelled with the first test's seed).
         s.seeds.push_back(baseSpec.seed);
         s.scenesKeepTheirSeeds = true;
+        s.seedLabelBase = baseSpec.seed;
     }
     if (const toml::table* set = top.table("set")) {
         std::vector<std::pair<std::string, const toml::node*>> leaves;

@@ -103,6 +103,19 @@ fs::path generatedTest(const fs::path& dir, const std::string& letter, const fs:
     return file;
 }
 
+/// Copies `from` to `to` (which may be the same file) with the first `find` replaced by
+/// `replacement`; `find` must be there.
+void copyReplacing(const fs::path& from, const fs::path& to, const std::string& find,
+                   const std::string& replacement) {
+    std::ifstream in(from);
+    std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    in.close();
+    const std::size_t at = text.find(find);
+    ASSERT_NE(at, std::string::npos) << find << " in " << from;
+    text.replace(at, find.size(), replacement);
+    std::ofstream(to) << text;
+}
+
 CalibrationSpec onTests(const fs::path& dir, const std::string& extra) {
     const std::string text =
         "schema_version = 1\ntests = [\"tB.toml\", \"tR.toml\"]\ncomponent = \"contact\"\n"
@@ -162,6 +175,64 @@ TEST_F(CalibrationOnTests, TiedKeysFollowTheParameterIntoTheFittedComponentOnly)
     EXPECT_EQ(withBeta1.trialComponent(0, kSeed, {7e9}).corrosion->beta1, 3e-14);
     EXPECT_EQ(withBeta1.beta1Reference, 3e-14);  // what the fit reports is what the trials ran
     EXPECT_NE(withBeta1.fixedComponent(0).corrosion->beta1, 3e-14);
+}
+
+TEST_F(CalibrationOnTests, SeedOffsetsAddSeedsWithoutChangingTheFirstOnesRuns) {
+    // The paper's disks carry seeds of their own (5, 6, 7, ...): `seeds` would give every test
+    // the same seed and so other runs than a calibration without it. `seed_offsets` runs each
+    // scene at its own seed + the offset, so offset 0 is the calibration without either key,
+    // run for run, and a second seed can join a calibration whose first seed's runs exist.
+    const fs::path dir = s_dir / "offsets";
+    fs::create_directories(dir);
+    fs::copy_file(s_dir / "tB.toml", dir / "tB.toml", fs::copy_options::overwrite_existing);
+    // Test R with a disk seed of its own (21), unlike B's.
+    copyReplacing(s_dir / "tR.toml", dir / "tR.toml", "concurrent = false\n",
+                  "concurrent = false\nseed = 21\n");
+    const std::string beta1 = "[beta1]\nmin = 1e-15\nmax = 1e-14\nreference = 1e-14\n";
+    // onTests() without its `seeds`.
+    const auto parse = [&](const std::string& extra) {
+        return parseCalibrationText(
+            "schema_version = 1\ntests = [\"tB.toml\", \"tR.toml\"]\n"
+            "component = \"contact\"\nstop_factor = 0\n" +
+                extra + beta1,
+            dir / "calibration.toml");
+    };
+    const CalibrationSpec plain = parse("");
+    const CalibrationSpec offsets = parse("seed_offsets = [0, 3]\n");
+    ASSERT_EQ(plain.seeds.size(), 1u);
+    ASSERT_EQ(offsets.seeds.size(), 2u);
+    EXPECT_EQ(offsets.seeds[0], plain.seeds[0]) << "labelled by the first scene's seed";
+    EXPECT_EQ(offsets.seeds[1], plain.seeds[0] + 3);
+    for (std::size_t k = 0; k < 2; ++k) {
+        const std::uint64_t own = plain.trialComponent(k, plain.seeds[0], {}).seed;
+        EXPECT_EQ(offsets.trialComponentIdentity(k, offsets.seeds[0], {}),
+                  plain.trialComponentIdentity(k, plain.seeds[0], {}))
+            << "offset 0 is the same run, test " << k;
+        EXPECT_EQ(offsets.trialComponent(k, offsets.seeds[1], {}).seed, own + 3) << k;
+        EXPECT_NE(offsets.trialComponentIdentity(k, offsets.seeds[1], {}),
+                  plain.trialComponentIdentity(k, plain.seeds[0], {}));
+        // The fixed component is shared by every seed, as with `seeds`.
+        EXPECT_EQ(offsets.fixedComponentIdentity(k), plain.fixedComponentIdentity(k));
+    }
+    EXPECT_EQ(plain.trialComponent(1, plain.seeds[0], {}).seed, 21u);
+    EXPECT_NE(plain.trialComponent(0, plain.seeds[0], {}).seed, 21u);
+    // `seeds` instead gives both tests the seed itself.
+    const CalibrationSpec given = parse("seeds = [40]\n");
+    EXPECT_EQ(given.trialComponent(0, 40, {}).seed, 40u);
+    EXPECT_EQ(given.trialComponent(1, 40, {}).seed, 40u);
+    // Bad lists are one-line errors naming the key.
+    const auto errorOf = [&](const std::string& extra) {
+        try {
+            parse(extra);
+        } catch (const ScenarioError& e) {
+            return std::string(e.what());
+        }
+        return std::string("accepted");
+    };
+    for (const std::string bad :
+         {"seed_offsets = [0, 0]\n", "seed_offsets = [-1]\n", "seed_offsets = []\n",
+          "seed_offsets = [0]\nseeds = [1]\n", "seed_offsets = [0.5]\n"})
+        EXPECT_NE(errorOf(bad).find("seed_offsets"), std::string::npos) << bad << errorOf(bad);
 }
 
 TEST_F(CalibrationOnTests, AFixedComponentIsSharedOnlyByTestsThatRunItTheSameWay) {
@@ -452,19 +523,6 @@ fs::path unmeasuredCopy(const fs::path& dir, const std::string& letter, const st
     const fs::path file = dir / ("t" + as + ".toml");
     std::ofstream(file) << text;
     return file;
-}
-
-/// Copies `from` to `to` (which may be the same file) with the first `find` replaced by
-/// `replacement`; `find` must be there.
-void copyReplacing(const fs::path& from, const fs::path& to, const std::string& find,
-                   const std::string& replacement) {
-    std::ifstream in(from);
-    std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-    in.close();
-    const std::size_t at = text.find(find);
-    ASSERT_NE(at, std::string::npos) << find << " in " << from;
-    text.replace(at, find.size(), replacement);
-    std::ofstream(to) << text;
 }
 
 }  // namespace

@@ -19,6 +19,7 @@
 ///     scene = "../quick/bonded-block.toml"   # relative to this file
 ///     out = "out/calibration-example"        # optional (default out/<file stem>)
 ///     seeds = [1, 2, 3]                      # one fit each (default: each scene's own seed)
+///     # or seed_offsets = [0, 1]: one fit each, every scene at its own seed + the offset
 ///     samples_per_decade = 10                # output density of the fit runs (default 10)
 ///     stop_factor = 3.0                      # stop a trial past this x max |measured| (0 = never)
 ///     concurrent = 0                         # fits at once per process (0 = cores)
@@ -126,8 +127,12 @@ struct CalibrationSpec {
     std::vector<Override> set;         ///< applied to every run
     std::vector<std::uint64_t> seeds;  ///< one fit each
     /// No `seeds` in the file: one fit, every run with its scene's own seed (on tests, each
-    /// test keeps its packing; seeds holds the first scene's seed as the fit's label).
+    /// test keeps its packing; seeds holds the first scene's seed as the fit's label). With
+    /// `seed_offsets` instead, one fit per offset, each scene at its own seed + the offset
+    /// (offset 0 is the scenes as they are, the same runs as without either key); the fits are
+    /// labelled seedLabelBase + offset, seedLabelBase being the first scene's seed.
     bool scenesKeepTheirSeeds = false;
+    std::uint64_t seedLabelBase = 0;
     OptimizerMethod method = OptimizerMethod::Bobyqa;
     int maxEvaluations = 40;  ///< runs per seed (>= 1)
     double tolerance = 1e-3;  ///< parameter tolerance, fraction of each (log) range
