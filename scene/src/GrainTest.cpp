@@ -236,15 +236,17 @@ ScenarioSpec grainTestComponent(const GrainTestSpec& test, GrainComponent which,
 std::vector<GrainSample> composeGrain(const std::vector<corrosion::ConvergenceSample>& half,
                                       double halfForce,
                                       const std::vector<corrosion::ConvergenceSample>& contact,
-                                      double contactForce) {
-    if (half.size() != contact.size())
+                                      double contactForce, bool partial) {
+    if (half.size() != contact.size() && !partial)
         throw engine::ParameterError("grain: the components have " + std::to_string(half.size()) +
                                      " and " + std::to_string(contact.size()) + " samples");
     std::vector<GrainSample> out;
-    for (std::size_t k = 0; k < half.size(); ++k) {
-        if (std::abs(half[k].time - contact[k].time) > 1e-9 * std::max(1.0, half[k].time))
+    for (std::size_t k = 0; k < std::min(half.size(), contact.size()); ++k) {
+        if (std::abs(half[k].time - contact[k].time) > 1e-9 * std::max(1.0, half[k].time)) {
+            if (partial) break;
             throw engine::ParameterError("grain: sample " + std::to_string(k) +
                                          " is at different times in the two components");
+        }
         GrainSample g;
         g.time = half[k].time;
         g.halfGrain = half[k].convergence;
@@ -297,8 +299,10 @@ GrainTestResult composeFromOutputs(const GrainTestSpec& spec,
     GrainTestResult result;
     result.halfGrain = readRunOutputs(spec.halfGrain.output.dir);
     result.contact = readRunOutputs(spec.contact.output.dir);
-    result.samples = composeGrain(result.halfGrain.clock.samples, spec.halfGrain.platen.force,
-                                  result.contact.clock.samples, spec.contact.platen.force);
+    result.samples =
+        composeGrain(result.halfGrain.clock.samples, spec.halfGrain.platen.force,
+                     result.contact.clock.samples, spec.contact.platen.force,
+                     !(result.halfGrain.clock.completed && result.contact.clock.completed));
     result.wallSeconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     return result;

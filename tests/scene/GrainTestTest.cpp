@@ -87,6 +87,20 @@ TEST(GrainComposition, GrainIsTwiceHalfGrainPlusOneContact) {
     EXPECT_THROW(composeGrain(half, 2.4, contact, 2.4), engine::ParameterError);
     contact.pop_back();
     EXPECT_THROW(composeGrain(half, 2.4, contact, 2.4), engine::ParameterError);
+    // A contact that failed after its first output: its curve ends with its last equilibrium
+    // (at a time of its own); the grain is composed over the times both reached.
+    contact[1].time = 150.0;
+    const auto partial = composeGrain(half, 2.4, contact, 2.4, true);
+    ASSERT_EQ(partial.size(), 1u);
+    EXPECT_EQ(partial[0].time, 0.0);
+    contact[1].time = 100.0;
+    contact.push_back(contact[1]);
+    contact[2].time = 150.0;
+    const auto two = composeGrain(half, 2.4, contact, 2.4, true);
+    ASSERT_EQ(two.size(), 2u);
+    EXPECT_EQ(two[1].time, 100.0);
+    EXPECT_THROW(composeGrain(half, 2.4, contact, 2.4), engine::ParameterError)
+        << "without a failed component the times must agree";
 }
 
 TEST(GrainTestFile, ComponentsGetTheTestsTimesAndDirectories) {

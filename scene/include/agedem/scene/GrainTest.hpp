@@ -98,11 +98,13 @@ struct GrainSample {
 };
 
 /// The composition: samples of both components at the same times (throws ParameterError when
-/// the times differ).
+/// the times differ). With `partial` (a component did not complete) the grain is composed over
+/// the times both reached, up to the first that only one has (a failed run's curve ends early,
+/// with its last equilibrium at a time of its own).
 std::vector<GrainSample> composeGrain(const std::vector<corrosion::ConvergenceSample>& halfGrain,
                                       double halfGrainForce,
                                       const std::vector<corrosion::ConvergenceSample>& contact,
-                                      double contactForce);
+                                      double contactForce, bool partial = false);
 
 struct GrainTestResult {
     RunResult halfGrain, contact;
