@@ -208,11 +208,14 @@ namespace {
 
 /// "1.2e-12 m/s, objective 0.05", flagged when the best lies where the scored range was cut
 /// short by a run still under way.
-std::string provisionalBest(const scene::Beta1Fit& fit, bool atEdge) {
+std::string provisionalBest(const scene::Beta1Fit& fit, bool atEdge, bool edgeIsFailure = false) {
     std::ostringstream os;
-    os << "best beta1 " << fit.beta1 << " m/s"
-       << (atEdge ? " (at the top of the scored range: may be larger)" : "") << ", objective "
-       << fit.objective;
+    os << "best beta1 " << fit.beta1 << " m/s";
+    if (atEdge && edgeIsFailure)
+        os << " (at the top of the range: above it a run fails before its last measured day)";
+    else if (atEdge)
+        os << " (at the top of the scored range: may be larger)";
+    os << ", objective " << fit.objective;
     return os.str();
 }
 
@@ -260,11 +263,15 @@ void printProvisionalFit(const scene::ProvisionalFit& f, const scene::Calibratio
             line << "every beta1 scored";
         else if (t.reachedTime <= 0.0)
             line << "no sample yet";
+        else if (!t.endedBecause.empty())
+            line << "run ended at day " << t.reachedTime / 86400.0 << " of its clock ("
+                 << t.endedBecause << "), beta1 up to " << t.coveredBeta1 << " m/s scored";
         else
             line << "run at day " << t.reachedTime / 86400.0 << " of its clock, beta1 up to "
                  << t.coveredBeta1 << " m/s scored";
         if (t.alone)
-            line << "; alone: " << provisionalBest(*t.alone, t.aloneAtCoverageEdge);
+            line << "; alone: "
+                 << provisionalBest(*t.alone, t.aloneAtCoverageEdge, !t.endedBecause.empty());
         else if (t.coveredBeta1 > 0.0 && t.coveredBeta1 < spec.beta1Min)
             line << " (below the lower bound: nothing scored yet)";
         std::cout << line.str() << "\n";
@@ -323,8 +330,8 @@ void printProvisionalFit(const scene::ProvisionalFit& f, const scene::Calibratio
         line << "nothing scored yet (beta1 up to " << f.coveredBeta1
              << " m/s is covered by every run)";
     else
-        line << provisionalBest(*f.joint, f.jointAtCoverageEdge) << " (beta1 up to "
-             << f.coveredBeta1 << " m/s scored on every curve)";
+        line << provisionalBest(*f.joint, f.jointAtCoverageEdge, f.coverageEndedByFailure)
+             << " (beta1 up to " << f.coveredBeta1 << " m/s scored on every curve)";
     std::cout << line.str() << "\n";
 }
 

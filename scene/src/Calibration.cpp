@@ -767,11 +767,17 @@ struct FitState {
     double best = std::numeric_limits<double>::infinity();
 
     /// Every run of one evaluation: the scene, or the fitted component of every test. Returns
-    /// false (with the message) when one does not complete.
+    /// false (with the message) when one does not complete. In a beta1-only fit a run that
+    /// failed part-way still counts up to its last sample, which bounds the beta1 scored:
+    /// `reach` (m/s) becomes the largest beta1 at which every run reaches its last measured
+    /// time (beta1Max when every run completed; docs/calibration.md, "When a model fails").
     bool runAll(const std::vector<double>& values,
                 std::vector<std::vector<corrosion::ConvergenceSample>>& samples,
-                std::string& message, double& wallSeconds) const {
+                std::string& message, double& wallSeconds, double& reach) const {
         const std::size_t n = spec->onTests() ? spec->targets.size() : 1;
+        const bool partialAllowed =
+            spec->parameters.empty() && spec->beta1Fitted && spec->beta1Min < spec->beta1Max;
+        reach = spec->beta1Max;
         for (std::size_t k = 0; k < n; ++k) {
             ScenarioSpec scene = spec->onTests() ? spec->trialComponent(k, seed, values)
                                                  : spec->trialScene(seed, values);
@@ -785,7 +791,14 @@ struct FitState {
                 message += (message.empty() ? "" : "; ") +
                            (spec->onTests() ? "test " + spec->targets[k].name + ": " : "") +
                            run.message;
-            if (!run.completed) return false;
+            if (!run.completed) {
+                if (!partialAllowed || run.samples.empty()) return false;
+                const Curve& measured =
+                    spec->onTests() ? spec->targets[k].measured : spec->measured;
+                const double last = *std::max_element(measured.time.begin(), measured.time.end());
+                reach = std::min(reach, spec->beta1Reference * run.samples.back().time / last);
+                if (!(reach >= spec->beta1Min)) return false;
+            }
             samples.push_back(std::move(run.samples));
         }
         return true;
@@ -801,21 +814,29 @@ struct FitState {
         std::vector<std::vector<corrosion::ConvergenceSample>> samples;
         try {
             // wall_s: what the runs took when they ran (a kept run costs nothing now).
-            e.completed = runAll(values, samples, e.message, e.wallSeconds);
-            if (e.completed && !spec->onTests()) {
-                const Beta1Fit b = fitBeta1(samples.front(), *spec);
-                e.beta1 = b.beta1;
-                e.objective = b.objective;
-            } else if (e.completed) {
-                // The RMS of the tests' objectives: each test weighs the same whatever the size
-                // of its convergence. A fitted beta1 (one for the component of every test) by
-                // the time shift of the runs, as on one scene.
+            double reach = spec->beta1Max;
+            e.completed = runAll(values, samples, e.message, e.wallSeconds, reach);
+            if (e.completed) {
+                // On tests the RMS of the tests' objectives: each test weighs the same whatever
+                // the size of its convergence. A fitted beta1 (one for the component of every
+                // test) by the time shift of the runs, as on one scene.
                 const auto objectiveOf = [&](double timeScale) {
-                    return testsObjective(*spec, samples, fixed->samples, timeScale);
+                    return spec->onTests()
+                               ? testsObjective(*spec, samples, fixed->samples, timeScale)
+                               : curveObjective(samples.front(), timeScale, spec->measured);
                 };
-                const Beta1Fit b = minimiseOverBeta1(objectiveOf, *spec);
+                const Beta1Fit b = reach < spec->beta1Max
+                                       ? minimiseOverBeta1Range(objectiveOf, spec->beta1Min, reach,
+                                                                spec->beta1Reference)
+                                       : minimiseOverBeta1(objectiveOf, *spec);
                 e.objective = b.objective;
                 e.beta1 = b.beta1;
+                if (reach < spec->beta1Max)
+                    e.message += std::string(e.message.empty() ? "" : "; ") +
+                                 "beta1 scored up to " + formatNumber(reach) +
+                                 " m/s, where a run that failed still reaches its last measured "
+                                 "time" +
+                                 (atCoverageEdge(b, reach, *spec) ? " (the best lies there)" : "");
             }
         } catch (const std::exception& ex) {
             e.completed = false;
@@ -1111,11 +1132,16 @@ std::vector<ProvisionalFit> provisionalFits(const CalibrationSpec& spec,
                                                     : spec.trialSceneIdentity(seed, {})));
             ProvisionalTarget t =
                 describedTarget(spec.onTests() ? spec.targets[k].name : "scene", run);
-            if (run.failed && pf.unavailable.empty())
+            // A run that failed (its model lost its equilibrium) is scored up to its failure, as
+            // one still running is, but its coverage is final: a larger beta1 would need the
+            // model past the point where it has no equilibrium (docs/calibration.md,
+            // "Provisional fits").
+            if (run.failed && run.samples.empty() && pf.unavailable.empty())
                 pf.unavailable = (spec.onTests() ? "test " + t.name + ": " : std::string()) +
                                  "its run did not complete (" + run.message + ")";
             runs[k] = run.samples;
             t.coveredBeta1 = coveredAt(spec, run, lastMeasured);
+            if (t.coveredBeta1 < pf.coveredBeta1) pf.coverageEndedByFailure = run.failed;
             pf.coveredBeta1 = std::min(pf.coveredBeta1, t.coveredBeta1);
             if (pf.unavailable.empty() && t.coveredBeta1 >= spec.beta1Min) {
                 const auto alone = [&](double timeScale) {

@@ -702,6 +702,65 @@ TEST_F(CalibrationOnTests, APredictionWhoseRunFailedIsReadUpToWhereItReached) {
                      s.beta1Reference * failed.samples.back().time / (20.0 * 86400.0));
 }
 
+TEST_F(CalibrationOnTests, AFittedTestWhoseRunFailedIsScoredUpToWhereItReached) {
+    // The paper-scale frictionless disks crumble and collapse at 6 to 9 days of the reference
+    // clock: their runs end in a runaway. Up to there their samples are equilibria, and by the
+    // time shift a beta1 b needs the run only up to t b / beta1_ref, so the fit scores every
+    // beta1 up to the one at which the run still reaches the last measured day; above it the
+    // model has no equilibrium at that day. Test R's run here is cut at half its clock and
+    // marked failed: the fit is bounded there, and --status and the fit agree.
+    const fs::path dir = s_dir / "fitted-failed";
+    const std::string beta1 = "[beta1]\nmin = 1e-15\nmax = 1e-14\nreference = 1e-14\n";
+    const std::string runs = "runs = \"" + (dir / "runs").string() + "\"\n";
+    const CalibrationSpec s = onTests(s_dir, runs + beta1);
+    const std::vector<PlannedRun> planned = plannedRuns(s);
+    ASSERT_EQ(planned.size(), 2u);
+    const KeptRuns kept = s.keptRuns();
+    for (const PlannedRun& p : planned) ASSERT_TRUE(kept.run(p.scene, p.identity).completed);
+    const FixedCurves fixed = runFixedComponents(s, 1, {}, kept);
+    const SeedFit whole = fitSeed(s, kSeed, 1, fixed, kept);
+    ASSERT_TRUE(std::isfinite(whole.beta1));
+
+    const std::optional<KeptRun> r0 = kept.find(planned[1].identity);
+    ASSERT_TRUE(r0);
+    KeptRun failed;
+    failed.message = "relaxation at t = 1 s: runaway: particle 7 left the model";
+    for (const auto& smp : r0->samples)
+        if (smp.time <= 0.5 * r0->samples.back().time) failed.samples.push_back(smp);
+    kept.keep(planned[1].identity, failed);
+    const double lastMeasured = s.targets[1].measured.time.back();
+    const double reach = s.beta1Reference * failed.samples.back().time / lastMeasured;
+    ASSERT_GT(reach, s.beta1Min);
+    ASSERT_LT(reach, whole.beta1) << "the cut must bound the fit";
+
+    const SeedFit f = fitSeed(s, kSeed, 1, fixed, kept);
+    ASSERT_EQ(f.evaluations.size(), 1u);
+    EXPECT_TRUE(f.evaluations[0].completed) << f.evaluations[0].message;
+    EXPECT_LE(f.beta1, reach * (1.0 + 1e-12));
+    EXPECT_GT(f.beta1, 0.9 * reach) << "the unbounded best lies above: the bound holds it";
+    EXPECT_NE(f.evaluations[0].message.find("runaway"), std::string::npos);
+    EXPECT_NE(f.evaluations[0].message.find("(the best lies there)"), std::string::npos)
+        << f.evaluations[0].message;
+    // Every residual is within the run: the fitted beta1 maps day 20 onto its samples.
+    ASSERT_EQ(f.targets.size(), 2u);
+    for (double r : f.targets[1].residuals) EXPECT_TRUE(std::isfinite(r));
+    // --status: the same bound and best, flagged as a failure's.
+    const std::vector<ProvisionalFit> pf = provisionalFits(s, std::nullopt);
+    ASSERT_EQ(pf.size(), 1u);
+    EXPECT_TRUE(pf[0].unavailable.empty()) << pf[0].unavailable;
+    ASSERT_TRUE(pf[0].joint);
+    EXPECT_DOUBLE_EQ(pf[0].coveredBeta1, reach);
+    EXPECT_TRUE(pf[0].coverageEndedByFailure);
+    EXPECT_TRUE(pf[0].jointAtCoverageEdge);
+    EXPECT_DOUBLE_EQ(pf[0].joint->beta1, f.beta1);
+    EXPECT_EQ(pf[0].targets[1].endedBecause, failed.message);
+    // A failed run with no sample at all still leaves nothing to score.
+    failed.samples.clear();
+    kept.keep(planned[1].identity, failed);
+    EXPECT_FALSE(std::isfinite(fitSeed(s, kSeed, 1, fixed, kept).beta1));
+    EXPECT_FALSE(provisionalFits(s, std::nullopt)[0].unavailable.empty());
+}
+
 TEST_F(CalibrationOnTests, AFittedTestsUnmeasuredOutputTimeIsReadAtTheJointBest) {
     // The paper reports contact points and broken bonds at day 25, past the last measurement:
     // a fitted test's own output times that are not measured are read, not scored. Test R here

@@ -386,6 +386,9 @@ struct ProvisionalFit {
     /// coveredBeta1)]: the final fit when every run has completed.
     std::optional<Beta1Fit> joint;
     bool jointAtCoverageEdge = false;
+    /// coveredBeta1 is set by a run that failed (ProvisionalTarget::endedBecause): it will not
+    /// grow, and a beta1 above it would ask that model for days past its failure.
+    bool coverageEndedByFailure = false;
     /// Why nothing can be scored for this seed yet (a fixed component that has not completed,
     /// a trial that failed), or empty.
     std::string unavailable;
