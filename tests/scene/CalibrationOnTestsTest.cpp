@@ -116,6 +116,14 @@ void copyReplacing(const fs::path& from, const fs::path& to, const std::string& 
     std::ofstream(to) << text;
 }
 
+/// `dir` (created) with tests B and R of `from`, R edited by copyReplacing.
+void testsWithAnEditedR(const fs::path& from, const fs::path& dir, const std::string& find,
+                        const std::string& replacement) {
+    fs::create_directories(dir);
+    fs::copy_file(from / "tB.toml", dir / "tB.toml", fs::copy_options::overwrite_existing);
+    copyReplacing(from / "tR.toml", dir / "tR.toml", find, replacement);
+}
+
 CalibrationSpec onTests(const fs::path& dir, const std::string& extra) {
     const std::string text =
         "schema_version = 1\ntests = [\"tB.toml\", \"tR.toml\"]\ncomponent = \"contact\"\n"
@@ -183,11 +191,8 @@ TEST_F(CalibrationOnTests, SeedOffsetsAddSeedsWithoutChangingTheFirstOnesRuns) {
     // scene at its own seed + the offset, so offset 0 is the calibration without either key,
     // run for run, and a second seed can join a calibration whose first seed's runs exist.
     const fs::path dir = s_dir / "offsets";
-    fs::create_directories(dir);
-    fs::copy_file(s_dir / "tB.toml", dir / "tB.toml", fs::copy_options::overwrite_existing);
     // Test R with a disk seed of its own (21), unlike B's.
-    copyReplacing(s_dir / "tR.toml", dir / "tR.toml", "concurrent = false\n",
-                  "concurrent = false\nseed = 21\n");
+    testsWithAnEditedR(s_dir, dir, "concurrent = false\n", "concurrent = false\nseed = 21\n");
     const std::string beta1 = "[beta1]\nmin = 1e-15\nmax = 1e-14\nreference = 1e-14\n";
     // onTests() without its `seeds`.
     const auto parse = [&](const std::string& extra) {
@@ -768,10 +773,8 @@ TEST_F(CalibrationOnTests, AFittedTestsUnmeasuredOutputTimeIsReadAtTheJointBest)
     // (the same run, by identity), so U's prediction there is the oracle: the same run, the
     // same half-grain, the same time shift.
     const fs::path dir = s_dir / "unmeasured";
-    fs::create_directories(dir);
-    fs::copy_file(s_dir / "tB.toml", dir / "tB.toml", fs::copy_options::overwrite_existing);
-    copyReplacing(s_dir / "tR.toml", dir / "tR.toml", "times = [86400.0, 432000.0, 1728000.0]",
-                  "times = [86400.0, 432000.0, 1e6, 1728000.0]");
+    testsWithAnEditedR(s_dir, dir, "times = [86400.0, 432000.0, 1728000.0]",
+                       "times = [86400.0, 432000.0, 1e6, 1728000.0]");
     unmeasuredCopy(dir, "R", "U");
     const std::string beta1 = "[beta1]\nmin = 1e-15\nmax = 1e-14\nreference = 1e-14\n";
     const std::string runs = "runs = \"" + (dir / "runs").string() + "\"\n";
