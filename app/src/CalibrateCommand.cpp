@@ -131,8 +131,7 @@ int calibrateCommand(const std::filesystem::path& file, const std::string& outOv
         scene::writeCalibrationOutputs(spec, result, spec.outDir);
         // A beta1-only fit on tests: its runs are read again at the joint best, which is then the
         // fit, for the counts that calibration.json does not carry (the paper's Figs. 11, 12).
-        if (spec.onTests() && spec.beta1Fitted && spec.parameters.empty() &&
-            spec.beta1Min < spec.beta1Max && spec.keptRuns().enabled()) {
+        if (spec.onTests() && spec.fitsBeta1Only() && spec.keptRuns().enabled()) {
             scene::writeAtomically(spec.outDir / "figures.json",
                                    scene::provisionalFitsJson(scene::provisionalFits(spec)) + "\n");
             std::cout << "agedem: calibrate: contact points and failures by cause at the fit in "
@@ -347,8 +346,7 @@ int calibrationStatusCommand(const std::filesystem::path& file, const std::strin
             throw scene::ScenarioError(file.string() +
                                        ": keep_runs: is false, so no run is kept to report on");
         const std::vector<scene::CalibrationRunStatus> runs = scene::calibrationStatus(spec);
-        const bool scoresPartWay =
-            spec.beta1Fitted && spec.parameters.empty() && spec.beta1Min < spec.beta1Max;
+        const bool scoresPartWay = spec.fitsBeta1Only();
         if (askedBeta1 && !scoresPartWay)
             throw scene::ScenarioError(file.string() +
                                        ": --beta1: reads a beta1-only calibration's curves "

@@ -124,7 +124,7 @@ bool ClockRun::relax(const engine::RelaxSettings& criterion) {
     if (settings.stopConvergence > 0.0 && convergenceNow() > settings.stopConvergence) {
         // The run has gone past what its caller asked for: end it here, at an equilibrium,
         // with that equilibrium as the last sample (docs/calibration.md, "Stopping a trial").
-        report.samples.push_back(sample(sim.time()));
+        report.samples.push_back(*m_lastEquilibrium);
         if (settings.sampleObserver) settings.sampleObserver(sim, report.samples.back());
         report.completed = true;
         report.stoppedAtConvergence = true;

@@ -755,6 +755,15 @@ double testsObjective(const CalibrationSpec& spec,
     return std::sqrt(sum / static_cast<double>(runs.size()));
 }
 
+/// m/s: the largest beta1 (at most beta1Max) at which a run at beta1Reference whose last sample
+/// is `samples` reaches measured time t (docs/calibration.md, "The time-scale identity"); 0
+/// without samples.
+double beta1Reaching(const CalibrationSpec& spec,
+                     const std::vector<corrosion::ConvergenceSample>& samples, double t) {
+    if (samples.empty()) return 0.0;
+    return std::min(spec.beta1Max, spec.beta1Reference * samples.back().time / t);
+}
+
 struct FitState {
     const CalibrationSpec* spec = nullptr;
     const FixedCurves* fixed = nullptr;
@@ -775,8 +784,7 @@ struct FitState {
                 std::vector<std::vector<corrosion::ConvergenceSample>>& samples,
                 std::string& message, double& wallSeconds, double& reach) const {
         const std::size_t n = spec->onTests() ? spec->targets.size() : 1;
-        const bool partialAllowed =
-            spec->parameters.empty() && spec->beta1Fitted && spec->beta1Min < spec->beta1Max;
+        const bool partialAllowed = spec->fitsBeta1Only();
         reach = spec->beta1Max;
         for (std::size_t k = 0; k < n; ++k) {
             ScenarioSpec scene = spec->onTests() ? spec->trialComponent(k, seed, values)
@@ -796,7 +804,7 @@ struct FitState {
                 const Curve& measured =
                     spec->onTests() ? spec->targets[k].measured : spec->measured;
                 const double last = *std::max_element(measured.time.begin(), measured.time.end());
-                reach = std::min(reach, spec->beta1Reference * run.samples.back().time / last);
+                reach = std::min(reach, beta1Reaching(*spec, run.samples, last));
                 if (!(reach >= spec->beta1Min)) return false;
             }
             samples.push_back(std::move(run.samples));
@@ -1057,9 +1065,7 @@ RunSoFar runSoFar(const KeptRunStatus& st) {
 /// the run's clock (docs/calibration.md, "The time-scale identity"); a completed run (or one
 /// stopped past the fit's reach) covers every beta1 as the final fit will.
 double coveredAt(const CalibrationSpec& spec, const RunSoFar& run, double measuredTime) {
-    if (run.finished) return spec.beta1Max;
-    if (run.samples.empty()) return 0.0;
-    return std::min(spec.beta1Max, spec.beta1Reference * run.samples.back().time / measuredTime);
+    return run.finished ? spec.beta1Max : beta1Reaching(spec, run.samples, measuredTime);
 }
 
 /// A provisional curve's run so far: where it has reached and its contact points at t = 0.
@@ -1190,7 +1196,8 @@ std::vector<ProvisionalFit> provisionalFits(const CalibrationSpec& spec,
         }
         // A fitted test's output times past or between its measurements (the paper's day 25,
         // where it reports contact points and broken bonds): read at the joint best where the run
-        // reaches. A run stopped past its measurements covers only what it ran.
+        // reaches. A run stopped past its measurements covers only what it ran. The output times
+        // are increasing (the parsers check), so these are in time order.
         for (std::size_t k = 0; k < n && spec.onTests(); ++k) {
             const Curve& measured = spec.targets[k].measured;
             for (double time : spec.targets[k].test.component(spec.fittedComponent).output.times) {
@@ -1200,9 +1207,7 @@ std::vector<ProvisionalFit> provisionalFits(const CalibrationSpec& spec,
                 ProvisionalPoint pt;
                 pt.time = time;
                 pt.measured = std::numeric_limits<double>::quiet_NaN();
-                if (!runs[k].empty())
-                    pt.coveredBeta1 =
-                        std::min(spec.beta1Max, spec.beta1Reference * runs[k].back().time / time);
+                pt.coveredBeta1 = beta1Reaching(spec, runs[k], time);
                 if (pf.joint && pf.joint->beta1 <= pt.coveredBeta1) {
                     pt.modelAtJoint = modelAt(k, time, pf.joint->beta1 / spec.beta1Reference);
                     recordStateAt(pt, runs[k], pf.joint->beta1, spec.beta1Reference);
@@ -1211,10 +1216,6 @@ std::vector<ProvisionalFit> provisionalFits(const CalibrationSpec& spec,
                     pt.modelAtAsked = modelAt(k, time, *askedBeta1 / spec.beta1Reference);
                 pf.targets[k].unmeasured.push_back(pt);
             }
-            std::sort(pf.targets[k].unmeasured.begin(), pf.targets[k].unmeasured.end(),
-                      [](const ProvisionalPoint& a, const ProvisionalPoint& b) {
-                          return a.time < b.time;
-                      });
         }
         // The predicted tests: their runs so far, read at the joint best and the asked beta1
         // wherever they already reach (the same time shift; nothing is scored).

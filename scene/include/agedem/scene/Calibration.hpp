@@ -169,6 +169,9 @@ struct CalibrationSpec {
                                        const std::vector<double>& values) const;
     std::string fixedComponentIdentity(std::size_t k) const;
     bool onTests() const { return !targets.empty(); }
+    /// Fits beta1 only, by the time shift over a range: one run per curve serves every beta1, so
+    /// runs can be scored part-way or up to a failure (provisionalFits, "When a model fails").
+    bool fitsBeta1Only() const { return beta1Fitted && parameters.empty() && beta1Min < beta1Max; }
     /// The tests that have runs: the targets, then the predictions (index k of the component
     /// functions above runs over both).
     std::size_t runTargetCount() const { return targets.size() + predictions.size(); }
