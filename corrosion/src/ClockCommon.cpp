@@ -109,14 +109,7 @@ bool ClockRun::relax(const engine::RelaxSettings& criterion) {
     ++report.relaxations;
     report.relaxCycles += r.cycles;
     if (!r.converged) {
-        report.message = "relaxation at t = " + str(sim.time()) + " s: " + r.message;
-        logger()->warn("clock: {}", report.message);
-        // The run ends without an equilibrium here, but its last one is still a point of the
-        // curve: without it the curve would end at the last output time, up to an output
-        // interval earlier.
-        if (m_lastEquilibrium &&
-            (report.samples.empty() || m_lastEquilibrium->time > report.samples.back().time))
-            report.samples.push_back(*m_lastEquilibrium);
+        endWithoutEquilibrium("relaxation at t = " + str(sim.time()) + " s: " + r.message);
         return false;
     }
     report.worstServoError = std::max(report.worstServoError, sim.servoError());
@@ -153,6 +146,17 @@ void ClockRun::recordOutput(const ConvergenceSample& s) {
 
 void ClockRun::recordIfOutput(double t) {
     if (outputDue(t)) recordOutput(sample(settings.outputTimes[m_nextOutput]));
+}
+
+void ClockRun::endWithoutEquilibrium(const std::string& why) {
+    report.message = why;
+    logger()->warn("clock: {}", report.message);
+    // The run ends without an equilibrium here, but its last one is still a point of the
+    // curve: without it the curve would end at the last output time, up to an output
+    // interval earlier.
+    if (m_lastEquilibrium &&
+        (report.samples.empty() || m_lastEquilibrium->time > report.samples.back().time))
+        report.samples.push_back(*m_lastEquilibrium);
 }
 
 void ClockRun::finishQuiescent(const char* why) {

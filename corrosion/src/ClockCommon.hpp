@@ -76,6 +76,10 @@ class ClockRun {
     void recordIfOutput(double t);
     /// Nothing corrodes any more: the state is final; write every remaining sample.
     void finishQuiescent(const char* why);
+    /// The run cannot go on from here (a relaxation or the diameters' integration failed): the
+    /// report says why, and the last accepted equilibrium is the curve's last sample
+    /// (docs/physics.md, "When a run fails").
+    void endWithoutEquilibrium(const std::string& why);
 
   private:
     /// Load application at t = 0, then the loop.

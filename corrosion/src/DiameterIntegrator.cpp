@@ -350,8 +350,18 @@ AdvanceResult DiameterIntegrator::advance(double tStop) {
         // its first step); later calls pass the stop time, and skip the O(bonds) guess.
         double tout = stop;
         if (m_firstStep) {
+            // CVODE refuses a first output time within twice the round-off of t (CV_TOO_CLOSE),
+            // which a bond very near its limit, or a very fast rate late in a run, would ask
+            // for: such a limit is found by the first step's root search anyway.
+            const double resolution = 4.0 * std::numeric_limits<double>::epsilon() * std::abs(m_t);
+            if (stop - m_t <= resolution) {  // nothing to integrate that t can resolve
+                m_t = tStop;
+                result.status = AdvanceStatus::StopTime;
+                result.time = tStop;
+                return result;
+            }
             const double scale = timeScaleGuess();
-            tout = std::isfinite(scale) ? std::min(stop, m_t + scale) : stop;
+            tout = std::isfinite(scale) ? std::min(stop, m_t + std::max(scale, resolution)) : stop;
             m_firstStep = false;
         }
 

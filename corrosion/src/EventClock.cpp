@@ -102,7 +102,18 @@ void runEventClock(ClockRun& run) {
         double target = integrator.corrodingCount() == 0 ? kInf : run.nextTarget();
         if (windowEnd >= 0.0) target = std::min(target, windowEnd);
         const auto advanceStart = std::chrono::steady_clock::now();
-        const AdvanceResult res = integrator.advance(target);
+        AdvanceResult res;
+        try {
+            res = integrator.advance(target);
+        } catch (const SolverError& e) {
+            // The integration cannot go on (a rate too fast to resolve at this t, a diameter
+            // that is no longer finite): the run ends as after a failed relaxation, its curve
+            // up to the last equilibrium still a result (docs/physics.md, "When a run fails").
+            run.endWithoutEquilibrium("diameter integration after t = " + str(sim.time()) +
+                                      " s: " + e.what());
+            finish();
+            return;
+        }
         advanceSeconds += secondsSince(advanceStart);
         ++run.report.steps;
         if (res.status == AdvanceStatus::Quiescent) {

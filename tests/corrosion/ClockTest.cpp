@@ -349,6 +349,9 @@ namespace {
 // application (from about 3.35e-2 N).
 constexpr double kPull = 3.15e-2;
 
+// CVODE steps per advance: enough for the clock block's first intervals, not for all of them.
+constexpr long kStepBudget = 400;
+
 TEST(Clock, ARunWhoseRelaxationFailsEndsWithItsLastEquilibrium) {
     // A corner sphere of the clock block pulled sideways: its bonds are in tension, corrode and
     // break, and then the pull has nothing to resist it, so the next relaxation finds no
@@ -384,6 +387,32 @@ TEST(Clock, ARunWhoseRelaxationFailsEndsWithItsLastEquilibrium) {
     EXPECT_TRUE(std::isfinite(last.convergence));
     EXPECT_GE(last.convergence,
               r.samples[r.samples.size() - 2].convergence - test::displacementNoise());
+}
+
+TEST(Clock, ARunWhoseIntegrationFailsEndsWithItsLastEquilibriumInsteadOfThrowing) {
+    // An integration that cannot go on (here: a step budget per advance too small for the
+    // later intervals, which need more CVODE steps than the first ones) ends the run as a
+    // failed relaxation does: a report that says why, the curve up to the last equilibrium,
+    // and no exception out of the clock (a calibration or sweep keeps such a run as failed).
+    Case c;
+    const ClockReport full = c.run();
+    ASSERT_TRUE(full.completed) << full.message;
+    c.settings.event.integrator.maxStepsPerAdvance = kStepBudget;
+    engine::Simulation sim = Case::block();
+    ClockReport r;
+    ASSERT_NO_THROW(r = runClock(sim, c.law, c.settings));
+    EXPECT_FALSE(r.completed);
+    EXPECT_NE(r.message.find("diameter integration after t = "), std::string::npos) << r.message;
+    EXPECT_NE(r.message.find("maxStepsPerAdvance"), std::string::npos) << r.message;
+    ASSERT_GE(r.samples.size(), 2u) << "the budget must allow the first intervals";
+    ASSERT_LT(r.samples.size(), full.samples.size());
+    // Up to its end the curve is the full run's, sample for sample: the same path.
+    for (std::size_t k = 0; k + 1 < r.samples.size(); ++k) {
+        EXPECT_EQ(r.samples[k].time, full.samples[k].time);
+        EXPECT_EQ(r.samples[k].convergence, full.samples[k].convergence);
+    }
+    EXPECT_TRUE(std::isfinite(r.samples.back().convergence));
+    EXPECT_LE(r.samples.back().time, sim.time());
 }
 
 }  // namespace

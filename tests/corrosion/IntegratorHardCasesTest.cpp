@@ -285,6 +285,55 @@ TEST(HardCases, FourteenDecadesInOneRun) {
     EXPECT_EQ(failed, ratios.size());
 }
 
+TEST(HardCases, ALimitWithinTheRoundOffOfALateTimeIsReachedNotRefused) {
+    // Late in a run (t = 1e6 s, where one ulp of t is ~1e-10 s) a bond whose constant-stress
+    // lifetime is ~1e-13 s: CVODE refuses a first output time within twice the round-off of t,
+    // so the first step must reach past it. The fast bond fails at once; the slow one at its
+    // own time after it.
+    CorrosionLaw law = makeLaw(60.0);
+    const double t0 = 1e6;
+    const double base = kD0 * (1.0 - law.implosionFraction) / law.beta1;  // t_f at sigma = 0
+    const double fastLife = 1e-13, slowLife = 1e3;
+    const std::vector<double> ratios = {std::log(base / fastLife) / law.beta2,
+                                        std::log(base / slowLife) / law.beta2};
+    ASSERT_LT(ratios[0], 1.0);  // below the strength: the implosion is the limit
+    const CorrodingBonds bonds = makeBonds(2);
+    const FrozenDeformation model = constantStress(ratios);
+    DiameterIntegrator integ(law, bonds, model, tight());
+    integ.reinit(t0, bonds.diameter0);
+    AdvanceResult r = integ.advance(kInf);
+    ASSERT_EQ(r.status, AdvanceStatus::Failure);
+    ASSERT_EQ(r.failures.size(), 1u);
+    EXPECT_EQ(r.failures[0].bond, 0u);
+    EXPECT_EQ(r.failures[0].limit, FailureLimit::Implosion);
+    EXPECT_GE(r.time, t0);
+    EXPECT_LE(r.time - t0, 1e-9);  // a few ulps of t: the lifetime itself is unresolvable
+    r = integ.advance(kInf);
+    ASSERT_EQ(r.status, AdvanceStatus::Failure);
+    EXPECT_EQ(r.failures[0].bond, 1u);
+    EXPECT_NEAR(r.time - t0, slowLife, 1e-6 * slowLife);
+    EXPECT_EQ(integ.advance(kInf).status, AdvanceStatus::Quiescent);
+}
+
+TEST(HardCases, AStopTimeWithinTheRoundOffOfTIsReachedWithoutAStep) {
+    const CorrosionLaw law = makeLaw(20.0);
+    const CorrodingBonds bonds = makeBonds(1);
+    const FrozenDeformation model = constantStress({0.5});
+    DiameterIntegrator integ(law, bonds, model, tight());
+    const double t0 = 1e6;
+    integ.reinit(t0, bonds.diameter0);
+    const double next = std::nextafter(t0, kInf);
+    const AdvanceResult r = integ.advance(next);
+    EXPECT_EQ(r.status, AdvanceStatus::StopTime);
+    EXPECT_EQ(r.time, next);
+    EXPECT_EQ(integ.diameters()[0], kD0);
+    // and the bond still fails at its own time afterwards
+    const double tf = oracle::constantStressTimeToFailure(law, kD0, 0.5 * kSigmaC, kSigmaC);
+    const AdvanceResult f = integ.advance(kInf);
+    ASSERT_EQ(f.status, AdvanceStatus::Failure);
+    EXPECT_NEAR(f.time - t0, tf, 1e-6 * tf);
+}
+
 TEST(CvodeSession, CheckThrowsWithFunctionAndFlagName) {
     try {
         check(CV_MEM_NULL, "CVodeFoo");
