@@ -131,9 +131,10 @@ int calibrateCommand(const std::filesystem::path& file, const std::string& outOv
         scene::writeCalibrationOutputs(spec, result, spec.outDir);
         // A beta1-only fit on tests: its runs are read again at the joint best, which is then the
         // fit, for the counts that calibration.json does not carry (the paper's Figs. 11, 12).
-        if (spec.onTests() && spec.fitsBeta1Only() && spec.keptRuns().enabled()) {
-            scene::writeAtomically(spec.outDir / "figures.json",
-                                   scene::provisionalFitsJson(scene::provisionalFits(spec)) + "\n");
+        if (spec.onTests() && spec.readsRunsPartWay() && spec.keptRuns().enabled()) {
+            scene::writeAtomically(
+                spec.outDir / "figures.json",
+                scene::provisionalFitsJson(spec, scene::provisionalFits(spec)) + "\n");
             std::cout << "agedem: calibrate: contact points and failures by cause at the fit in "
                       << (spec.outDir / "figures.json").string() << "\n";
         }
@@ -253,6 +254,7 @@ std::string readings(const scene::ProvisionalTarget& t, const scene::Provisional
 void printProvisionalFit(const scene::ProvisionalFit& f, const scene::CalibrationSpec& spec,
                          std::optional<double> asked) {
     std::cout << "agedem: calibrate: provisional fit of seed " << f.seed
+              << (f.values.empty() ? "" : " at " + scene::gridPointLabel(spec, f.values))
               << " from the runs so far (beta1 in [" << spec.beta1Min << ", " << spec.beta1Max
               << "] m/s):\n";
     for (const scene::ProvisionalTarget& t : f.targets) {
@@ -346,11 +348,13 @@ int calibrationStatusCommand(const std::filesystem::path& file, const std::strin
             throw scene::ScenarioError(file.string() +
                                        ": keep_runs: is false, so no run is kept to report on");
         const std::vector<scene::CalibrationRunStatus> runs = scene::calibrationStatus(spec);
-        const bool scoresPartWay = spec.fitsBeta1Only();
+        const bool scoresPartWay = spec.readsRunsPartWay();
         if (askedBeta1 && !scoresPartWay)
             throw scene::ScenarioError(file.string() +
-                                       ": --beta1: reads a beta1-only calibration's curves "
-                                       "part-way; this one fits other parameters or not beta1");
+                                       ": --beta1: reads the curves of a calibration that "
+                                       "fits beta1 by the time shift on planned runs (beta1 "
+                                       "only, or a grid); this one uses an optimiser or does "
+                                       "not fit beta1");
         // Scored before anything is printed, so that a bad --beta1 is one line.
         const std::vector<scene::ProvisionalFit> fits =
             scoresPartWay ? scene::provisionalFits(spec, askedBeta1)
@@ -401,6 +405,28 @@ int calibrationStatusCommand(const std::filesystem::path& file, const std::strin
                                          : "none is listed)");
         std::cout << "\n";
         for (const scene::ProvisionalFit& f : fits) printProvisionalFit(f, spec, askedBeta1);
+        // A grid: each seed's best point so far, among the points scored.
+        if (!spec.parameters.empty())
+            for (std::uint64_t seed : spec.seeds) {
+                const scene::ProvisionalFit* best = nullptr;
+                std::size_t scored = 0, points = 0;
+                for (const scene::ProvisionalFit& f : fits) {
+                    if (f.seed != seed) continue;
+                    ++points;
+                    if (!f.joint) continue;
+                    ++scored;
+                    if (!best || f.joint->objective < best->joint->objective) best = &f;
+                }
+                std::cout << "agedem: calibrate: seed " << seed << ": ";
+                if (best)
+                    std::cout << "best of the " << scored << " of " << points
+                              << " grid points scored so far: "
+                              << scene::gridPointLabel(spec, best->values) << ", beta1 "
+                              << best->joint->beta1 << " m/s, objective " << best->joint->objective
+                              << "\n";
+                else
+                    std::cout << "none of the " << points << " grid points scored yet\n";
+            }
         return 0;
     });
 }

@@ -281,31 +281,49 @@ KeptRuns CalibrationSpec::keptRuns() const {
     return KeptRuns(runsDir.empty() ? outDir / "runs" : runsDir, checkpointInterval);
 }
 
+namespace {
+
+/// The parameter values of every point of a planned calibration, the first parameter varying
+/// slowest; one empty point without parameters.
+std::vector<std::vector<double>> gridPoints(const CalibrationSpec& spec) {
+    if (spec.parameters.empty()) return {std::vector<double>{}};
+    std::vector<std::size_t> sizes;
+    for (const CalibrationParameter& p : spec.parameters) sizes.push_back(p.values.size());
+    std::vector<std::vector<double>> out;
+    for (const std::vector<std::size_t>& index : detail::cartesianProduct(sizes)) {
+        std::vector<double> values;
+        for (std::size_t p = 0; p < index.size(); ++p)
+            values.push_back(spec.parameters[p].values[index[p]]);
+        out.push_back(std::move(values));
+    }
+    return out;
+}
+
+}  // namespace
+
+std::string gridPointLabel(const CalibrationSpec& spec, const std::vector<double>& values) {
+    std::string label;
+    for (std::size_t p = 0; p < values.size() && p < spec.parameters.size(); ++p)
+        label += (p ? ", " : "") + spec.parameters[p].key + " = " + formatNumber(values[p]);
+    return label;
+}
+
 std::vector<PlannedRun> plannedRuns(const CalibrationSpec& spec) {
     std::vector<PlannedRun> out;
     // An optimiser's runs depend on each other; a grid's, or a beta1-only fit's single trial,
     // do not.
-    if (spec.method != OptimizerMethod::Grid && !spec.parameters.empty()) return out;
-    std::vector<std::size_t> sizes;
-    for (const CalibrationParameter& p : spec.parameters) sizes.push_back(p.values.size());
-    // No parameters: one point, the empty one.
-    const auto points = spec.parameters.empty()
-                            ? std::vector<std::vector<std::size_t>>{std::vector<std::size_t>{}}
-                            : detail::cartesianProduct(sizes);
+    if (!spec.plansRuns()) return out;
+    const std::vector<std::vector<double>> points = gridPoints(spec);
     const std::size_t tests = spec.onTests() ? spec.runTargetCount() : 1;
     for (std::size_t k = 0; k < tests; ++k)
         for (std::uint64_t seed : spec.seeds)
-            for (const auto& index : points) {
-                std::vector<double> values;
+            for (const std::vector<double>& values : points) {
                 std::string label =
                     (spec.onTests() ? (spec.isPrediction(k) ? "prediction " : "test ") +
                                           spec.runTarget(k).name + ", "
                                     : "") +
                     "seed " + std::to_string(seed);
-                for (std::size_t p = 0; p < index.size(); ++p) {
-                    values.push_back(spec.parameters[p].values[index[p]]);
-                    label += ", " + spec.parameters[p].key + " = " + formatNumber(values.back());
-                }
+                if (!values.empty()) label += ", " + gridPointLabel(spec, values);
                 PlannedRun r;
                 r.label = std::move(label);
                 if (spec.onTests()) {
@@ -776,15 +794,16 @@ struct FitState {
     double best = std::numeric_limits<double>::infinity();
 
     /// Every run of one evaluation: the scene, or the fitted component of every test. Returns
-    /// false (with the message) when one does not complete. In a beta1-only fit a run that
-    /// failed part-way still counts up to its last sample, which bounds the beta1 scored:
-    /// `reach` (m/s) becomes the largest beta1 at which every run reaches its last measured
-    /// time (beta1Max when every run completed; docs/calibration.md, "When a model fails").
+    /// false (with the message) when one does not complete. In a fit by the time shift on planned
+    /// runs (CalibrationSpec::readsRunsPartWay) a run that failed part-way still counts up to its
+    /// last sample, which bounds the beta1 scored: `reach` (m/s) becomes the largest beta1 at which
+    /// every run reaches its last measured time (beta1Max when every run completed;
+    /// docs/calibration.md, "When a model fails").
     bool runAll(const std::vector<double>& values,
                 std::vector<std::vector<corrosion::ConvergenceSample>>& samples,
                 std::string& message, double& wallSeconds, double& reach) const {
         const std::size_t n = spec->onTests() ? spec->targets.size() : 1;
-        const bool partialAllowed = spec->fitsBeta1Only();
+        const bool partialAllowed = spec->readsRunsPartWay();
         reach = spec->beta1Max;
         for (std::size_t k = 0; k < n; ++k) {
             ScenarioSpec scene = spec->onTests() ? spec->trialComponent(k, seed, values)
@@ -1093,10 +1112,11 @@ std::vector<ProvisionalFit> provisionalFits(const CalibrationSpec& spec,
         throw ScenarioError(spec.file.string() +
                             ": beta1: a provisional fit needs a fitted range (the time shift is "
                             "what scores a run part-way)");
-    if (!spec.parameters.empty())
+    if (!spec.plansRuns())
         throw ScenarioError(spec.file.string() +
-                            ": parameter: a provisional fit scores beta1 only (a trial of other "
-                            "parameters is scored once all its runs have completed)");
+                            ": optimizer: a provisional fit reads planned runs (a grid, or beta1 "
+                            "only); an optimiser's trial is scored once all its runs have "
+                            "completed");
     const KeptRuns kept = spec.keptRuns();
     const std::size_t n = spec.onTests() ? spec.targets.size() : 1;
     std::vector<std::vector<corrosion::ConvergenceSample>> fixed(
@@ -1117,132 +1137,140 @@ std::vector<ProvisionalFit> provisionalFits(const CalibrationSpec& spec,
         fixed[k] = f->samples;
     }
     std::vector<ProvisionalFit> out;
-    for (std::uint64_t seed : spec.seeds) {
-        ProvisionalFit pf;
-        pf.seed = seed;
-        pf.unavailable = fixedMissing;
-        pf.coveredBeta1 = spec.beta1Max;
-        std::vector<std::vector<corrosion::ConvergenceSample>> runs(n);
-        // The model of curve k at measured time t for a beta1 of timeScale x the reference (on
-        // tests the grain's, 2 x (half-grain + contact)).
-        const auto modelAt = [&](std::size_t k, double t, double timeScale) {
-            if (!spec.onTests()) return interpolateCurve(runs[k], t * timeScale);
-            return grainAt(runs[k], fixed[k], t, timeScale);
-        };
-        for (std::size_t k = 0; k < n; ++k) {
-            const Curve& measured = spec.onTests() ? spec.targets[k].measured : spec.measured;
-            const double lastMeasured =
-                *std::max_element(measured.time.begin(), measured.time.end());
-            const RunSoFar run =
-                runSoFar(kept.status(spec.onTests() ? spec.trialComponentIdentity(k, seed, {})
-                                                    : spec.trialSceneIdentity(seed, {})));
-            ProvisionalTarget t =
-                describedTarget(spec.onTests() ? spec.targets[k].name : "scene", run);
-            // A run that failed (its model lost its equilibrium) is scored up to its failure, as
-            // one still running is, but its coverage is final: a larger beta1 would need the
-            // model past the point where it has no equilibrium (docs/calibration.md,
-            // "Provisional fits").
-            if (run.failed && run.samples.empty() && pf.unavailable.empty())
-                pf.unavailable = (spec.onTests() ? "test " + t.name + ": " : std::string()) +
-                                 "its run did not complete (" + run.message + ")";
-            runs[k] = run.samples;
-            t.coveredBeta1 = coveredAt(spec, run, lastMeasured);
-            if (t.coveredBeta1 < pf.coveredBeta1) pf.coverageEndedByFailure = run.failed;
-            pf.coveredBeta1 = std::min(pf.coveredBeta1, t.coveredBeta1);
-            if (pf.unavailable.empty() && t.coveredBeta1 >= spec.beta1Min) {
-                const auto alone = [&](double timeScale) {
-                    if (!spec.onTests()) return curveObjective(runs[k], timeScale, measured);
-                    return testObjective(spec, testResiduals(spec, k, runs[k], fixed[k], timeScale),
-                                         k);
-                };
-                t.alone = minimiseOverBeta1Range(alone, spec.beta1Min, t.coveredBeta1,
-                                                 spec.beta1Reference);
-                t.aloneAtCoverageEdge = atCoverageEdge(*t.alone, t.coveredBeta1, spec);
-            }
-            for (std::size_t i = 0; i < measured.time.size(); ++i) {
-                ProvisionalPoint pt;
-                pt.time = measured.time[i];
-                pt.measured = measured.convergence[i];
-                pt.coveredBeta1 = coveredAt(spec, run, measured.time[i]);
-                if (pf.unavailable.empty() && pt.coveredBeta1 >= spec.beta1Min) {
-                    const auto miss = [&](double timeScale) {
-                        return modelAt(k, measured.time[i], timeScale) - measured.convergence[i];
-                    };
-                    const Beta1Fit closest =
-                        minimiseOverBeta1Range([&](double ts) { return std::abs(miss(ts)); },
-                                               spec.beta1Min, pt.coveredBeta1, spec.beta1Reference);
-                    pt.closestBeta1 = closest.beta1;
-                    pt.missAtClosest = miss(closest.beta1 / spec.beta1Reference);
-                    if (askedBeta1 && *askedBeta1 <= pt.coveredBeta1)
-                        pt.modelAtAsked = modelAt(k, pt.time, *askedBeta1 / spec.beta1Reference);
-                }
-                t.points.push_back(pt);
-            }
-            pf.targets.push_back(std::move(t));
-        }
-        if (pf.unavailable.empty() && pf.coveredBeta1 >= spec.beta1Min) {
-            const auto joint = [&](double timeScale) {
-                if (!spec.onTests()) return curveObjective(runs[0], timeScale, spec.measured);
-                return testsObjective(spec, runs, fixed, timeScale);
+    for (std::uint64_t seed : spec.seeds)
+        for (const std::vector<double>& values : gridPoints(spec)) {
+            ProvisionalFit pf;
+            pf.seed = seed;
+            pf.values = values;
+            pf.unavailable = fixedMissing;
+            pf.coveredBeta1 = spec.beta1Max;
+            std::vector<std::vector<corrosion::ConvergenceSample>> runs(n);
+            // The model of curve k at measured time t for a beta1 of timeScale x the reference (on
+            // tests the grain's, 2 x (half-grain + contact)).
+            const auto modelAt = [&](std::size_t k, double t, double timeScale) {
+                if (!spec.onTests()) return interpolateCurve(runs[k], t * timeScale);
+                return grainAt(runs[k], fixed[k], t, timeScale);
             };
-            pf.joint =
-                minimiseOverBeta1Range(joint, spec.beta1Min, pf.coveredBeta1, spec.beta1Reference);
-            pf.jointAtCoverageEdge = atCoverageEdge(*pf.joint, pf.coveredBeta1, spec);
-            for (std::size_t k = 0; k < n; ++k)
-                for (ProvisionalPoint& pt : pf.targets[k].points) {
-                    pt.modelAtJoint = modelAt(k, pt.time, pf.joint->beta1 / spec.beta1Reference);
-                    recordStateAt(pt, runs[k], pf.joint->beta1, spec.beta1Reference);
-                }
-        }
-        // A fitted test's output times past or between its measurements (the paper's day 25,
-        // where it reports contact points and broken bonds): read at the joint best where the run
-        // reaches. A run stopped past its measurements covers only what it ran. The output times
-        // are increasing (the parsers check), so these are in time order.
-        for (std::size_t k = 0; k < n && spec.onTests(); ++k) {
-            const Curve& measured = spec.targets[k].measured;
-            for (double time : spec.targets[k].test.component(spec.fittedComponent).output.times) {
-                if (!(time > 0.0) || std::find(measured.time.begin(), measured.time.end(), time) !=
-                                         measured.time.end())
-                    continue;
-                ProvisionalPoint pt;
-                pt.time = time;
-                pt.measured = std::numeric_limits<double>::quiet_NaN();
-                pt.coveredBeta1 = beta1Reaching(spec, runs[k], time);
-                if (pf.joint && pf.joint->beta1 <= pt.coveredBeta1) {
-                    pt.modelAtJoint = modelAt(k, time, pf.joint->beta1 / spec.beta1Reference);
-                    recordStateAt(pt, runs[k], pf.joint->beta1, spec.beta1Reference);
-                }
-                if (askedBeta1 && *askedBeta1 <= pt.coveredBeta1)
-                    pt.modelAtAsked = modelAt(k, time, *askedBeta1 / spec.beta1Reference);
-                pf.targets[k].unmeasured.push_back(pt);
-            }
-        }
-        // The predicted tests: their runs so far, read at the joint best and the asked beta1
-        // wherever they already reach (the same time shift; nothing is scored).
-        for (std::size_t k = n; k < fixed.size(); ++k) {
-            const RunSoFar run = runSoFar(kept.status(spec.trialComponentIdentity(k, seed, {})));
-            ProvisionalTarget t = describedTarget(spec.runTarget(k).name, run);
-            for (double time : spec.runTarget(k).measured.time) {
-                ProvisionalPoint pt;
-                pt.time = time;
-                pt.coveredBeta1 = coveredAt(spec, run, time);
-                if (pf.unavailable.empty() && !run.samples.empty() && !fixed[k].empty()) {
-                    const auto at = [&](double beta1) -> std::optional<double> {
-                        if (!(beta1 <= pt.coveredBeta1)) return std::nullopt;
-                        return grainAt(run.samples, fixed[k], time, beta1 / spec.beta1Reference);
+            for (std::size_t k = 0; k < n; ++k) {
+                const Curve& measured = spec.onTests() ? spec.targets[k].measured : spec.measured;
+                const double lastMeasured =
+                    *std::max_element(measured.time.begin(), measured.time.end());
+                const RunSoFar run = runSoFar(
+                    kept.status(spec.onTests() ? spec.trialComponentIdentity(k, seed, values)
+                                               : spec.trialSceneIdentity(seed, values)));
+                ProvisionalTarget t =
+                    describedTarget(spec.onTests() ? spec.targets[k].name : "scene", run);
+                // A run that failed (its model lost its equilibrium) is scored up to its failure,
+                // as one still running is, but its coverage is final: a larger beta1 would need the
+                // model past the point where it has no equilibrium (docs/calibration.md,
+                // "Provisional fits").
+                if (run.failed && run.samples.empty() && pf.unavailable.empty())
+                    pf.unavailable = (spec.onTests() ? "test " + t.name + ": " : std::string()) +
+                                     "its run did not complete (" + run.message + ")";
+                runs[k] = run.samples;
+                t.coveredBeta1 = coveredAt(spec, run, lastMeasured);
+                if (t.coveredBeta1 < pf.coveredBeta1) pf.coverageEndedByFailure = run.failed;
+                pf.coveredBeta1 = std::min(pf.coveredBeta1, t.coveredBeta1);
+                if (pf.unavailable.empty() && t.coveredBeta1 >= spec.beta1Min) {
+                    const auto alone = [&](double timeScale) {
+                        if (!spec.onTests()) return curveObjective(runs[k], timeScale, measured);
+                        return testObjective(
+                            spec, testResiduals(spec, k, runs[k], fixed[k], timeScale), k);
                     };
-                    if (pf.joint) pt.modelAtJoint = at(pf.joint->beta1);
-                    if (pt.modelAtJoint)
-                        recordStateAt(pt, run.samples, pf.joint->beta1, spec.beta1Reference);
-                    if (askedBeta1) pt.modelAtAsked = at(*askedBeta1);
+                    t.alone = minimiseOverBeta1Range(alone, spec.beta1Min, t.coveredBeta1,
+                                                     spec.beta1Reference);
+                    t.aloneAtCoverageEdge = atCoverageEdge(*t.alone, t.coveredBeta1, spec);
                 }
-                t.points.push_back(pt);
+                for (std::size_t i = 0; i < measured.time.size(); ++i) {
+                    ProvisionalPoint pt;
+                    pt.time = measured.time[i];
+                    pt.measured = measured.convergence[i];
+                    pt.coveredBeta1 = coveredAt(spec, run, measured.time[i]);
+                    if (pf.unavailable.empty() && pt.coveredBeta1 >= spec.beta1Min) {
+                        const auto miss = [&](double timeScale) {
+                            return modelAt(k, measured.time[i], timeScale) -
+                                   measured.convergence[i];
+                        };
+                        const Beta1Fit closest = minimiseOverBeta1Range(
+                            [&](double ts) { return std::abs(miss(ts)); }, spec.beta1Min,
+                            pt.coveredBeta1, spec.beta1Reference);
+                        pt.closestBeta1 = closest.beta1;
+                        pt.missAtClosest = miss(closest.beta1 / spec.beta1Reference);
+                        if (askedBeta1 && *askedBeta1 <= pt.coveredBeta1)
+                            pt.modelAtAsked =
+                                modelAt(k, pt.time, *askedBeta1 / spec.beta1Reference);
+                    }
+                    t.points.push_back(pt);
+                }
+                pf.targets.push_back(std::move(t));
             }
-            t.coveredBeta1 = t.points.empty() ? 0.0 : t.points.back().coveredBeta1;
-            pf.predictions.push_back(std::move(t));
+            if (pf.unavailable.empty() && pf.coveredBeta1 >= spec.beta1Min) {
+                const auto joint = [&](double timeScale) {
+                    if (!spec.onTests()) return curveObjective(runs[0], timeScale, spec.measured);
+                    return testsObjective(spec, runs, fixed, timeScale);
+                };
+                pf.joint = minimiseOverBeta1Range(joint, spec.beta1Min, pf.coveredBeta1,
+                                                  spec.beta1Reference);
+                pf.jointAtCoverageEdge = atCoverageEdge(*pf.joint, pf.coveredBeta1, spec);
+                for (std::size_t k = 0; k < n; ++k)
+                    for (ProvisionalPoint& pt : pf.targets[k].points) {
+                        pt.modelAtJoint =
+                            modelAt(k, pt.time, pf.joint->beta1 / spec.beta1Reference);
+                        recordStateAt(pt, runs[k], pf.joint->beta1, spec.beta1Reference);
+                    }
+            }
+            // A fitted test's output times past or between its measurements (the paper's day 25,
+            // where it reports contact points and broken bonds): read at the joint best where the
+            // run reaches. A run stopped past its measurements covers only what it ran. The output
+            // times are increasing (the parsers check), so these are in time order.
+            for (std::size_t k = 0; k < n && spec.onTests(); ++k) {
+                const Curve& measured = spec.targets[k].measured;
+                for (double time :
+                     spec.targets[k].test.component(spec.fittedComponent).output.times) {
+                    if (!(time > 0.0) || std::find(measured.time.begin(), measured.time.end(),
+                                                   time) != measured.time.end())
+                        continue;
+                    ProvisionalPoint pt;
+                    pt.time = time;
+                    pt.measured = std::numeric_limits<double>::quiet_NaN();
+                    pt.coveredBeta1 = beta1Reaching(spec, runs[k], time);
+                    if (pf.joint && pf.joint->beta1 <= pt.coveredBeta1) {
+                        pt.modelAtJoint = modelAt(k, time, pf.joint->beta1 / spec.beta1Reference);
+                        recordStateAt(pt, runs[k], pf.joint->beta1, spec.beta1Reference);
+                    }
+                    if (askedBeta1 && *askedBeta1 <= pt.coveredBeta1)
+                        pt.modelAtAsked = modelAt(k, time, *askedBeta1 / spec.beta1Reference);
+                    pf.targets[k].unmeasured.push_back(pt);
+                }
+            }
+            // The predicted tests: their runs so far, read at the joint best and the asked beta1
+            // wherever they already reach (the same time shift; nothing is scored).
+            for (std::size_t k = n; k < fixed.size(); ++k) {
+                const RunSoFar run =
+                    runSoFar(kept.status(spec.trialComponentIdentity(k, seed, values)));
+                ProvisionalTarget t = describedTarget(spec.runTarget(k).name, run);
+                for (double time : spec.runTarget(k).measured.time) {
+                    ProvisionalPoint pt;
+                    pt.time = time;
+                    pt.coveredBeta1 = coveredAt(spec, run, time);
+                    if (pf.unavailable.empty() && !run.samples.empty() && !fixed[k].empty()) {
+                        const auto at = [&](double beta1) -> std::optional<double> {
+                            if (!(beta1 <= pt.coveredBeta1)) return std::nullopt;
+                            return grainAt(run.samples, fixed[k], time,
+                                           beta1 / spec.beta1Reference);
+                        };
+                        if (pf.joint) pt.modelAtJoint = at(pf.joint->beta1);
+                        if (pt.modelAtJoint)
+                            recordStateAt(pt, run.samples, pf.joint->beta1, spec.beta1Reference);
+                        if (askedBeta1) pt.modelAtAsked = at(*askedBeta1);
+                    }
+                    t.points.push_back(pt);
+                }
+                t.coveredBeta1 = t.points.empty() ? 0.0 : t.points.back().coveredBeta1;
+                pf.predictions.push_back(std::move(t));
+            }
+            out.push_back(std::move(pf));
         }
-        out.push_back(std::move(pf));
-    }
     return out;
 }
 
@@ -1442,7 +1470,8 @@ double numberOf(const nlohmann::json& j) {
 
 }  // namespace
 
-std::string provisionalFitsJson(const std::vector<ProvisionalFit>& fits) {
+std::string provisionalFitsJson(const CalibrationSpec& spec,
+                                const std::vector<ProvisionalFit>& fits) {
     const auto reading = [](const ProvisionalPoint& p) {
         nlohmann::json j = {{"day", p.time / 86400.0},
                             {"measured_m", number(p.measured)},
@@ -1477,6 +1506,12 @@ std::string provisionalFitsJson(const std::vector<ProvisionalFit>& fits) {
     nlohmann::json out = nlohmann::json::array();
     for (const ProvisionalFit& f : fits) {
         nlohmann::json j = {{"seed", f.seed}};
+        if (!f.values.empty()) {
+            nlohmann::json point = nlohmann::json::object();
+            for (std::size_t p = 0; p < f.values.size() && p < spec.parameters.size(); ++p)
+                point[spec.parameters[p].key] = f.values[p];
+            j["grid_point"] = point;
+        }
         if (f.joint) {
             j["beta1_m_per_s"] = f.joint->beta1;
             j["objective"] = f.joint->objective;
@@ -1489,11 +1524,12 @@ std::string provisionalFitsJson(const std::vector<ProvisionalFit>& fits) {
         j["predictions"] = predictions;
         out.push_back(j);
     }
-    return nlohmann::json({{"what",
-                            "at each seed's joint best beta1: grain convergence and the "
-                            "fitted component's contact points and failures by cause "
-                            "(the paper's Figs. 11 and 12)"},
-                           {"seeds", out}})
+    return nlohmann::json(
+               {{"what",
+                 "at each seed's (and grid point's) joint best beta1: grain convergence and the "
+                 "fitted component's contact points and failures by cause "
+                 "(the paper's Figs. 11 and 12)"},
+                {"seeds", out}})
         .dump(2);
 }
 

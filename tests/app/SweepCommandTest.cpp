@@ -226,6 +226,18 @@ TEST(CalibrateCommand, AGridKeepsEveryRunAndASecondCallRunsNone) {
     const nlohmann::json j = nlohmann::json::parse(fit);
     ASSERT_EQ(j["fits"].size(), 2u);
     EXPECT_EQ(j["fits"][0]["evaluations"].get<int>(), 3);  // every grid point
+    // beta1 by the time shift at every point: --status reads each point as a provisional fit,
+    // and the best point per seed is the fit's.
+    EXPECT_NE(after.find("provisional fit of seed 4 at corrosion.beta2 = 24 from the runs so far"),
+              std::string::npos)
+        << after;
+    for (const auto& f : j["fits"]) {
+        std::ostringstream best;
+        best << "seed " << f["seed"].get<int>()
+             << ": best of the 3 of 3 grid points scored so far: corrosion.beta2 = "
+             << f["values"]["corrosion.beta2"].get<double>() << ", beta1 ";
+        EXPECT_NE(after.find(best.str()), std::string::npos) << best.str() << "\n" << after;
+    }
     // Six runs (2 seeds x 3 points), each kept in its own directory.
     std::size_t kept = 0;
     for (const auto& d : fs::directory_iterator(out / "runs"))

@@ -766,6 +766,72 @@ TEST_F(CalibrationOnTests, AFittedTestWhoseRunFailedIsScoredUpToWhereItReached) 
     EXPECT_FALSE(provisionalFits(s, std::nullopt)[0].unavailable.empty());
 }
 
+TEST_F(CalibrationOnTests, AGridWithTheTimeShiftScoresEachPointPartWayLikeABeta1OnlyFit) {
+    // The step-2 question with friction: beta1 by the time shift at each point of a grid of a
+    // second parameter. A reference run at the top of a wide beta1 range can crumble before its
+    // last measured day, as the beta1-only runs do; it bounds that point's beta1 instead of
+    // failing the point, and --status reads every point part-way as it does one.
+    const fs::path dir = s_dir / "grid-failed";
+    const std::string runs = "runs = \"" + (dir / "runs").string() + "\"\n";
+    const std::string beta1 = "[beta1]\nmin = 1e-15\nmax = 1e-14\nreference = 1e-14\n";
+    const std::string grid =
+        std::string(kStrengthParameter) + "values = [5e9, 7e9]\n[optimizer]\nmethod = \"grid\"\n";
+    const CalibrationSpec s = onTests(s_dir, runs + beta1 + grid);
+    ASSERT_TRUE(s.readsRunsPartWay());
+    ASSERT_FALSE(onTests(s_dir, runs + beta1 + kStrengthParameter).readsRunsPartWay())
+        << "an optimiser's trials are not planned";
+    const std::vector<PlannedRun> planned = plannedRuns(s);
+    ASSERT_EQ(planned.size(), 4u);  // B at 5, 7 GPa, then R at 5, 7 GPa
+    const KeptRuns kept = s.keptRuns();
+    for (const PlannedRun& p : planned) ASSERT_TRUE(kept.run(p.scene, p.identity).completed);
+    const FixedCurves fixed = runFixedComponents(s, 1, {}, kept);
+    const SeedFit whole = fitSeed(s, kSeed, 1, fixed, kept);
+    ASSERT_EQ(whole.evaluations.size(), 2u);
+
+    // Test R's run at 7 GPa crumbles at half its clock.
+    const std::optional<KeptRun> r0 = kept.find(planned[3].identity);
+    ASSERT_TRUE(r0);
+    KeptRun failed;
+    failed.message = "relaxation at t = 1 s: runaway: particle 7 left the model";
+    for (const auto& smp : r0->samples)
+        if (smp.time <= 0.5 * r0->samples.back().time) failed.samples.push_back(smp);
+    kept.keep(planned[3].identity, failed);
+    const double reach =
+        s.beta1Reference * failed.samples.back().time / s.targets[1].measured.time.back();
+    ASSERT_GT(reach, s.beta1Min);
+
+    const SeedFit f = fitSeed(s, kSeed, 1, fixed, kept);
+    ASSERT_EQ(f.evaluations.size(), 2u);
+    // The point whose runs completed is scored as before; the other is scored, not failed.
+    EXPECT_EQ(f.evaluations[0].objective, whole.evaluations[0].objective);
+    EXPECT_EQ(f.evaluations[0].beta1, whole.evaluations[0].beta1);
+    EXPECT_TRUE(f.evaluations[1].completed) << f.evaluations[1].message;
+    EXPECT_LT(f.evaluations[1].objective, kFailedRunObjective);
+    EXPECT_LE(f.evaluations[1].beta1, reach * (1.0 + 1e-12));
+    EXPECT_NE(f.evaluations[1].message.find("runaway"), std::string::npos);
+    EXPECT_NE(f.evaluations[1].message.find("beta1 scored up to"), std::string::npos);
+
+    // --status: one provisional fit per grid point, in the grid's order, each the fit's own.
+    const std::vector<ProvisionalFit> pf = provisionalFits(s);
+    ASSERT_EQ(pf.size(), 2u);
+    for (std::size_t g = 0; g < 2; ++g) {
+        EXPECT_EQ(pf[g].values, f.evaluations[g].values) << g;
+        ASSERT_TRUE(pf[g].joint) << g;
+        EXPECT_DOUBLE_EQ(pf[g].joint->beta1, f.evaluations[g].beta1) << g;
+        EXPECT_DOUBLE_EQ(pf[g].joint->objective, f.evaluations[g].objective) << g;
+    }
+    EXPECT_FALSE(pf[0].coverageEndedByFailure);
+    EXPECT_TRUE(pf[1].coverageEndedByFailure);
+    EXPECT_DOUBLE_EQ(pf[1].coveredBeta1, reach);
+    EXPECT_EQ(pf[1].targets[1].endedBecause, failed.message);
+    EXPECT_EQ(gridPointLabel(s, pf[1].values), "bonds.tensile_strength = 7000000000");
+    // figures.json names each point.
+    const nlohmann::json j = nlohmann::json::parse(provisionalFitsJson(s, pf));
+    ASSERT_EQ(j.at("seeds").size(), 2u);
+    EXPECT_EQ(j.at("seeds").at(1).at("grid_point").at("bonds.tensile_strength").get<double>(), 7e9);
+    EXPECT_EQ(j.at("seeds").at(1).at("beta1_m_per_s").get<double>(), pf[1].joint->beta1);
+}
+
 TEST_F(CalibrationOnTests, AFittedTestsUnmeasuredOutputTimeIsReadAtTheJointBest) {
     // The paper reports contact points and broken bonds at day 25, past the last measurement:
     // a fitted test's own output times that are not measured are read, not scored. Test R here
@@ -818,7 +884,7 @@ TEST_F(CalibrationOnTests, AFittedTestsUnmeasuredOutputTimeIsReadAtTheJointBest)
 
     // figures.json's record of the same readings: every day of test R in time order, the
     // unmeasured one with no measurement.
-    const nlohmann::json j = nlohmann::json::parse(provisionalFitsJson(pf));
+    const nlohmann::json j = nlohmann::json::parse(provisionalFitsJson(s, pf));
     const nlohmann::json& seed = j.at("seeds").at(0);
     EXPECT_EQ(seed.at("beta1_m_per_s").get<double>(), pf[0].joint->beta1);
     const nlohmann::json& tr = seed.at("tests").at("R");

@@ -395,7 +395,7 @@ TEST(Calibration, AProvisionalFitScoresTheBeta1RangeThatARunPartWayAlreadyCovers
     EXPECT_THROW(provisionalFits(s, 2.0 * s.beta1Max), ScenarioError) << "outside the bounds";
     EXPECT_THROW(provisionalFits(s, 0.5 * s.beta1Min), ScenarioError) << "outside the bounds";
 
-    // Only beta1-only calibrations can be scored part-way.
+    // An optimiser's runs are not planned: its calibration cannot be scored part-way.
     EXPECT_THROW(provisionalFits(spec(measured, std::string(kBeta1Bounds) + kBeta2Parameter)),
                  ScenarioError);
     fs::remove_all(dir);

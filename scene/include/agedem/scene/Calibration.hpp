@@ -169,9 +169,13 @@ struct CalibrationSpec {
                                        const std::vector<double>& values) const;
     std::string fixedComponentIdentity(std::size_t k) const;
     bool onTests() const { return !targets.empty(); }
-    /// Fits beta1 only, by the time shift over a range: one run per curve serves every beta1, so
-    /// runs can be scored part-way or up to a failure (provisionalFits, "When a model fails").
-    bool fitsBeta1Only() const { return beta1Fitted && parameters.empty() && beta1Min < beta1Max; }
+    /// Every trial run is known before the first starts (a grid, or beta1 only): plannedRuns.
+    bool plansRuns() const { return parameters.empty() || method == OptimizerMethod::Grid; }
+    /// Fits beta1 by the time shift over a range, on planned runs (beta1 only, or beta1 at each
+    /// point of a grid): one run per curve and point serves every beta1, so runs can be scored
+    /// part-way or up to a failure (provisionalFits, "When a model fails"). An optimiser's
+    /// failed trial scores kFailedRunObjective instead: its next trial is chosen from it.
+    bool readsRunsPartWay() const { return beta1Fitted && beta1Min < beta1Max && plansRuns(); }
     /// The tests that have runs: the targets, then the predictions (index k of the component
     /// functions above runs over both).
     std::size_t runTargetCount() const { return targets.size() + predictions.size(); }
@@ -311,6 +315,9 @@ KeptRun runPlanned(const PlannedRun& run, const KeptRuns& kept, const RunHooks& 
 /// (its runs depend on each other).
 std::vector<PlannedRun> plannedRuns(const CalibrationSpec& spec);
 
+/// "key = value, key = value" for a grid point's values (empty without parameters).
+std::string gridPointLabel(const CalibrationSpec& spec, const std::vector<double>& values);
+
 /// One run of a calibration and where it stands in the calibration's store.
 struct CalibrationRunStatus {
     std::string label;             ///< "test C, seed 6", "fixed half-grain of test B"
@@ -377,12 +384,14 @@ struct ProvisionalTarget {
     std::vector<ProvisionalPoint> unmeasured;
 };
 
-/// What the runs kept so far already say about a calibration that fits beta1 only (no
-/// [[parameter]]): by the time-scale identity a reference run that has reached t_run scores
-/// every beta1 up to beta1Reference t_run / t_measured exactly as its completed run will
-/// (docs/calibration.md, "Provisional fits").
+/// What the runs kept so far already say about a calibration that fits beta1 by the time shift
+/// on planned runs (beta1 only, or at each point of a grid): by the time-scale identity a
+/// reference run that has reached t_run scores every beta1 up to beta1Reference t_run /
+/// t_measured exactly as its completed run will (docs/calibration.md, "Provisional fits").
 struct ProvisionalFit {
     std::uint64_t seed = 0;
+    /// The grid point, in the order of the parameters (empty when beta1 is the only one).
+    std::vector<double> values;
     std::vector<ProvisionalTarget> targets;  ///< one per measured curve
     double coveredBeta1 = 0.0;               ///< m/s: the smallest of the targets' (0: none)
     /// The calibration's own objective (every curve) over [beta1Min, min(beta1Max,
@@ -401,20 +410,23 @@ struct ProvisionalFit {
     std::vector<ProvisionalTarget> predictions;
 };
 
-/// One provisional fit per seed from the runs in spec's store, running nothing; with
+/// One provisional fit per seed and grid point (seed by seed, the points in plannedRuns'
+/// order; one point without [[parameter]]) from the runs in spec's store, running nothing; with
 /// askedBeta1 (m/s, within the bounds) each covered point also gets the model there (to read
 /// a curve that is not fitted at the beta1 the others fit). Throws ScenarioError naming the
-/// file when the calibration fits other parameters than beta1 (their runs are not planned up
-/// front) or does not fit beta1, or when askedBeta1 lies outside the bounds.
+/// file when the calibration's runs are not planned up front (an optimiser) or it does not fit
+/// beta1, or when askedBeta1 lies outside the bounds.
 std::vector<ProvisionalFit> provisionalFits(const CalibrationSpec& spec,
                                             std::optional<double> askedBeta1 = std::nullopt);
 
-/// The readings of provisional fits as JSON: per seed its joint best beta1 and, per fitted and
-/// predicted test, the contact points at the start and, at every measured and output day, the
-/// grain and the fitted component's contact points and failures by cause at the joint best
-/// (the paper's Figs. 11 and 12 counts). What `agedem calibrate` writes to `figures.json` once
-/// a beta1-only calibration on tests has completed, where the joint best is the fit.
-std::string provisionalFitsJson(const std::vector<ProvisionalFit>& fits);
+/// The readings of provisional fits as JSON: per seed and grid point (its values under
+/// `grid_point`) the joint best beta1 and, per fitted and predicted test, the contact points at
+/// the start and, at every measured and output day, the grain and the fitted component's
+/// contact points and failures by cause at the joint best (the paper's Figs. 11 and 12 counts).
+/// What `agedem calibrate` writes to `figures.json` once a calibration on tests that reads its
+/// runs part-way has completed, where each point's joint best is its fit.
+std::string provisionalFitsJson(const CalibrationSpec& spec,
+                                const std::vector<ProvisionalFit>& fits);
 
 /// The objective of a run that failed: worse than any completed run can score against data
 /// that is not all zero.
