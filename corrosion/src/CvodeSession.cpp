@@ -38,10 +38,13 @@ void sundialsErrorHandler(int line, const char* func, const char* file, const ch
 #else
 void cvodeErrorHandler(int code, const char* module, const char* function, char* msg,
                        void* /*data*/) {
-    // CVODE warnings have positive codes (CV_WARNING), errors negative ones.
+    // CVODE warnings have positive codes (CV_WARNING), errors negative ones. Its warning is a
+    // step below the round-off of t ("t + h = t"), which a limit within that round-off asks
+    // for (a fast rate late in a run): the root search still finds the limit, and a step that
+    // cannot go on is an error of its own, so the warning is for debugging, not for every run.
     if (code > 0) {
-        logger()->warn("{} {}: {}", module ? module : "CVODE", function ? function : "?",
-                       msg ? msg : "");
+        logger()->debug("{} {}: {}", module ? module : "CVODE", function ? function : "?",
+                        msg ? msg : "");
     } else {
         logger()->error("{} {}: {} [{}]", module ? module : "CVODE", function ? function : "?",
                         msg ? msg : "", code);
