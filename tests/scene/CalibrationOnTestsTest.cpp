@@ -124,6 +124,20 @@ void testsWithAnEditedR(const fs::path& from, const fs::path& dir, const std::st
     copyReplacing(from / "tR.toml", dir / "tR.toml", find, replacement);
 }
 
+/// Replaces the completed kept run `identity` by the same run cut at half its clock and marked
+/// failed (a runaway), as a disk that crumbles part-way leaves it; returns the failed record.
+KeptRun keptCutAsFailed(const KeptRuns& kept, const std::string& identity) {
+    const std::optional<KeptRun> whole = kept.find(identity);
+    EXPECT_TRUE(whole && whole->completed && !whole->samples.empty());
+    KeptRun failed;
+    failed.message = "relaxation at t = 1 s: runaway: particle 7 left the model";
+    if (whole)
+        for (const auto& smp : whole->samples)
+            if (smp.time <= 0.5 * whole->samples.back().time) failed.samples.push_back(smp);
+    kept.keep(identity, failed);
+    return failed;
+}
+
 CalibrationSpec onTests(const fs::path& dir, const std::string& extra) {
     const std::string text =
         "schema_version = 1\ntests = [\"tB.toml\", \"tR.toml\"]\ncomponent = \"contact\"\n"
@@ -726,13 +740,7 @@ TEST_F(CalibrationOnTests, AFittedTestWhoseRunFailedIsScoredUpToWhereItReached) 
     const SeedFit whole = fitSeed(s, kSeed, 1, fixed, kept);
     ASSERT_TRUE(std::isfinite(whole.beta1));
 
-    const std::optional<KeptRun> r0 = kept.find(planned[1].identity);
-    ASSERT_TRUE(r0);
-    KeptRun failed;
-    failed.message = "relaxation at t = 1 s: runaway: particle 7 left the model";
-    for (const auto& smp : r0->samples)
-        if (smp.time <= 0.5 * r0->samples.back().time) failed.samples.push_back(smp);
-    kept.keep(planned[1].identity, failed);
+    KeptRun failed = keptCutAsFailed(kept, planned[1].identity);
     const double lastMeasured = s.targets[1].measured.time.back();
     const double reach = s.beta1Reference * failed.samples.back().time / lastMeasured;
     ASSERT_GT(reach, s.beta1Min);
@@ -789,13 +797,7 @@ TEST_F(CalibrationOnTests, AGridWithTheTimeShiftScoresEachPointPartWayLikeABeta1
     ASSERT_EQ(whole.evaluations.size(), 2u);
 
     // Test R's run at 7 GPa crumbles at half its clock.
-    const std::optional<KeptRun> r0 = kept.find(planned[3].identity);
-    ASSERT_TRUE(r0);
-    KeptRun failed;
-    failed.message = "relaxation at t = 1 s: runaway: particle 7 left the model";
-    for (const auto& smp : r0->samples)
-        if (smp.time <= 0.5 * r0->samples.back().time) failed.samples.push_back(smp);
-    kept.keep(planned[3].identity, failed);
+    const KeptRun failed = keptCutAsFailed(kept, planned[3].identity);
     const double reach =
         s.beta1Reference * failed.samples.back().time / s.targets[1].measured.time.back();
     ASSERT_GT(reach, s.beta1Min);
