@@ -790,6 +790,16 @@ TEST_F(CalibrationOnTests, AGridWithTheTimeShiftScoresEachPointPartWayLikeABeta1
         << "an optimiser's trials are not planned";
     const std::vector<PlannedRun> planned = plannedRuns(s);
     ASSERT_EQ(planned.size(), 4u);  // B at 5, 7 GPa, then R at 5, 7 GPa
+    // A beta1-only file that sets the chosen point's values (to add predictions there) names
+    // the same runs: it shares them instead of running them again.
+    // (TOML floats, as the grid's values are: an integer literal would be another scene text.)
+    const std::string set =
+        "set = { \"bonds.tensile_strength\" = 7e9, \"bonds.shear_strength\" = 7e9, "
+        "\"bonds.tensile_strength_sd\" = 1.4e9, \"bonds.shear_strength_sd\" = 1.4e9 }\n";
+    const CalibrationSpec atPoint = onTests(s_dir, runs + set + beta1);
+    ASSERT_TRUE(atPoint.parameters.empty());
+    EXPECT_EQ(atPoint.trialComponentIdentity(0, kSeed, {}), planned[1].identity);
+    EXPECT_EQ(atPoint.trialComponentIdentity(1, kSeed, {}), planned[3].identity);
     const KeptRuns kept = s.keptRuns();
     for (const PlannedRun& p : planned) ASSERT_TRUE(kept.run(p.scene, p.identity).completed);
     const FixedCurves fixed = runFixedComponents(s, 1, {}, kept);
