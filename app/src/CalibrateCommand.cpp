@@ -129,8 +129,9 @@ int calibrateCommand(const std::filesystem::path& file, const std::string& outOv
         for (const std::string& r : all) fits.push_back(scene::decodeSeedFit(r));
         const scene::CalibrationResult result = scene::summarizeCalibration(spec, std::move(fits));
         scene::writeCalibrationOutputs(spec, result, spec.outDir);
-        // A beta1-only fit on tests: its runs are read again at the joint best, which is then the
-        // fit, for the counts that calibration.json does not carry (the paper's Figs. 11, 12).
+        // A fit of beta1 by the time shift on planned runs, on tests: its runs are read again at
+        // each point's joint best, which is then that point's fit, for the counts that
+        // calibration.json does not carry (the paper's Figs. 11, 12).
         if (spec.onTests() && spec.readsRunsPartWay() && spec.keptRuns().enabled()) {
             scene::writeAtomically(
                 spec.outDir / "figures.json",
