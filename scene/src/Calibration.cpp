@@ -540,11 +540,6 @@ CalibrationSpec parseCalibrationText(const std::string& text, const fs::path& fi
     }
     if (s.parameters.empty() && !s.beta1Fitted)
         top.fail("parameter", "nothing to fit: add a [beta1] table or [[parameter]] tables");
-    // A prediction is one run at beta1Reference read at every fitted beta1: other fitted
-    // parameters would need a run of their own at the fit.
-    if (!s.predictions.empty() && !(s.beta1Fitted && s.parameters.empty()))
-        top.fail("predict", "needs a calibration that fits beta1 only ([beta1], no [[parameter]])");
-
     if (const toml::table* opt = top.table("optimizer")) {
         detail::Keys r(*opt, "optimizer", file);
         const std::string method = r.text("method", "bobyqa", {"bobyqa", "nelder-mead", "grid"});
@@ -558,6 +553,13 @@ CalibrationSpec parseCalibrationText(const std::string& text, const fs::path& fi
         r.rejectUnknown();
     }
     top.rejectUnknown();
+    // A prediction is one run at beta1Reference read at every fitted beta1 (at every point of a
+    // grid, read at the seed's best point): an optimiser's other parameters would need a run of
+    // their own at the fit.
+    if (!s.predictions.empty() && !(s.beta1Fitted && s.plansRuns()))
+        top.fail("predict",
+                 "needs a calibration that fits beta1 by the time shift on planned runs ([beta1], "
+                 "and no [[parameter]] or a grid of them)");
     for (std::size_t k = 0; k < s.parameters.size(); ++k) {
         const std::string where = "parameter[" + std::to_string(k) + "].values";
         const bool grid = s.method == OptimizerMethod::Grid;
@@ -981,9 +983,11 @@ SeedFit fitSeed(const CalibrationSpec& spec, std::uint64_t seed, int threads,
             TargetPrediction p;
             p.name = spec.runTarget(k).name;
             try {
-                ScenarioSpec scene = spec.trialComponent(k, seed, {});
+                // At the seed's best grid point (no values without parameters).
+                ScenarioSpec scene = spec.trialComponent(k, seed, fit.values);
                 if (threads > 0) scene.threads = threads;
-                const KeptRun run = kept.run(scene, spec.trialComponentIdentity(k, seed, {}));
+                const KeptRun run =
+                    kept.run(scene, spec.trialComponentIdentity(k, seed, fit.values));
                 p.completed = run.completed;
                 p.message = run.message;
                 // A run that ended in a failure (a model that lost its equilibrium) still holds

@@ -611,7 +611,26 @@ TEST_F(CalibrationOnTests, APredictedTestIsReadAtTheFittedBeta1FromItsRunAtTheRe
         EXPECT_LE(*pt.modelAtAsked, *pt.modelAtJoint) << "creep: a slower beta1 converges less";
     }
 
-    // A prediction needs a beta1-only fit, a name of its own and times to be read at.
+    // On a grid the prediction is read at the seed's best point, from that point's run: P is R
+    // unmeasured, so it is R's fitted model there.
+    const std::string grid =
+        std::string(kStrengthParameter) + "values = [5e9, 7e9]\n[optimizer]\nmethod = \"grid\"\n";
+    const CalibrationSpec g = onTests(s_dir, "predict = [\"tP.toml\"]\n" + runs + beta1 + grid);
+    const std::vector<PlannedRun> gridRuns = plannedRuns(g);
+    ASSERT_EQ(gridRuns.size(), 6u);  // B, R and P at each of the two points
+    for (const PlannedRun& r : gridRuns) ASSERT_TRUE(kept.run(r.scene, r.identity).completed);
+    const SeedFit gf = fitSeed(g, kSeed, 1, runFixedComponents(g, 1, {}, kept), kept);
+    ASSERT_EQ(gf.values.size(), 1u);
+    ASSERT_EQ(gf.predictions.size(), 1u);
+    ASSERT_TRUE(gf.predictions[0].completed) << gf.predictions[0].message;
+    ASSERT_EQ(gf.predictions[0].grain.size(), 3u);
+    for (std::size_t i = 0; i < 3; ++i)
+        EXPECT_NEAR(gf.predictions[0].grain[i], r.convergence[i] + gf.targets[1].residuals[i],
+                    1e-12 * std::abs(r.convergence[i]))
+            << "day " << r.time[i] / 86400.0;
+
+    // A prediction needs beta1 by the time shift on planned runs, a name of its own and times
+    // to be read at.
     const auto errorOf = [&](const std::string& extra) {
         try {
             onTests(s_dir, extra);
@@ -621,8 +640,9 @@ TEST_F(CalibrationOnTests, APredictedTestIsReadAtTheFittedBeta1FromItsRunAtTheRe
         return std::string("accepted");
     };
     EXPECT_NE(errorOf("predict = [\"tP.toml\"]\n" + beta1 + kStrengthParameter)
-                  .find("predict: needs a calibration that fits beta1 only"),
-              std::string::npos);
+                  .find("predict: needs a calibration that fits beta1 by the time shift"),
+              std::string::npos)
+        << "an optimiser's fit would need a prediction run of its own";
     EXPECT_NE(errorOf("predict = [\"tR.toml\"]\n" + beta1)
                   .find("predict: test R is already fitted or predicted"),
               std::string::npos);
