@@ -618,7 +618,8 @@ TEST_F(CalibrationOnTests, APredictedTestIsReadAtTheFittedBeta1FromItsRunAtTheRe
     const CalibrationSpec g = onTests(s_dir, "predict = [\"tP.toml\"]\n" + runs + beta1 + grid);
     const std::vector<PlannedRun> gridRuns = plannedRuns(g);
     ASSERT_EQ(gridRuns.size(), 6u);  // B, R and P at each of the two points
-    for (const PlannedRun& r : gridRuns) ASSERT_TRUE(kept.run(r.scene, r.identity).completed);
+    for (const PlannedRun& point : gridRuns)
+        ASSERT_TRUE(kept.run(point.scene, point.identity).completed);
     const SeedFit gf = fitSeed(g, kSeed, 1, runFixedComponents(g, 1, {}, kept), kept);
     ASSERT_EQ(gf.values.size(), 1u);
     ASSERT_EQ(gf.predictions.size(), 1u);
