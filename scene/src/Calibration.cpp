@@ -1103,6 +1103,139 @@ ProvisionalTarget describedTarget(const std::string& name, const RunSoFar& run) 
     return t;
 }
 
+/// The provisional fit of one seed at one grid point (provisionalFits): `fixed` holds each
+/// run target's fixed-component curve (empty where it has not completed), `fixedMissing` why
+/// the fit cannot be scored yet (empty when it can).
+ProvisionalFit provisionalFitAt(const CalibrationSpec& spec, const KeptRuns& kept,
+                                const std::vector<std::vector<corrosion::ConvergenceSample>>& fixed,
+                                const std::string& fixedMissing, std::uint64_t seed,
+                                const std::vector<double>& values,
+                                std::optional<double> askedBeta1) {
+    const std::size_t n = spec.onTests() ? spec.targets.size() : 1;
+    ProvisionalFit pf;
+    pf.seed = seed;
+    pf.values = values;
+    pf.unavailable = fixedMissing;
+    pf.coveredBeta1 = spec.beta1Max;
+    std::vector<std::vector<corrosion::ConvergenceSample>> runs(n);
+    // The model of curve k at measured time t for a beta1 of timeScale x the reference (on
+    // tests the grain's, 2 x (half-grain + contact)).
+    const auto modelAt = [&](std::size_t k, double t, double timeScale) {
+        if (!spec.onTests()) return interpolateCurve(runs[k], t * timeScale);
+        return grainAt(runs[k], fixed[k], t, timeScale);
+    };
+    for (std::size_t k = 0; k < n; ++k) {
+        const Curve& measured = spec.onTests() ? spec.targets[k].measured : spec.measured;
+        const double lastMeasured = *std::max_element(measured.time.begin(), measured.time.end());
+        const RunSoFar run =
+            runSoFar(kept.status(spec.onTests() ? spec.trialComponentIdentity(k, seed, values)
+                                                : spec.trialSceneIdentity(seed, values)));
+        ProvisionalTarget t = describedTarget(spec.onTests() ? spec.targets[k].name : "scene", run);
+        // A run that failed (its model lost its equilibrium) is scored up to its failure,
+        // as one still running is, but its coverage is final: a larger beta1 would need the
+        // model past the point where it has no equilibrium (docs/calibration.md,
+        // "Provisional fits").
+        if (run.failed && run.samples.empty() && pf.unavailable.empty())
+            pf.unavailable = (spec.onTests() ? "test " + t.name + ": " : std::string()) +
+                             "its run did not complete (" + run.message + ")";
+        runs[k] = run.samples;
+        t.coveredBeta1 = coveredAt(spec, run, lastMeasured);
+        if (t.coveredBeta1 < pf.coveredBeta1) pf.coverageEndedByFailure = run.failed;
+        pf.coveredBeta1 = std::min(pf.coveredBeta1, t.coveredBeta1);
+        if (pf.unavailable.empty() && t.coveredBeta1 >= spec.beta1Min) {
+            const auto alone = [&](double timeScale) {
+                if (!spec.onTests()) return curveObjective(runs[k], timeScale, measured);
+                return testObjective(spec, testResiduals(spec, k, runs[k], fixed[k], timeScale), k);
+            };
+            t.alone =
+                minimiseOverBeta1Range(alone, spec.beta1Min, t.coveredBeta1, spec.beta1Reference);
+            t.aloneAtCoverageEdge = atCoverageEdge(*t.alone, t.coveredBeta1, spec);
+        }
+        for (std::size_t i = 0; i < measured.time.size(); ++i) {
+            ProvisionalPoint pt;
+            pt.time = measured.time[i];
+            pt.measured = measured.convergence[i];
+            pt.coveredBeta1 = coveredAt(spec, run, measured.time[i]);
+            if (pf.unavailable.empty() && pt.coveredBeta1 >= spec.beta1Min) {
+                const auto miss = [&](double timeScale) {
+                    return modelAt(k, measured.time[i], timeScale) - measured.convergence[i];
+                };
+                const Beta1Fit closest =
+                    minimiseOverBeta1Range([&](double ts) { return std::abs(miss(ts)); },
+                                           spec.beta1Min, pt.coveredBeta1, spec.beta1Reference);
+                pt.closestBeta1 = closest.beta1;
+                pt.missAtClosest = miss(closest.beta1 / spec.beta1Reference);
+                if (askedBeta1 && *askedBeta1 <= pt.coveredBeta1)
+                    pt.modelAtAsked = modelAt(k, pt.time, *askedBeta1 / spec.beta1Reference);
+            }
+            t.points.push_back(pt);
+        }
+        pf.targets.push_back(std::move(t));
+    }
+    if (pf.unavailable.empty() && pf.coveredBeta1 >= spec.beta1Min) {
+        const auto joint = [&](double timeScale) {
+            if (!spec.onTests()) return curveObjective(runs[0], timeScale, spec.measured);
+            return testsObjective(spec, runs, fixed, timeScale);
+        };
+        pf.joint =
+            minimiseOverBeta1Range(joint, spec.beta1Min, pf.coveredBeta1, spec.beta1Reference);
+        pf.jointAtCoverageEdge = atCoverageEdge(*pf.joint, pf.coveredBeta1, spec);
+        for (std::size_t k = 0; k < n; ++k)
+            for (ProvisionalPoint& pt : pf.targets[k].points) {
+                pt.modelAtJoint = modelAt(k, pt.time, pf.joint->beta1 / spec.beta1Reference);
+                recordStateAt(pt, runs[k], pf.joint->beta1, spec.beta1Reference);
+            }
+    }
+    // A fitted test's output times past or between its measurements (the paper's day 25,
+    // where it reports contact points and broken bonds): read at the joint best where the
+    // run reaches. A run stopped past its measurements covers only what it ran. The output
+    // times are increasing (the parsers check), so these are in time order.
+    for (std::size_t k = 0; k < n && spec.onTests(); ++k) {
+        const Curve& measured = spec.targets[k].measured;
+        for (double time : spec.targets[k].test.component(spec.fittedComponent).output.times) {
+            if (!(time > 0.0) ||
+                std::find(measured.time.begin(), measured.time.end(), time) != measured.time.end())
+                continue;
+            ProvisionalPoint pt;
+            pt.time = time;
+            pt.measured = std::numeric_limits<double>::quiet_NaN();
+            pt.coveredBeta1 = beta1Reaching(spec, runs[k], time);
+            if (pf.joint && pf.joint->beta1 <= pt.coveredBeta1) {
+                pt.modelAtJoint = modelAt(k, time, pf.joint->beta1 / spec.beta1Reference);
+                recordStateAt(pt, runs[k], pf.joint->beta1, spec.beta1Reference);
+            }
+            if (askedBeta1 && *askedBeta1 <= pt.coveredBeta1)
+                pt.modelAtAsked = modelAt(k, time, *askedBeta1 / spec.beta1Reference);
+            pf.targets[k].unmeasured.push_back(pt);
+        }
+    }
+    // The predicted tests: their runs so far, read at the joint best and the asked beta1
+    // wherever they already reach (the same time shift; nothing is scored).
+    for (std::size_t k = n; k < fixed.size(); ++k) {
+        const RunSoFar run = runSoFar(kept.status(spec.trialComponentIdentity(k, seed, values)));
+        ProvisionalTarget t = describedTarget(spec.runTarget(k).name, run);
+        for (double time : spec.runTarget(k).measured.time) {
+            ProvisionalPoint pt;
+            pt.time = time;
+            pt.coveredBeta1 = coveredAt(spec, run, time);
+            if (pf.unavailable.empty() && !run.samples.empty() && !fixed[k].empty()) {
+                const auto at = [&](double beta1) -> std::optional<double> {
+                    if (!(beta1 <= pt.coveredBeta1)) return std::nullopt;
+                    return grainAt(run.samples, fixed[k], time, beta1 / spec.beta1Reference);
+                };
+                if (pf.joint) pt.modelAtJoint = at(pf.joint->beta1);
+                if (pt.modelAtJoint)
+                    recordStateAt(pt, run.samples, pf.joint->beta1, spec.beta1Reference);
+                if (askedBeta1) pt.modelAtAsked = at(*askedBeta1);
+            }
+            t.points.push_back(pt);
+        }
+        t.coveredBeta1 = t.points.empty() ? 0.0 : t.points.back().coveredBeta1;
+        pf.predictions.push_back(std::move(t));
+    }
+    return pf;
+}
+
 }  // namespace
 
 std::vector<ProvisionalFit> provisionalFits(const CalibrationSpec& spec,
@@ -1122,7 +1255,6 @@ std::vector<ProvisionalFit> provisionalFits(const CalibrationSpec& spec,
                             "only); an optimiser's trial is scored once all its runs have "
                             "completed");
     const KeptRuns kept = spec.keptRuns();
-    const std::size_t n = spec.onTests() ? spec.targets.size() : 1;
     std::vector<std::vector<corrosion::ConvergenceSample>> fixed(
         spec.onTests() ? spec.runTargetCount() : 1);
     std::string fixedMissing;
@@ -1142,139 +1274,9 @@ std::vector<ProvisionalFit> provisionalFits(const CalibrationSpec& spec,
     }
     std::vector<ProvisionalFit> out;
     for (std::uint64_t seed : spec.seeds)
-        for (const std::vector<double>& values : gridPoints(spec)) {
-            ProvisionalFit pf;
-            pf.seed = seed;
-            pf.values = values;
-            pf.unavailable = fixedMissing;
-            pf.coveredBeta1 = spec.beta1Max;
-            std::vector<std::vector<corrosion::ConvergenceSample>> runs(n);
-            // The model of curve k at measured time t for a beta1 of timeScale x the reference (on
-            // tests the grain's, 2 x (half-grain + contact)).
-            const auto modelAt = [&](std::size_t k, double t, double timeScale) {
-                if (!spec.onTests()) return interpolateCurve(runs[k], t * timeScale);
-                return grainAt(runs[k], fixed[k], t, timeScale);
-            };
-            for (std::size_t k = 0; k < n; ++k) {
-                const Curve& measured = spec.onTests() ? spec.targets[k].measured : spec.measured;
-                const double lastMeasured =
-                    *std::max_element(measured.time.begin(), measured.time.end());
-                const RunSoFar run = runSoFar(
-                    kept.status(spec.onTests() ? spec.trialComponentIdentity(k, seed, values)
-                                               : spec.trialSceneIdentity(seed, values)));
-                ProvisionalTarget t =
-                    describedTarget(spec.onTests() ? spec.targets[k].name : "scene", run);
-                // A run that failed (its model lost its equilibrium) is scored up to its failure,
-                // as one still running is, but its coverage is final: a larger beta1 would need the
-                // model past the point where it has no equilibrium (docs/calibration.md,
-                // "Provisional fits").
-                if (run.failed && run.samples.empty() && pf.unavailable.empty())
-                    pf.unavailable = (spec.onTests() ? "test " + t.name + ": " : std::string()) +
-                                     "its run did not complete (" + run.message + ")";
-                runs[k] = run.samples;
-                t.coveredBeta1 = coveredAt(spec, run, lastMeasured);
-                if (t.coveredBeta1 < pf.coveredBeta1) pf.coverageEndedByFailure = run.failed;
-                pf.coveredBeta1 = std::min(pf.coveredBeta1, t.coveredBeta1);
-                if (pf.unavailable.empty() && t.coveredBeta1 >= spec.beta1Min) {
-                    const auto alone = [&](double timeScale) {
-                        if (!spec.onTests()) return curveObjective(runs[k], timeScale, measured);
-                        return testObjective(
-                            spec, testResiduals(spec, k, runs[k], fixed[k], timeScale), k);
-                    };
-                    t.alone = minimiseOverBeta1Range(alone, spec.beta1Min, t.coveredBeta1,
-                                                     spec.beta1Reference);
-                    t.aloneAtCoverageEdge = atCoverageEdge(*t.alone, t.coveredBeta1, spec);
-                }
-                for (std::size_t i = 0; i < measured.time.size(); ++i) {
-                    ProvisionalPoint pt;
-                    pt.time = measured.time[i];
-                    pt.measured = measured.convergence[i];
-                    pt.coveredBeta1 = coveredAt(spec, run, measured.time[i]);
-                    if (pf.unavailable.empty() && pt.coveredBeta1 >= spec.beta1Min) {
-                        const auto miss = [&](double timeScale) {
-                            return modelAt(k, measured.time[i], timeScale) -
-                                   measured.convergence[i];
-                        };
-                        const Beta1Fit closest = minimiseOverBeta1Range(
-                            [&](double ts) { return std::abs(miss(ts)); }, spec.beta1Min,
-                            pt.coveredBeta1, spec.beta1Reference);
-                        pt.closestBeta1 = closest.beta1;
-                        pt.missAtClosest = miss(closest.beta1 / spec.beta1Reference);
-                        if (askedBeta1 && *askedBeta1 <= pt.coveredBeta1)
-                            pt.modelAtAsked =
-                                modelAt(k, pt.time, *askedBeta1 / spec.beta1Reference);
-                    }
-                    t.points.push_back(pt);
-                }
-                pf.targets.push_back(std::move(t));
-            }
-            if (pf.unavailable.empty() && pf.coveredBeta1 >= spec.beta1Min) {
-                const auto joint = [&](double timeScale) {
-                    if (!spec.onTests()) return curveObjective(runs[0], timeScale, spec.measured);
-                    return testsObjective(spec, runs, fixed, timeScale);
-                };
-                pf.joint = minimiseOverBeta1Range(joint, spec.beta1Min, pf.coveredBeta1,
-                                                  spec.beta1Reference);
-                pf.jointAtCoverageEdge = atCoverageEdge(*pf.joint, pf.coveredBeta1, spec);
-                for (std::size_t k = 0; k < n; ++k)
-                    for (ProvisionalPoint& pt : pf.targets[k].points) {
-                        pt.modelAtJoint =
-                            modelAt(k, pt.time, pf.joint->beta1 / spec.beta1Reference);
-                        recordStateAt(pt, runs[k], pf.joint->beta1, spec.beta1Reference);
-                    }
-            }
-            // A fitted test's output times past or between its measurements (the paper's day 25,
-            // where it reports contact points and broken bonds): read at the joint best where the
-            // run reaches. A run stopped past its measurements covers only what it ran. The output
-            // times are increasing (the parsers check), so these are in time order.
-            for (std::size_t k = 0; k < n && spec.onTests(); ++k) {
-                const Curve& measured = spec.targets[k].measured;
-                for (double time :
-                     spec.targets[k].test.component(spec.fittedComponent).output.times) {
-                    if (!(time > 0.0) || std::find(measured.time.begin(), measured.time.end(),
-                                                   time) != measured.time.end())
-                        continue;
-                    ProvisionalPoint pt;
-                    pt.time = time;
-                    pt.measured = std::numeric_limits<double>::quiet_NaN();
-                    pt.coveredBeta1 = beta1Reaching(spec, runs[k], time);
-                    if (pf.joint && pf.joint->beta1 <= pt.coveredBeta1) {
-                        pt.modelAtJoint = modelAt(k, time, pf.joint->beta1 / spec.beta1Reference);
-                        recordStateAt(pt, runs[k], pf.joint->beta1, spec.beta1Reference);
-                    }
-                    if (askedBeta1 && *askedBeta1 <= pt.coveredBeta1)
-                        pt.modelAtAsked = modelAt(k, time, *askedBeta1 / spec.beta1Reference);
-                    pf.targets[k].unmeasured.push_back(pt);
-                }
-            }
-            // The predicted tests: their runs so far, read at the joint best and the asked beta1
-            // wherever they already reach (the same time shift; nothing is scored).
-            for (std::size_t k = n; k < fixed.size(); ++k) {
-                const RunSoFar run =
-                    runSoFar(kept.status(spec.trialComponentIdentity(k, seed, values)));
-                ProvisionalTarget t = describedTarget(spec.runTarget(k).name, run);
-                for (double time : spec.runTarget(k).measured.time) {
-                    ProvisionalPoint pt;
-                    pt.time = time;
-                    pt.coveredBeta1 = coveredAt(spec, run, time);
-                    if (pf.unavailable.empty() && !run.samples.empty() && !fixed[k].empty()) {
-                        const auto at = [&](double beta1) -> std::optional<double> {
-                            if (!(beta1 <= pt.coveredBeta1)) return std::nullopt;
-                            return grainAt(run.samples, fixed[k], time,
-                                           beta1 / spec.beta1Reference);
-                        };
-                        if (pf.joint) pt.modelAtJoint = at(pf.joint->beta1);
-                        if (pt.modelAtJoint)
-                            recordStateAt(pt, run.samples, pf.joint->beta1, spec.beta1Reference);
-                        if (askedBeta1) pt.modelAtAsked = at(*askedBeta1);
-                    }
-                    t.points.push_back(pt);
-                }
-                t.coveredBeta1 = t.points.empty() ? 0.0 : t.points.back().coveredBeta1;
-                pf.predictions.push_back(std::move(t));
-            }
-            out.push_back(std::move(pf));
-        }
+        for (const std::vector<double>& values : gridPoints(spec))
+            out.push_back(
+                provisionalFitAt(spec, kept, fixed, fixedMissing, seed, values, askedBeta1));
     return out;
 }
 
