@@ -194,11 +194,13 @@ RelaxResult Simulation::relaxDamped(const RelaxSettings& s) {
             const std::size_t w = d.worstParticle;
             const Vec3& x = m_particles.position()[w];
             detail::engineLog().trace(
-                "relax check at {} cycles: ratio {:.3g}, servo error {:.3g}; worst particle {} "
+                "relax check at {} cycles: ratio {:.3g}, servo error {:.3g}, {} failures so far; "
+                "worst particle {} "
                 "(r {:.3g} m at {:.3g} {:.3g} {:.3g} m, speed {:.3g} m/cycle, spin {:.3g} "
                 "rad/cycle, force {:.3g} N + torque / r {:.3g} N of {:.3g} N mean, scaled mass "
                 "{:.3g}, {} bonds)",
-                cycles, ratio, r.servoError, w, m_particles.radius()[w], x.x(), x.y(), x.z(),
+                cycles, ratio, r.servoError, m_failures.size() - failuresBefore, w,
+                m_particles.radius()[w], x.x(), x.y(), x.z(),
                 m_particles.velocity()[w].norm() * m_state->dt,
                 m_particles.angularVelocity()[w].norm() * m_state->dt,
                 m_particles.force()[w].norm(),
