@@ -270,6 +270,16 @@ std::string CalibrationSpec::trialComponentIdentity(std::size_t k, std::uint64_t
     return id;
 }
 
+ScenarioSpec CalibrationSpec::trialRun(std::size_t k, std::uint64_t seed,
+                                       const std::vector<double>& values) const {
+    return onTests() ? trialComponent(k, seed, values) : trialScene(seed, values);
+}
+
+std::string CalibrationSpec::trialRunIdentity(std::size_t k, std::uint64_t seed,
+                                              const std::vector<double>& values) const {
+    return onTests() ? trialComponentIdentity(k, seed, values) : trialSceneIdentity(seed, values);
+}
+
 std::string CalibrationSpec::fixedComponentIdentity(std::size_t k) const {
     const CalibrationTarget& t = runTarget(k);
     return identityOf(readSceneSource(t.test.componentFile(otherComponent(fittedComponent))).text,
@@ -326,13 +336,8 @@ std::vector<PlannedRun> plannedRuns(const CalibrationSpec& spec) {
                 if (!values.empty()) label += ", " + gridPointLabel(spec, values);
                 PlannedRun r;
                 r.label = std::move(label);
-                if (spec.onTests()) {
-                    r.identity = spec.trialComponentIdentity(k, seed, values);
-                    r.scene = spec.trialComponent(k, seed, values);
-                } else {
-                    r.identity = spec.trialSceneIdentity(seed, values);
-                    r.scene = spec.trialScene(seed, values);
-                }
+                r.identity = spec.trialRunIdentity(k, seed, values);
+                r.scene = spec.trialRun(k, seed, values);
                 out.push_back(std::move(r));
             }
     return out;
@@ -808,12 +813,9 @@ struct FitState {
         const bool partialAllowed = spec->readsRunsPartWay();
         reach = spec->beta1Max;
         for (std::size_t k = 0; k < n; ++k) {
-            ScenarioSpec scene = spec->onTests() ? spec->trialComponent(k, seed, values)
-                                                 : spec->trialScene(seed, values);
+            ScenarioSpec scene = spec->trialRun(k, seed, values);
             if (threads > 0) scene.threads = threads;
-            KeptRun run =
-                kept->run(scene, spec->onTests() ? spec->trialComponentIdentity(k, seed, values)
-                                                 : spec->trialSceneIdentity(seed, values));
+            KeptRun run = kept->run(scene, spec->trialRunIdentity(k, seed, values));
             // The clocks' messages (a stop, a failure) of every run, named by test on tests.
             wallSeconds += run.wallSeconds;
             if (!run.message.empty())
@@ -1127,9 +1129,7 @@ ProvisionalFit provisionalFitAt(const CalibrationSpec& spec, const KeptRuns& kep
     for (std::size_t k = 0; k < n; ++k) {
         const Curve& measured = spec.onTests() ? spec.targets[k].measured : spec.measured;
         const double lastMeasured = *std::max_element(measured.time.begin(), measured.time.end());
-        const RunSoFar run =
-            runSoFar(kept.status(spec.onTests() ? spec.trialComponentIdentity(k, seed, values)
-                                                : spec.trialSceneIdentity(seed, values)));
+        const RunSoFar run = runSoFar(kept.status(spec.trialRunIdentity(k, seed, values)));
         ProvisionalTarget t = describedTarget(spec.onTests() ? spec.targets[k].name : "scene", run);
         // A run that failed (its model lost its equilibrium) is scored up to its failure,
         // as one still running is, but its coverage is final: a larger beta1 would need the

@@ -168,6 +168,12 @@ struct CalibrationSpec {
     std::string trialComponentIdentity(std::size_t k, std::uint64_t seed,
                                        const std::vector<double>& values) const;
     std::string fixedComponentIdentity(std::size_t k) const;
+    /// Run k of a trial, whatever the calibration scores: on tests trialComponent(k, ...),
+    /// otherwise trialScene (k = 0); and its identity.
+    ScenarioSpec trialRun(std::size_t k, std::uint64_t seed,
+                          const std::vector<double>& values) const;
+    std::string trialRunIdentity(std::size_t k, std::uint64_t seed,
+                                 const std::vector<double>& values) const;
     bool onTests() const { return !targets.empty(); }
     /// Every trial run is known before the first starts (a grid, or beta1 only): plannedRuns.
     bool plansRuns() const { return parameters.empty() || method == OptimizerMethod::Grid; }
