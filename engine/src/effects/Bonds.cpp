@@ -121,19 +121,30 @@ std::size_t advanceBondsAndComputeForces(State& st, const ParticleStore& ps, Bon
 void addBondLoads(const State& st, std::vector<Vec3>& force, std::vector<Vec3>& torque) {
     const std::size_t n = force.size();
     const int nt = st.threads;
+    // Raw views, as in addContactLoads (Contacts.cpp): the same sums in the same order.
+    const std::uint32_t* const start = st.bondIncidence.start.data();
+    const std::uint32_t* const entries = st.bondIncidence.entries.data();
+    const Vec3* const forceJ = st.bondForceJ.data();
+    const Vec3* const torqueI = st.bondTorqueI.data();
+    const Vec3* const torqueJ = st.bondTorqueJ.data();
+    Vec3* const f = force.data();
+    Vec3* const t = torque.data();
 #pragma omp parallel for schedule(static) num_threads(nt) if (n > kParallelThreshold)
     for (std::size_t p = 0; p < n; ++p) {
-        for (std::uint32_t e = st.bondIncidence.start[p]; e < st.bondIncidence.start[p + 1]; ++e) {
-            const std::uint32_t code = st.bondIncidence.entries[e];
+        Vec3 fp = f[p], tp = t[p];
+        for (std::uint32_t e = start[p]; e < start[p + 1]; ++e) {
+            const std::uint32_t code = entries[e];
             const std::uint32_t b = code >> 1;
             if (code & 1u) {
-                force[p] += st.bondForceJ[b];
-                torque[p] += st.bondTorqueJ[b];
+                fp += forceJ[b];
+                tp += torqueJ[b];
             } else {
-                force[p] -= st.bondForceJ[b];
-                torque[p] += st.bondTorqueI[b];
+                fp -= forceJ[b];
+                tp += torqueI[b];
             }
         }
+        f[p] = fp;
+        t[p] = tp;
     }
 }
 
