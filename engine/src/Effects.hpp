@@ -65,11 +65,21 @@ bool carriesNoNetLoad(const ParticleStore& ps, std::span<const ParticleIndex> me
 
 // ---- walls (effects/Walls.cpp) -----------------------------------------------------------------
 
+/// Which particles a wall pass visits: the wall's candidate list, valid only while nothing has
+/// moved past half the skin since the last neighbour build (within a cycle that found the
+/// lists valid), or every particle (anywhere else: after positions were set directly, say).
+enum class WallScope { Candidates, AllParticles };
+
 /// Particle-wall contact forces, added to the per-particle sums after the interaction loads;
 /// also sets each wall's summed normal force and contact stiffness.
 void addWallLoads(State& st, const ParticleStore& ps, std::vector<Vec3>& force,
-                  std::vector<Vec3>& torque);
-void applyWallIncrements(State& st, const ParticleStore& ps, double dt);
+                  std::vector<Vec3>& torque, WallScope scope);
+void applyWallIncrements(State& st, const ParticleStore& ps, double dt, WallScope scope);
+/// Rebuilds a wall's candidate list from the positions x of the last neighbour build (its
+/// refPoint and refNormal must be those of that build), and clears the histories of the
+/// particles left out.
+void rebuildWallCandidates(State::WallData& wd, const std::vector<Vec3>& x,
+                           const std::vector<double>& rad, double skin);
 
 // ---- body forces and applied loads (effects/BodyForces.cpp) ------------------------------------
 

@@ -19,7 +19,11 @@ void rebuildNeighbours(State& st, const ParticleStore& ps) {
     st.refPosition = pos;
     st.reach.dirty = true;
     ++st.neighbourRebuilds;
-    for (auto& w : st.walls) w.refPoint = w.wall.point;
+    for (auto& w : st.walls) {
+        w.refPoint = w.wall.point;
+        w.refNormal = w.wall.normal;
+        rebuildWallCandidates(w, pos, rad, st.skin);
+    }
     if (!st.contactMaterial || pos.empty()) return;
     const double rmax = *std::max_element(rad.begin(), rad.end());
     NeighbourGrid grid;
@@ -60,8 +64,10 @@ bool verletSkinExceeded(const State& st, const ParticleStore& ps) {
     double maxMove2 = 0.0;
     for (std::size_t p = 0; p < pos.size(); ++p)
         maxMove2 = std::max(maxMove2, (pos[p] - st.refPosition[p]).squaredNorm());
-    for (const auto& wd : st.walls)
+    for (const auto& wd : st.walls) {
+        if (wd.wall.normal != wd.refNormal) return true;  // the candidate list assumed the old one
         maxMove2 = std::max(maxMove2, (wd.wall.point - wd.refPoint).squaredNorm());
+    }
     return 4.0 * maxMove2 > st.skin * st.skin;
 }
 

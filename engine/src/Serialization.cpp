@@ -7,6 +7,7 @@
 /// A new field of State, ParticleStore or BondStore needs one line in each of write() and
 /// read() below and a version bump.
 
+#include "Effects.hpp"
 #include "SimulationState.hpp"
 
 #include <agedem/engine/BinaryIo.hpp>
@@ -357,6 +358,14 @@ struct StateIo {
             wd.force = r.f64();
             wd.stiffness = r.f64();
             wd.reachStiffness = r.f64();
+            // The candidate list is not stored: it follows from the last build's positions.
+            wd.refNormal = wd.wall.normal;
+            if (st.setUp) {
+                if (wd.shear.size() != ps.size() || wd.normalForce.size() != ps.size() ||
+                    st.refPosition.size() != ps.size())
+                    throw ParameterError("checkpoint: malformed wall arrays");
+                rebuildWallCandidates(wd, st.refPosition, ps.radius(), st.skin);
+            }
             st.walls.push_back(std::move(wd));
         }
 

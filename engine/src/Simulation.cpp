@@ -371,7 +371,11 @@ void Simulation::evaluateForces(std::optional<double> advanceOver) {
     std::fill(torque.begin(), torque.end(), Vec3::Zero());
     if (m_bonds) detail::addBondLoads(st, force, torque);
     if (st.contactMaterial) detail::addContactLoads(st, force, torque);
-    if (!st.walls.empty()) detail::addWallLoads(st, m_particles, force, torque);
+    // A cycle evaluates forces with advanceOver set, and only after it found the lists valid.
+    if (!st.walls.empty())
+        detail::addWallLoads(
+            st, m_particles, force, torque,
+            advanceOver ? detail::WallScope::Candidates : detail::WallScope::AllParticles);
     if (st.hasGravity) detail::addGravity(st, m_particles, force);
     detail::addAppliedLoads(st, force, torque);
     if (st.lateral) detail::addLateralPressure(st, m_particles, force);
@@ -467,7 +471,7 @@ namespace detail {
 void applyDeformationIncrements(State& st, const ParticleStore& ps, BondStore* bonds, double dt) {
     if (bonds) applyBondIncrements(st, ps, *bonds, dt);
     if (st.contactMaterial) applyContactIncrements(st, ps, dt);
-    if (!st.walls.empty()) applyWallIncrements(st, ps, dt);
+    if (!st.walls.empty()) applyWallIncrements(st, ps, dt, WallScope::AllParticles);
 }
 
 void refreshNeighbours(State& st, const ParticleStore& ps, const BondStore* bonds,
@@ -505,7 +509,8 @@ void Simulation::cycle() {
         computeForces();
         return;
     }
-    if (!st.walls.empty()) detail::applyWallIncrements(st, m_particles, st.dt);
+    if (!st.walls.empty())
+        detail::applyWallIncrements(st, m_particles, st.dt, detail::WallScope::Candidates);
     evaluateForces(st.dt);
 }
 

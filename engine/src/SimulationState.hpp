@@ -168,7 +168,12 @@ struct State {
     struct WallData {
         Wall wall;
         ContactMaterial material;
-        Vec3 refPoint = Vec3::Zero();     // position at the last neighbour build
+        Vec3 refPoint = Vec3::Zero();   // position at the last neighbour build
+        Vec3 refNormal = Vec3::Zero();  // normal at the last neighbour build
+        // The particles that can touch the wall before the next build: within the skin of it
+        // at the last build (ascending; the wall's candidate list, as the candidate pairs are
+        // the contacts'). The others have zero shear and normal force until then.
+        std::vector<ParticleIndex> candidates;
         std::vector<Vec3> shear;          // per particle shear force, N (history)
         std::vector<double> normalForce;  // per particle normal force, N
         double force = 0.0;               // summed normal force, N

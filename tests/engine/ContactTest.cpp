@@ -72,3 +72,52 @@ TEST(LinearContact, SticksBelowCoulombLimit) {
     // Static: the contact carries exactly the applied T (ratio T / N), below mu.
     EXPECT_NEAR(shearForceAfterLoading(0.5, 1.0, 0.2), 0.2, 1e-3);
 }
+
+// A sphere that starts many Verlet skins away from a wall must still find it: the wall's
+// candidate list is rebuilt as the sphere approaches, and the elastic impact conserves energy
+// (rebound at the impact speed) with the analytic peak overlap v0 sqrt(m / kn), kn = E pi r.
+TEST(LinearContact, SphereFromBeyondTheSkinBouncesElasticallyOffAWall) {
+    Simulation sim;
+    const double r = 1e-3, rho = 2650, v0 = 10.0;
+    sim.particles().add(Vec3(0, 0, 2 * r), r, rho);  // a gap of five skins (skin 0.2 r)
+    sim.particles().velocity()[0] = Vec3(0, 0, -v0);
+    ContactMaterial cm;
+    cm.youngsModulus = 1e8;
+    sim.addWall(Wall{}, cm);
+    IntegratorSettings is;
+    is.densityScaling = false;
+    is.localDamping = 0.0;
+    const double m = sim.particles().mass()[0];
+    const double kn = cm.youngsModulus * std::numbers::pi * r;
+    is.dt = 0.005 * std::sqrt(m / kn);
+    sim.setIntegrator(is);
+    double maxOverlap = 0.0;
+    // Flight to the wall and back past its start, plus the contact time pi sqrt(m / kn).
+    const double tEnd = 2 * 1.2 * r / v0 + 2 * std::numbers::pi * std::sqrt(m / kn);
+    for (double t = 0; t < tEnd; t += is.dt) {
+        sim.cycle();
+        maxOverlap = std::max(maxOverlap, r - sim.particles().position()[0].z());
+    }
+    ASSERT_GT(maxOverlap, 0.0);  // it reached the wall instead of passing through
+    EXPECT_GT(sim.particles().position()[0].z(), 2 * r);  // and left it again
+    EXPECT_NEAR(sim.particles().velocity()[0].z(), v0, 1e-3 * v0);
+    EXPECT_NEAR(maxOverlap, v0 * std::sqrt(m / kn), 2e-2 * maxOverlap);
+}
+
+// A wall moved into a particle by hand, outside a cycle, is seen by the next force evaluation
+// (only a cycle that found the lists valid uses the wall's candidate list).
+TEST(LinearContact, AWallMovedByHandIsSeenByTheNextForceEvaluation) {
+    Simulation sim;
+    const double r = 1e-3;
+    sim.particles().add(Vec3(0, 0, 10 * r), r, 2650);
+    ContactMaterial cm;
+    cm.youngsModulus = 1e8;
+    sim.addWall(Wall{}, cm);
+    sim.computeForces();
+    EXPECT_EQ(sim.wallForce(0), 0.0);
+    sim.wall(0).point = Vec3(0, 0, 9 * r + 1e-6);  // an overlap of 1 um
+    sim.computeForces();
+    const double expected = cm.youngsModulus * std::numbers::pi * r * 1e-6;
+    EXPECT_NEAR(sim.wallForce(0), expected, 1e-9 * expected);
+    EXPECT_NEAR(sim.particles().force()[0].z(), expected, 1e-9 * expected);
+}
