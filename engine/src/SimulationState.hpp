@@ -111,6 +111,43 @@ struct Incidence {
     }
 };
 
+/// Adds to each particle the loads of its incident interactions (force on j, torques on i and j,
+/// one array per field, indexed by interaction), in incidence order, so that the sums do not
+/// depend on the thread count; an interaction for which skip(k) holds adds nothing. The sums
+/// accumulate in locals over raw views: the compiler would otherwise reload every array after
+/// each store into the force vector.
+template <class Skip>
+void addIncidentLoads(const Incidence& inc, const std::vector<Vec3>& forceJ,
+                      const std::vector<Vec3>& torqueI, const std::vector<Vec3>& torqueJ, Skip skip,
+                      int threads, std::vector<Vec3>& force, std::vector<Vec3>& torque) {
+    const std::size_t n = force.size();
+    const std::uint32_t* const start = inc.start.data();
+    const std::uint32_t* const entries = inc.entries.data();
+    const Vec3* const fJ = forceJ.data();
+    const Vec3* const tI = torqueI.data();
+    const Vec3* const tJ = torqueJ.data();
+    Vec3* const f = force.data();
+    Vec3* const t = torque.data();
+#pragma omp parallel for schedule(static) num_threads(threads) if (n > kParallelThreshold)
+    for (std::size_t p = 0; p < n; ++p) {
+        Vec3 fp = f[p], tp = t[p];
+        for (std::uint32_t e = start[p]; e < start[p + 1]; ++e) {
+            const std::uint32_t code = entries[e];
+            const std::uint32_t k = code >> 1;
+            if (skip(k)) continue;
+            if (code & 1u) {
+                fp += fJ[k];
+                tp += tJ[k];
+            } else {
+                fp -= fJ[k];
+                tp += tI[k];
+            }
+        }
+        f[p] = fp;
+        t[p] = tp;
+    }
+}
+
 /// Everything a Simulation holds besides its particle store, bond store and settings. Plain
 /// data: the effects read and write it directly, and copying it copies the run (clone()).
 /// Owns the implicit solver of a simulation (created on first use) and deep-copies it with the

@@ -119,33 +119,9 @@ std::size_t advanceBondsAndComputeForces(State& st, const ParticleStore& ps, Bon
 }
 
 void addBondLoads(const State& st, std::vector<Vec3>& force, std::vector<Vec3>& torque) {
-    const std::size_t n = force.size();
-    const int nt = st.threads;
-    // Raw views, as in addContactLoads (Contacts.cpp): the same sums in the same order.
-    const std::uint32_t* const start = st.bondIncidence.start.data();
-    const std::uint32_t* const entries = st.bondIncidence.entries.data();
-    const Vec3* const forceJ = st.bondForceJ.data();
-    const Vec3* const torqueI = st.bondTorqueI.data();
-    const Vec3* const torqueJ = st.bondTorqueJ.data();
-    Vec3* const f = force.data();
-    Vec3* const t = torque.data();
-#pragma omp parallel for schedule(static) num_threads(nt) if (n > kParallelThreshold)
-    for (std::size_t p = 0; p < n; ++p) {
-        Vec3 fp = f[p], tp = t[p];
-        for (std::uint32_t e = start[p]; e < start[p + 1]; ++e) {
-            const std::uint32_t code = entries[e];
-            const std::uint32_t b = code >> 1;
-            if (code & 1u) {
-                fp += forceJ[b];
-                tp += torqueJ[b];
-            } else {
-                fp -= forceJ[b];
-                tp += torqueI[b];
-            }
-        }
-        f[p] = fp;
-        t[p] = tp;
-    }
+    addIncidentLoads(
+        st.bondIncidence, st.bondForceJ, st.bondTorqueI, st.bondTorqueJ,
+        [](std::uint32_t) { return false; }, st.threads, force, torque);
 }
 
 void applyBondIncrements(State& st, const ParticleStore& ps, BondStore& bs, double dt) {

@@ -85,36 +85,11 @@ void advanceContactsAndComputeForces(State& st, const ParticleStore& ps, double 
 }
 
 void addContactLoads(const State& st, std::vector<Vec3>& force, std::vector<Vec3>& torque) {
-    const std::size_t n = force.size();
-    const int nt = st.threads;
-    // Raw views, so that the compiler need not reload them after every store into force or
-    // torque; each particle's sums are accumulated in the same order as its incidence list.
-    const std::uint32_t* const start = st.pairIncidence.start.data();
-    const std::uint32_t* const entries = st.pairIncidence.entries.data();
+    // A pair that does not touch has zero loads; skipping it saves reading them.
     const double* const normal = st.pairNormal.data();
-    const Vec3* const forceJ = st.pairForceJ.data();
-    const Vec3* const torqueI = st.pairTorqueI.data();
-    const Vec3* const torqueJ = st.pairTorqueJ.data();
-    Vec3* const f = force.data();
-    Vec3* const t = torque.data();
-#pragma omp parallel for schedule(static) num_threads(nt) if (n > kParallelThreshold)
-    for (std::size_t p = 0; p < n; ++p) {
-        Vec3 fp = f[p], tp = t[p];
-        for (std::uint32_t e = start[p]; e < start[p + 1]; ++e) {
-            const std::uint32_t code = entries[e];
-            const std::uint32_t k = code >> 1;
-            if (normal[k] == 0.0) continue;
-            if (code & 1u) {
-                fp += forceJ[k];
-                tp += torqueJ[k];
-            } else {
-                fp -= forceJ[k];
-                tp += torqueI[k];
-            }
-        }
-        f[p] = fp;
-        t[p] = tp;
-    }
+    addIncidentLoads(
+        st.pairIncidence, st.pairForceJ, st.pairTorqueI, st.pairTorqueJ,
+        [normal](std::uint32_t k) { return normal[k] == 0.0; }, st.threads, force, torque);
 }
 
 void applyContactIncrements(State& st, const ParticleStore& ps, double dt) {
