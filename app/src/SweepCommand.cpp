@@ -39,6 +39,7 @@ int sweepCommand(const std::filesystem::path& sweepFile, const std::string& outO
         std::sort(rows.begin(), rows.end(), [](const scene::SweepRow& a, const scene::SweepRow& b) {
             return a.index < b.index;
         });
+        scene::measureAgainstReferences(sweep, rows);
         std::filesystem::create_directories(sweep.outDir);
         scene::writeAtomically(sweep.outDir / "sweep.csv", scene::sweepTable(rows, sweep.times));
         const std::string summaryText = scene::sweepSummary(sweep, rows);
@@ -52,6 +53,18 @@ int sweepCommand(const std::filesystem::path& sweepFile, const std::string& outO
                       << scene::formatNumber(r.wallSeconds) << " s"
                       << (r.kept ? " (kept from an earlier call)" : "") << "\n";
             failed += r.completed ? 0 : 1;
+        }
+        for (const scene::SweepRow& r : rows) {
+            const scene::ReferenceDifference& d = r.againstReference;
+            if (d.reference.empty()) continue;
+            std::cout << "agedem: sweep: " << r.name << " against " << d.reference << ": ";
+            if (d.commonSamples == 0)
+                std::cout << "no sample to compare (the reference did not complete)\n";
+            else
+                std::cout << "largest difference " << 100.0 * d.largest << " % (at " << d.largestAt
+                          << " s), " << 100.0 * d.atEnd
+                          << " % at the reference's end, of its final convergence, over "
+                          << d.commonSamples << " samples\n";
         }
         // The spread over the variants at each exact output time (seed variants: what the
         // microstructure alone causes).

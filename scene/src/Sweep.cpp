@@ -128,6 +128,7 @@ SweepSpec parseSweepText(const std::string& text, const fs::path& file) {
             v.name = *name;
             if (const toml::table* set = r.table("set"))
                 v.set = overridesOf(*set, file, key + ".set");
+            v.reference = r.text("reference", "");
             r.rejectUnknown();
             addVariant(std::move(v), key);
         }
@@ -136,10 +137,17 @@ SweepSpec parseSweepText(const std::string& text, const fs::path& file) {
         const auto combos = gridOf(*grid, file);
         if (combos.empty()) top.fail("grid", "must list at least one key with values");
         for (std::size_t k = 0; k < combos.size(); ++k)
-            addVariant({fmt::format("grid-{:03d}", k), combos[k]}, "grid");
+            addVariant({fmt::format("grid-{:03d}", k), combos[k], ""}, "grid");
     }
     top.rejectUnknown();
     if (s.variants.empty()) top.fail("variant", "no variants: add [[variant]] tables or a [grid]");
+    for (std::size_t k = 0; k < s.variants.size(); ++k) {
+        const std::string& ref = s.variants[k].reference;
+        if (ref.empty()) continue;
+        const std::string key = "variant[" + std::to_string(k) + "].reference";
+        if (ref == s.variants[k].name) top.fail(key, "\"" + ref + "\" is the variant itself");
+        if (!names.count(ref)) top.fail(key, "no variant is named \"" + ref + "\"");
+    }
 
     if (isGrainTestFile(scenePath)) {
         // A checkpoint interval goes into each variant's test text, which a resumed test
@@ -254,6 +262,8 @@ void runSceneVariant(const SweepSpec& sweep, ScenarioSpec spec, const RunHooks& 
     row.stateHash = run.stateHash;
     row.atTimes = valuesAt(sweep.times, run.clock.samples,
                            [](const corrosion::ConvergenceSample& c) { return c.convergence; });
+    for (const corrosion::ConvergenceSample& c : run.clock.samples)
+        row.samples.emplace_back(c.time, c.convergence);
 }
 
 /// A grain-test variant: run both components (or resume the test from its outputs), write the
@@ -293,6 +303,7 @@ void runGrainVariant(const SweepSpec& sweep, std::size_t index, int threads, con
     // One hash for the pair, order-sensitive.
     row.stateHash = h.stateHash ^ (c.stateHash * 0x9e3779b97f4a7c15ull + 0x7f4a7c15ull);
     row.atTimes = valuesAt(sweep.times, r.samples, [](const GrainSample& g) { return g.grain; });
+    for (const GrainSample& g : r.samples) row.samples.emplace_back(g.time, g.grain);
 }
 
 }  // namespace
@@ -371,13 +382,63 @@ std::vector<std::size_t> variantsOfRank(std::size_t variants, int rank, int rank
     return out;
 }
 
+namespace {
+
+/// The difference of `run`'s curve from `ref`'s (ReferenceDifference), matched by sample time.
+ReferenceDifference differenceOf(const SweepRow& run, const SweepRow& ref) {
+    ReferenceDifference d;
+    d.reference = ref.name;
+    if (!ref.completed || ref.samples.empty()) return d;
+    const auto [endTime, endValue] = ref.samples.back();
+    const double scale = std::abs(endValue);
+    if (!(scale > 0.0)) return d;
+    std::map<double, double> at(ref.samples.begin(), ref.samples.end());
+    double largest = -1.0;
+    for (const auto& [time, value] : run.samples) {
+        const auto it = at.find(time);
+        if (time <= 0.0 || it == at.end()) continue;
+        ++d.commonSamples;
+        const double diff = std::abs(value - it->second) / scale;
+        if (diff > largest) {
+            largest = diff;
+            d.largestAt = time;
+        }
+        if (time == endTime) d.atEnd = diff;
+    }
+    if (d.commonSamples > 0) d.largest = largest;
+    return d;
+}
+
+}  // namespace
+
+void measureAgainstReferences(const SweepSpec& sweep, std::vector<SweepRow>& rows) {
+    std::map<std::string, const SweepRow*> byName;
+    for (const SweepRow& r : rows) byName[sweep.variants.at(r.index).name] = &r;
+    std::vector<ReferenceDifference> found(rows.size());
+    for (std::size_t k = 0; k < rows.size(); ++k) {
+        const std::string& ref = sweep.variants.at(rows[k].index).reference;
+        if (ref.empty()) continue;
+        const auto it = byName.find(ref);
+        found[k].reference = ref;
+        if (it != byName.end()) found[k] = differenceOf(rows[k], *it->second);
+    }
+    for (std::size_t k = 0; k < rows.size(); ++k) rows[k].againstReference = found[k];
+}
+
 std::string sweepTable(std::vector<SweepRow> rows, const std::vector<double>& times) {
     std::sort(rows.begin(), rows.end(),
               [](const SweepRow& a, const SweepRow& b) { return a.index < b.index; });
+    const bool references = std::any_of(rows.begin(), rows.end(), [](const SweepRow& r) {
+        return !r.againstReference.reference.empty();
+    });
+    auto cell = [](double v) { return std::isfinite(v) ? formatNumber(v) : std::string(); };
     std::ostringstream os;
     os << "name,overrides,completed,final_time_s,final_convergence_m,failures,"
           "load_application_failures,relaxations,relax_cycles,particles,bonds,state_hash,";
     for (double t : times) os << "convergence_at_" << formatNumber(t) << "s_m,";
+    if (references)
+        os << "reference,largest_difference,largest_difference_at_s,difference_at_end,"
+              "common_samples,";
     os << "message,wall_s\n";
     for (const SweepRow& r : rows) {
         os << csvCell(r.name) << "," << csvCell(r.overrides) << "," << (r.completed ? 1 : 0) << ","
@@ -388,7 +449,13 @@ std::string sweepTable(std::vector<SweepRow> rows, const std::vector<double>& ti
         for (std::size_t k = 0; k < times.size(); ++k) {
             const double v =
                 k < r.atTimes.size() ? r.atTimes[k] : std::numeric_limits<double>::quiet_NaN();
-            os << (std::isfinite(v) ? formatNumber(v) : "") << ",";
+            os << cell(v) << ",";
+        }
+        if (references) {
+            const ReferenceDifference& d = r.againstReference;
+            os << csvCell(d.reference) << "," << cell(d.largest) << "," << cell(d.largestAt) << ","
+               << cell(d.atEnd) << ","
+               << (d.reference.empty() ? "" : std::to_string(d.commonSamples)) << ",";
         }
         os << csvCell(r.message) << "," << formatNumber(r.wallSeconds) << "\n";
     }
@@ -453,6 +520,9 @@ std::string encodeRow(const SweepRow& r) {
     nlohmann::json at = nlohmann::json::array();
     for (double v : r.atTimes) at.push_back(std::isfinite(v) ? nlohmann::json(v) : nullptr);
     j["at_times"] = at;
+    nlohmann::json samples = nlohmann::json::array();
+    for (const auto& [time, value] : r.samples) samples.push_back({time, value});
+    j["samples"] = samples;
     return j.dump();
 }
 
@@ -480,6 +550,9 @@ SweepRow decodeRow(const std::string& record) {
             for (const auto& v : j.at("at_times"))
                 r.atTimes.push_back(v.is_null() ? std::numeric_limits<double>::quiet_NaN()
                                                 : v.get<double>());
+        if (j.contains("samples"))
+            for (const auto& s : j.at("samples"))
+                r.samples.emplace_back(s.at(0).get<double>(), s.at(1).get<double>());
         return r;
     } catch (const nlohmann::json::exception& e) {
         throw std::invalid_argument(std::string("sweep row record: ") + e.what());

@@ -11,6 +11,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -146,6 +147,10 @@ TEST(Sweep, BadSweepFilesAreOneLineErrorsAndWriteNothing) {
                 "the sweep owns the output directories");
     expectError("[[variant]]\nname = \"x\"\nfoo = 1\n", "variant[0].foo: unknown key");
     expectError("[grid]\nseed = []\n", "grid.seed: must be a non-empty array");
+    expectError("[[variant]]\nname = \"x\"\nreference = \"x\"\n",
+                "variant[0].reference: \"x\" is the variant itself");
+    expectError("[[variant]]\nname = \"x\"\nreference = \"y\"\n",
+                "variant[0].reference: no variant is named \"y\"");
     expectError("", "no variants");
     expectError("concurrent = -1\n[[variant]]\nname = \"x\"\n", "concurrent: must be in");
     EXPECT_THROW(parseSweepText("schema_version = 1\nscene = \"missing.toml\"\n[[variant]]\n"
@@ -203,6 +208,87 @@ set = { seed = 4, "corrosion.beta2" = 24.0 }
     EXPECT_EQ(table.rfind("name,overrides,completed,", 0), 0u);
     EXPECT_LT(table.find("\nseed3,"), table.find("\nseed4-beta2-24,"));
     EXPECT_NE(table.find("corrosion.beta2=24.0; seed=4"), std::string::npos);
+}
+
+TEST(Sweep, AReferenceDifferenceIsTheLargestGapOverSharedTimesOverTheReferencesEnd) {
+    // Hand-made curves: the reference reaches 2 m at its end (t = 20 s); the variant has one
+    // sample the reference lacks (t = 30 s, ignored) and t = 0 is not compared.
+    const fs::path dir = scratch("reference-oracle");
+    const SweepSpec s = parse(R"(
+[[variant]]
+name = "ref"
+[[variant]]
+name = "run"
+reference = "ref"
+)",
+                              dir);
+    ASSERT_EQ(s.variants[1].reference, "ref");
+    std::vector<SweepRow> rows(2);
+    rows[0].index = 0;
+    rows[0].name = "ref";
+    rows[0].completed = true;
+    rows[0].samples = {{0.0, 0.0}, {10.0, 1.0}, {20.0, 2.0}};
+    rows[1].index = 1;
+    rows[1].name = "run";
+    rows[1].completed = true;
+    rows[1].samples = {{0.0, 0.3}, {10.0, 1.5}, {20.0, 2.2}, {30.0, 3.0}};
+    measureAgainstReferences(s, rows);
+    EXPECT_TRUE(rows[0].againstReference.reference.empty());
+    const ReferenceDifference& d = rows[1].againstReference;
+    EXPECT_EQ(d.reference, "ref");
+    EXPECT_EQ(d.commonSamples, 2u);
+    EXPECT_DOUBLE_EQ(d.largest, 0.25);  // |1.5 - 1| / 2
+    EXPECT_EQ(d.largestAt, 10.0);
+    EXPECT_NEAR(d.atEnd, 0.1, 1e-15);  // |2.2 - 2| / 2
+    // The columns appear, and a row survives the record that gathers rows over MPI.
+    const std::string table = sweepTable(rows);
+    EXPECT_NE(table.find(",reference,largest_difference,largest_difference_at_s,"),
+              std::string::npos)
+        << table;
+    SweepRow back = decodeRow(encodeRow(rows[1]));
+    EXPECT_EQ(back.samples, rows[1].samples);
+
+    // A reference that did not complete gives no figure rather than a wrong one.
+    rows[0].completed = false;
+    measureAgainstReferences(s, rows);
+    EXPECT_EQ(rows[1].againstReference.reference, "ref");
+    EXPECT_EQ(rows[1].againstReference.commonSamples, 0u);
+    EXPECT_TRUE(std::isnan(rows[1].againstReference.largest));
+    // Without references the table keeps its columns.
+    EXPECT_EQ(sweepTable({rows[0]}).find("reference"), std::string::npos);
+}
+
+TEST(Sweep, AVariantRunAgainstAReferenceOfItselfDiffersByNothingAndALooserClockBySomething) {
+    const fs::path dir = scratch("reference-runs");
+    const SweepSpec s = parse(R"(
+[[variant]]
+name = "tight"
+set = { "clock.eps" = 0.02 }
+[[variant]]
+name = "same"
+set = { "clock.eps" = 0.02 }
+reference = "tight"
+[[variant]]
+name = "loose"
+set = { "clock.eps" = 0.5 }
+reference = "tight"
+)",
+                              dir);
+    std::vector<SweepRow> rows = runSweepVariants(s, {0, 1, 2}, 2, 1);
+    for (const SweepRow& r : rows) ASSERT_TRUE(r.completed) << r.name << ": " << r.message;
+    measureAgainstReferences(s, rows);
+    // Deterministic: the same scene is the same curve, sample for sample.
+    EXPECT_EQ(rows[1].againstReference.largest, 0.0);
+    EXPECT_EQ(rows[1].againstReference.commonSamples, rows[0].samples.size() - 1);  // t > 0
+    // The looser clock is measurably off, and by what the two curves say.
+    const ReferenceDifference& d = rows[2].againstReference;
+    ASSERT_GT(d.commonSamples, 0u);
+    double worst = 0.0;
+    for (std::size_t k = 1; k < rows[0].samples.size(); ++k)
+        worst = std::max(worst, std::abs(rows[2].samples[k].second - rows[0].samples[k].second));
+    EXPECT_EQ(rows[2].samples.size(), rows[0].samples.size());
+    EXPECT_DOUBLE_EQ(d.largest, worst / std::abs(rows[0].samples.back().second));
+    EXPECT_GT(d.largest, 0.0);
 }
 
 TEST(Sweep, RanksShareTheVariantsRoundRobin) {

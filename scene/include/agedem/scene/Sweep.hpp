@@ -12,6 +12,8 @@
 ///     [[variant]]                            # explicit variants, in order
 ///     name = "seed3-beta2-25"
 ///     set = { "seed" = 3, "corrosion.beta2" = 25.0 }
+///     reference = "tight"                    # optional: another variant this one is measured
+///                                            # against (sweep.csv: its largest difference)
 ///     [grid]                                 # cartesian product, after the variants
 ///     "seed" = [1, 2]
 ///     "corrosion.beta2" = [15.0, 20.0]
@@ -32,7 +34,9 @@
 #include <cstddef>
 #include <cstdint>
 #include <filesystem>
+#include <limits>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace agedem::scene {
@@ -40,6 +44,9 @@ namespace agedem::scene {
 struct SweepVariant {
     std::string name;  ///< [A-Za-z0-9._-]+, unique: also its output subdirectory
     std::vector<Override> set;
+    /// The name of another variant of the sweep that this one is measured against (empty: none),
+    /// e.g. the same scene relaxed or clocked more tightly (docs/calibration.md, "Sweeps").
+    std::string reference;
 };
 
 struct SweepSpec {
@@ -77,6 +84,17 @@ SweepSpec parseSweepText(const std::string& text, const std::filesystem::path& f
 /// Moves the sweep's output (`out`) to dir: every variant's output.dir = dir / name.
 void setSweepOutDir(SweepSpec& sweep, const std::filesystem::path& dir);
 
+/// A variant's curve against its reference's, over the sample times both runs have (t > 0):
+/// the largest |c - c_ref| and the difference at the reference's last sample, both over
+/// |c_ref| at that last sample (`agedem compare`'s measure).
+struct ReferenceDifference {
+    std::string reference;  ///< the reference variant's name (empty: none)
+    double largest = std::numeric_limits<double>::quiet_NaN();    ///< -, relative
+    double largestAt = std::numeric_limits<double>::quiet_NaN();  ///< s, where it is largest
+    double atEnd = std::numeric_limits<double>::quiet_NaN();      ///< -, relative
+    std::size_t commonSamples = 0;
+};
+
 /// One row of sweep.csv.
 struct SweepRow {
     std::size_t index = 0;  ///< variant index in the sweep
@@ -97,6 +115,10 @@ struct SweepRow {
     bool kept = false;         ///< read from the variant's row.json, not run by this call
     /// m: the convergence at each of SweepSpec::times (NaN where the run has no such sample).
     std::vector<double> atTimes;
+    /// (s, m): every convergence sample of the run (the grain's for grain tests), in time order.
+    std::vector<std::pair<double, double>> samples;
+    /// Filled by measureAgainstReferences for a variant with a reference, NaN otherwise.
+    ReferenceDifference againstReference;
 };
 
 /// Runs variant `index` with `threads` engine threads (0 = the scene's setting), writes its
@@ -117,11 +139,17 @@ std::vector<SweepRow> runSweepVariants(const SweepSpec& sweep,
 /// The variants rank `rank` of `ranks` runs: round-robin (index % ranks == rank).
 std::vector<std::size_t> variantsOfRank(std::size_t variants, int rank, int ranks);
 
+/// Fills each row's againstReference from the rows of its variant's reference (rows are matched
+/// by index; a reference that did not complete or shares no sample time leaves NaN).
+void measureAgainstReferences(const SweepSpec& sweep, std::vector<SweepRow>& rows);
+
 /// sweep.csv: a header and one row per variant, sorted by index. Columns: name, overrides,
 /// completed, final_time_s, final_convergence_m, failures, load_application_failures,
 /// relaxations, relax_cycles, particles, bonds, state_hash, message, wall_s (last: the only
 /// column that differs between two runs of the same sweep).
-/// With `times`, one column convergence_at_<t>s_m per time after state_hash.
+/// With `times`, one column convergence_at_<t>s_m per time after state_hash. When any row has
+/// a reference, the columns reference, largest_difference, largest_difference_at_s,
+/// difference_at_end and common_samples follow (relative figures, ReferenceDifference).
 std::string sweepTable(std::vector<SweepRow> rows, const std::vector<double>& times = {});
 
 /// sweep_summary.json: over the completed variants, the mean, sample standard deviation, minimum
