@@ -59,7 +59,9 @@ int sweepCommand(const std::filesystem::path& sweepFile, const std::string& outO
             if (d.reference.empty()) continue;
             std::cout << "agedem: sweep: " << r.name << " against " << d.reference << ": ";
             if (d.commonSamples == 0)
-                std::cout << "no sample to compare (the reference did not complete)\n";
+                std::cout << "no shared sample (the reference did not complete, or its row was "
+                             "kept by an agedem that did not record samples: delete its "
+                             "row.json to run it again)\n";
             else
                 std::cout << "largest difference " << 100.0 * d.largest << " % (at " << d.largestAt
                           << " s), " << 100.0 * d.atEnd
