@@ -413,16 +413,15 @@ ReferenceDifference differenceOf(const SweepRow& run, const SweepRow& ref) {
 
 void measureAgainstReferences(const SweepSpec& sweep, std::vector<SweepRow>& rows) {
     std::map<std::string, const SweepRow*> byName;
-    for (const SweepRow& r : rows) byName[sweep.variants.at(r.index).name] = &r;
-    std::vector<ReferenceDifference> found(rows.size());
-    for (std::size_t k = 0; k < rows.size(); ++k) {
-        const std::string& ref = sweep.variants.at(rows[k].index).reference;
-        if (ref.empty()) continue;
+    for (const SweepRow& r : rows) byName[r.name] = &r;
+    // differenceOf reads the rows' samples only, so the rows can take their result in place.
+    for (SweepRow& r : rows) {
+        const std::string& ref = sweep.variants.at(r.index).reference;
+        r.againstReference = ReferenceDifference{};
+        r.againstReference.reference = ref;
         const auto it = byName.find(ref);
-        found[k].reference = ref;
-        if (it != byName.end()) found[k] = differenceOf(rows[k], *it->second);
+        if (!ref.empty() && it != byName.end()) r.againstReference = differenceOf(r, *it->second);
     }
-    for (std::size_t k = 0; k < rows.size(); ++k) rows[k].againstReference = found[k];
 }
 
 std::string sweepTable(std::vector<SweepRow> rows, const std::vector<double>& times) {

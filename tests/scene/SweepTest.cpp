@@ -283,10 +283,11 @@ reference = "tight"
     // The looser clock is measurably off, and by what the two curves say.
     const ReferenceDifference& d = rows[2].againstReference;
     ASSERT_GT(d.commonSamples, 0u);
+    // Both clocks sample the scene's output schedule, so the curves align index by index.
+    ASSERT_EQ(rows[2].samples.size(), rows[0].samples.size());
     double worst = 0.0;
     for (std::size_t k = 1; k < rows[0].samples.size(); ++k)
         worst = std::max(worst, std::abs(rows[2].samples[k].second - rows[0].samples[k].second));
-    EXPECT_EQ(rows[2].samples.size(), rows[0].samples.size());
     EXPECT_DOUBLE_EQ(d.largest, worst / std::abs(rows[0].samples.back().second));
     EXPECT_GT(d.largest, 0.0);
 }

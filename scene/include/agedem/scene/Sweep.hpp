@@ -139,8 +139,8 @@ std::vector<SweepRow> runSweepVariants(const SweepSpec& sweep,
 /// The variants rank `rank` of `ranks` runs: round-robin (index % ranks == rank).
 std::vector<std::size_t> variantsOfRank(std::size_t variants, int rank, int ranks);
 
-/// Fills each row's againstReference from the rows of its variant's reference (rows are matched
-/// by index; a reference that did not complete or shares no sample time leaves NaN).
+/// Fills each row's againstReference from the row of its variant's reference (found by name; a
+/// reference that did not complete or shares no sample time leaves NaN).
 void measureAgainstReferences(const SweepSpec& sweep, std::vector<SweepRow>& rows);
 
 /// sweep.csv: a header and one row per variant, sorted by index. Columns: name, overrides,
