@@ -61,8 +61,12 @@ void rebuildNeighbours(State& st, const ParticleStore& ps) {
 bool verletSkinExceeded(const State& st, const ParticleStore& ps) {
     if (!st.contactMaterial && st.walls.empty()) return false;
     const auto& pos = ps.position();
-    double maxMove2 = 0.0;
-    for (std::size_t p = 0; p < pos.size(); ++p)
+    const std::size_t n = pos.size();
+    double maxMove2 = 0.0;  // a maximum: the same whatever the threads' split
+#pragma omp parallel for schedule(static) num_threads(st.threads) if (n > kParallelThreshold) \
+    reduction(max                                                                             \
+              : maxMove2)
+    for (std::size_t p = 0; p < n; ++p)
         maxMove2 = std::max(maxMove2, (pos[p] - st.refPosition[p]).squaredNorm());
     for (const auto& wd : st.walls) {
         if (wd.wall.normal != wd.refNormal) return true;  // the candidate list assumed the old one

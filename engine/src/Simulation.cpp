@@ -367,8 +367,14 @@ void Simulation::evaluateForces(std::optional<double> advanceOver) {
     // Per-particle sums, effect by effect in a fixed order (thread-count independent).
     auto& force = m_particles.force();
     auto& torque = m_particles.torque();
-    std::fill(force.begin(), force.end(), Vec3::Zero());
-    std::fill(torque.begin(), torque.end(), Vec3::Zero());
+    const int nt = st.threads;
+    // The per-particle passes run on the threads too: done by one of them while the others
+    // wait, they cost a cycle its parallel speed-up on a model of a few thousand particles.
+#pragma omp parallel for schedule(static) num_threads(nt) if (n > detail::kParallelThreshold)
+    for (std::size_t p = 0; p < n; ++p) {
+        force[p].setZero();
+        torque[p].setZero();
+    }
     if (m_bonds) detail::addBondLoads(st, force, torque);
     if (st.contactMaterial) detail::addContactLoads(st, force, torque);
     // A cycle evaluates forces with advanceOver set, and only after it found the lists valid.
@@ -382,9 +388,10 @@ void Simulation::evaluateForces(std::optional<double> advanceOver) {
 
     // Unbalanced load per particle: force plus torque over the radius (a force-equivalent), so
     // that a pure moment load is not mistaken for equilibrium.
+    const auto& fixed = m_particles.fixed();
+#pragma omp parallel for schedule(static) num_threads(nt) if (n > detail::kParallelThreshold)
     for (std::size_t p = 0; p < n; ++p)
-        st.unbalanced[p] =
-            m_particles.fixed()[p] ? 0.0 : force[p].norm() + torque[p].norm() / rad[p];
+        st.unbalanced[p] = fixed[p] ? 0.0 : force[p].norm() + torque[p].norm() / rad[p];
     st.forcesCurrent = true;
 }
 
