@@ -62,10 +62,9 @@ bool verletSkinExceeded(const State& st, const ParticleStore& ps) {
     if (!st.contactMaterial && st.walls.empty()) return false;
     const auto& pos = ps.position();
     const std::size_t n = pos.size();
+    const int nt = st.threads;
     double maxMove2 = 0.0;  // a maximum: the same whatever the threads' split
-#pragma omp parallel for schedule(static) num_threads(st.threads) if (n > kParallelThreshold) \
-    reduction(max                                                                             \
-              : maxMove2)
+#pragma omp parallel for num_threads(nt) if (n > kParallelThreshold) reduction(max : maxMove2)
     for (std::size_t p = 0; p < n; ++p)
         maxMove2 = std::max(maxMove2, (pos[p] - st.refPosition[p]).squaredNorm());
     for (const auto& wd : st.walls) {
