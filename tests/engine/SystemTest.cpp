@@ -6,6 +6,7 @@
 #include <cmath>
 
 using namespace agedem::engine;
+using agedem::test::addServoPlatens;
 using agedem::test::buildBondedBlock;
 
 TEST(System, InternalForcesAndMomentsCancel) {
@@ -179,6 +180,27 @@ TEST(Determinism, SameSeedSameHashAndThreadCountIndependent) {
     EXPECT_EQ(a, run(42, 1));
     EXPECT_EQ(a, run(42, 2));
     EXPECT_NE(a, run(43, 1));
+}
+
+TEST(Determinism, ALoadedBlockAboveTheParallelThresholdRelaxesTheSameOnOneAndTwoThreads) {
+    // Above the threshold every per-particle pass of a cycle (zeroing the sums, the unbalanced
+    // load, the Verlet skin test) is split between the threads; the split must not change a
+    // bit, also when the skin test decides a neighbour rebuild and a servo platen moves.
+    auto run = [](int threads) {
+        Simulation sim;
+        buildBondedBlock(sim, 18, 18, 18, 1e-5, 7, {.jitter = 0.2});
+        addServoPlatens(sim, 1e-5, 0.5);
+        IntegratorSettings is;
+        is.threads = threads;
+        sim.setIntegrator(is);
+        RelaxSettings rs;
+        rs.maxCycles = 1500;
+        const RelaxResult r = sim.relax(rs);
+        return std::pair{sim.stateHash(), r.neighbourRebuilds};
+    };
+    const auto one = run(1);
+    ASSERT_GT(one.second, 0u) << "no neighbour rebuild: the skin test's result went unused";
+    EXPECT_EQ(one, run(2));
 }
 
 TEST(BadInput, EngineRejectsImpossibleParameters) {
