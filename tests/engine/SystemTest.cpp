@@ -186,10 +186,10 @@ TEST(Determinism, ALoadedBlockAboveTheParallelThresholdRelaxesTheSameOnOneAndTwo
     // Above the threshold every per-particle pass of a cycle (zeroing the sums, the unbalanced
     // load, the Verlet skin test) is split between the threads; the split must not change a
     // bit, also when the skin test decides a neighbour rebuild and a servo platen moves.
-    auto run = [](int threads) {
+    auto run = [](int threads, bool platens) {
         Simulation sim;
         buildBondedBlock(sim, 18, 18, 18, 1e-5, 7, {.jitter = 0.2});
-        addServoPlatens(sim, 1e-5, 0.5);
+        if (platens) addServoPlatens(sim, 1e-5, 0.5);
         IntegratorSettings is;
         is.threads = threads;
         sim.setIntegrator(is);
@@ -198,9 +198,14 @@ TEST(Determinism, ALoadedBlockAboveTheParallelThresholdRelaxesTheSameOnOneAndTwo
         const RelaxResult r = sim.relax(rs);
         return std::pair{sim.stateHash(), r.neighbourRebuilds};
     };
-    const auto one = run(1);
-    ASSERT_GT(one.second, 0u) << "no neighbour rebuild: the skin test's result went unused";
-    EXPECT_EQ(one, run(2));
+    // Without walls only the particles' own moves can trip the skin test, so a rebuild here
+    // shows that the threaded maximum saw them.
+    const auto free = run(1, false);
+    ASSERT_GT(free.second, 0u) << "no rebuild from the particles' moves: the skin test missed them";
+    EXPECT_EQ(free, run(2, false));
+    const auto loaded = run(1, true);
+    ASSERT_GT(loaded.second, 0u);
+    EXPECT_EQ(loaded, run(2, true));
 }
 
 TEST(BadInput, EngineRejectsImpossibleParameters) {
