@@ -67,6 +67,12 @@ int main(int argc, char** argv) {
                            "with --status: also read every curve at this beta1, m/s (within the "
                            "calibration's bounds)");
 
+    double calCoverBeta1 = 0.0;
+    auto* calCover = calCmd->add_option(
+        "--cover", calCoverBeta1,
+        "run each reference run only as far as beta1 = this needs (m/s, within the bounds), "
+        "then print the provisional fit; the runs wait at their checkpoints");
+
     agedem::app::BenchOptions bench;
     auto* benchCmd = app.add_subcommand("bench", "engine throughput (1 and 2 threads)");
     benchCmd->add_option("--particles", bench.particles, "assembly size");
@@ -104,10 +110,17 @@ int main(int argc, char** argv) {
             std::cerr << "agedem: calibrate: --beta1: reads the curves of --status only\n";
             return 2;
         }
+        if (*calCover && calStatus) {
+            std::cerr << "agedem: calibrate: --cover: runs the calibration; --status runs "
+                         "nothing\n";
+            return 2;
+        }
         const std::optional<double> asked =
             *calBeta1 ? std::optional<double>(calStatusBeta1) : std::nullopt;
+        const std::optional<double> cover =
+            *calCover ? std::optional<double>(calCoverBeta1) : std::nullopt;
         return calStatus ? agedem::app::calibrationStatusCommand(calFile, calOut, asked)
-                         : agedem::app::calibrateCommand(calFile, calOut);
+                         : agedem::app::calibrateCommand(calFile, calOut, cover);
     }
     if (*benchCmd) return agedem::app::runBench(bench);
     if (*surfCmd) {

@@ -23,13 +23,35 @@
 
 namespace agedem::app {
 
-int calibrateCommand(const std::filesystem::path& file, const std::string& outOverride) {
+namespace {
+void printStatus(const scene::CalibrationSpec& spec, const std::filesystem::path& file,
+                 std::optional<double> askedBeta1);
+}  // namespace
+
+int calibrateCommand(const std::filesystem::path& file, const std::string& outOverride,
+                     std::optional<double> cover) {
     Ranks ranks;
     return exitCodeOf(file.string(), [&] {
         scene::CalibrationSpec spec = scene::parseCalibrationFile(file);
         if (!outOverride.empty()) spec.outDir = outOverride;
-        std::filesystem::create_directories(spec.outDir);
         const scene::KeptRuns kept = spec.keptRuns();
+        // Checked before anything is written or run, so that a bad --cover is one line.
+        if (cover) {
+            if (!spec.readsRunsPartWay() || !kept.enabled())
+                throw scene::ScenarioError(
+                    file.string() +
+                    ": --cover: stops the runs of a calibration that fits beta1 by the time "
+                    "shift on planned, kept runs (beta1 only, or a grid); this one " +
+                    (kept.enabled() ? "uses an optimiser or does not fit beta1"
+                                    : "keeps no runs (keep_runs = false)"));
+            if (!(*cover >= spec.beta1Min && *cover <= spec.beta1Max))
+                throw scene::ScenarioError(file.string() +
+                                           ": --cover: " + scene::formatNumber(*cover) +
+                                           " m/s lies outside the calibration's beta1 bounds [" +
+                                           scene::formatNumber(spec.beta1Min) + ", " +
+                                           scene::formatNumber(spec.beta1Max) + "] m/s");
+        }
+        std::filesystem::create_directories(spec.outDir);
         std::vector<std::string> all;
         scene::FixedCurves fixed;
         // Without a store (keep_runs = false) the fit could not read the planned runs back:
@@ -71,12 +93,22 @@ int calibrateCommand(const std::filesystem::path& file, const std::string& outOv
                             std::cout << " (stop " << c.stopConvergence * 1e9 << " nm)";
                         std::cout << ", " << c.wallSeconds << " s\n" << std::flush;
                     };
+                    // --cover: a run at beta1Reference is read up to lastReadTime x b /
+                    // beta1Reference at b, so it pauses once it has a sample that far for
+                    // b = cover (docs/calibration.md, "Covering a beta1").
+                    if (cover && p.lastReadTime > 0.0 && *cover < spec.beta1Max)
+                        hooks.pauseAfterSample = p.lastReadTime * (*cover / spec.beta1Reference);
                     const scene::KeptRun run = scene::runPlanned(p, kept, hooks);
                     std::ostringstream line;
                     line << "agedem: calibrate: " << p.label << ": "
-                         << (run.completed ? "completed" : "did not complete") << " ("
-                         << (run.source == scene::KeptRun::Source::Kept ? "kept, " : "")
+                         << (run.completed
+                                 ? "completed"
+                                 : (run.paused ? "covers --cover, paused" : "did not complete"))
+                         << " (" << (run.source == scene::KeptRun::Source::Kept ? "kept, " : "")
                          << (run.source == scene::KeptRun::Source::Resumed ? "resumed, " : "")
+                         << (run.source == scene::KeptRun::Source::AtCheckpoint
+                                 ? "at its checkpoint, "
+                                 : "")
                          << run.wallSeconds << " s)\n";
                     {
                         const std::lock_guard<std::mutex> lock(printing);
@@ -86,10 +118,23 @@ int calibrateCommand(const std::filesystem::path& file, const std::string& outOv
                 });
             const std::vector<std::string> gathered = ranks.gather(runs);
             if (!ranks.root()) return 0;
-            // Another machine's runs are in its own directory: keep them here too.
+            // Another machine's runs are in its own directory: keep them here too (a paused
+            // run is not kept: its checkpoint stays where it ran).
+            bool paused = false;
             for (const std::string& r : gathered) {
                 auto [identity, run] = scene::decodeKeptRun(r);
+                paused = paused || run.paused;
                 if (!kept.find(identity)) kept.keep(identity, run);
+            }
+            // Runs left at their checkpoints cannot be fitted over the whole bounds: what they
+            // determine is the provisional fit up to the beta1 covered, as --status reads it.
+            if (paused) {
+                printStatus(spec, file, std::nullopt);
+                std::cout << "agedem: calibrate: the runs cover beta1 up to "
+                          << scene::formatNumber(*cover)
+                          << " m/s and wait at their checkpoints; the same command with a "
+                             "larger --cover, or without it, goes on from there\n";
+                return 0;
             }
             // Every fixed component is kept now: this reads their curves (and throws, naming
             // it, if one did not complete).
@@ -339,6 +384,94 @@ void printProvisionalFit(const scene::ProvisionalFit& f, const scene::Calibratio
 
 }  // namespace
 
+namespace {
+
+/// Where each run stands and the provisional fits (the output of --status).
+void printStatus(const scene::CalibrationSpec& spec, const std::filesystem::path& file,
+                 std::optional<double> askedBeta1) {
+    const scene::KeptRuns kept = spec.keptRuns();
+    const std::vector<scene::CalibrationRunStatus> runs = scene::calibrationStatus(spec);
+    const bool scoresPartWay = spec.readsRunsPartWay();
+    if (askedBeta1 && !scoresPartWay)
+        throw scene::ScenarioError(file.string() +
+                                   ": --beta1: reads the curves of a calibration that "
+                                   "fits beta1 by the time shift on planned runs (beta1 "
+                                   "only, or a grid); this one uses an optimiser or does "
+                                   "not fit beta1");
+    // Scored before anything is printed, so that a bad --beta1 is one line.
+    const std::vector<scene::ProvisionalFit> fits = scoresPartWay
+                                                        ? scene::provisionalFits(spec, askedBeta1)
+                                                        : std::vector<scene::ProvisionalFit>{};
+    std::cout << "agedem: calibrate: " << file.string() << ": runs kept in " << kept.dir().string()
+              << "\n";
+    std::size_t done = 0, going = 0;
+    using State = scene::KeptRunStatus::State;
+    for (const scene::CalibrationRunStatus& r : runs) {
+        std::ostringstream line;
+        line << "  " << r.label << ": ";
+        switch (r.status.state) {
+            case State::Completed:
+            case State::Failed: {
+                ++done;
+                const scene::KeptRun& k = *r.status.kept;
+                line << (r.status.state == State::Completed ? "completed" : "did not complete");
+                if (!k.samples.empty())
+                    line << ", day " << k.samples.back().time / 86400.0 << ", convergence "
+                         << k.samples.back().convergence * 1e9 << " nm";
+                line << ", " << k.wallSeconds << " s";
+                if (!k.message.empty()) line << " (" << k.message << ")";
+                break;
+            }
+            case State::InProgress: {
+                ++going;
+                const scene::CheckpointStatus& c = *r.status.checkpoint;
+                line << "in progress at its last checkpoint: day " << c.time / 86400.0 << " of "
+                     << c.endTime / 86400.0 << ", " << c.failures << " failures, convergence "
+                     << c.convergence * 1e9 << " nm";
+                if (r.stopConvergence > 0.0) line << " (stop " << r.stopConvergence * 1e9 << " nm)";
+                line << ", " << c.wallSeconds << " s";
+                break;
+            }
+            case State::NotStarted:
+                line << "not started";
+                if (!r.status.note.empty()) line << " (" << r.status.note << ")";
+                break;
+        }
+        std::cout << line.str() << "\n";
+    }
+    std::cout << "agedem: calibrate: " << done << " of " << runs.size() << " runs kept, " << going
+              << " in progress";
+    if (scene::plannedRuns(spec).empty())
+        std::cout << " (an optimiser plans its trials as it goes: "
+                  << (spec.onTests() ? "only the fixed components are listed)" : "none is listed)");
+    std::cout << "\n";
+    for (const scene::ProvisionalFit& f : fits) printProvisionalFit(f, spec, askedBeta1);
+    // A grid: each seed's best point so far, among the points scored.
+    if (!spec.parameters.empty())
+        for (std::uint64_t seed : spec.seeds) {
+            const scene::ProvisionalFit* best = nullptr;
+            std::size_t scored = 0, points = 0;
+            for (const scene::ProvisionalFit& f : fits) {
+                if (f.seed != seed) continue;
+                ++points;
+                if (!f.joint) continue;
+                ++scored;
+                if (!best || f.joint->objective < best->joint->objective) best = &f;
+            }
+            std::cout << "agedem: calibrate: seed " << seed << ": ";
+            if (best)
+                std::cout << "best of the " << scored << " of " << points
+                          << " grid points scored so far: "
+                          << scene::gridPointLabel(spec, best->values) << ", beta1 "
+                          << best->joint->beta1 << " m/s, objective " << best->joint->objective
+                          << "\n";
+            else
+                std::cout << "none of the " << points << " grid points scored yet\n";
+        }
+}
+
+}  // namespace
+
 int calibrationStatusCommand(const std::filesystem::path& file, const std::string& outOverride,
                              std::optional<double> askedBeta1) {
     return exitCodeOf(file.string(), [&] {
@@ -348,86 +481,7 @@ int calibrationStatusCommand(const std::filesystem::path& file, const std::strin
         if (!kept.enabled())
             throw scene::ScenarioError(file.string() +
                                        ": keep_runs: is false, so no run is kept to report on");
-        const std::vector<scene::CalibrationRunStatus> runs = scene::calibrationStatus(spec);
-        const bool scoresPartWay = spec.readsRunsPartWay();
-        if (askedBeta1 && !scoresPartWay)
-            throw scene::ScenarioError(file.string() +
-                                       ": --beta1: reads the curves of a calibration that "
-                                       "fits beta1 by the time shift on planned runs (beta1 "
-                                       "only, or a grid); this one uses an optimiser or does "
-                                       "not fit beta1");
-        // Scored before anything is printed, so that a bad --beta1 is one line.
-        const std::vector<scene::ProvisionalFit> fits =
-            scoresPartWay ? scene::provisionalFits(spec, askedBeta1)
-                          : std::vector<scene::ProvisionalFit>{};
-        std::cout << "agedem: calibrate: " << file.string() << ": runs kept in "
-                  << kept.dir().string() << "\n";
-        std::size_t done = 0, going = 0;
-        using State = scene::KeptRunStatus::State;
-        for (const scene::CalibrationRunStatus& r : runs) {
-            std::ostringstream line;
-            line << "  " << r.label << ": ";
-            switch (r.status.state) {
-                case State::Completed:
-                case State::Failed: {
-                    ++done;
-                    const scene::KeptRun& k = *r.status.kept;
-                    line << (r.status.state == State::Completed ? "completed" : "did not complete");
-                    if (!k.samples.empty())
-                        line << ", day " << k.samples.back().time / 86400.0 << ", convergence "
-                             << k.samples.back().convergence * 1e9 << " nm";
-                    line << ", " << k.wallSeconds << " s";
-                    if (!k.message.empty()) line << " (" << k.message << ")";
-                    break;
-                }
-                case State::InProgress: {
-                    ++going;
-                    const scene::CheckpointStatus& c = *r.status.checkpoint;
-                    line << "in progress at its last checkpoint: day " << c.time / 86400.0 << " of "
-                         << c.endTime / 86400.0 << ", " << c.failures << " failures, convergence "
-                         << c.convergence * 1e9 << " nm";
-                    if (r.stopConvergence > 0.0)
-                        line << " (stop " << r.stopConvergence * 1e9 << " nm)";
-                    line << ", " << c.wallSeconds << " s";
-                    break;
-                }
-                case State::NotStarted:
-                    line << "not started";
-                    if (!r.status.note.empty()) line << " (" << r.status.note << ")";
-                    break;
-            }
-            std::cout << line.str() << "\n";
-        }
-        std::cout << "agedem: calibrate: " << done << " of " << runs.size() << " runs kept, "
-                  << going << " in progress";
-        if (scene::plannedRuns(spec).empty())
-            std::cout << " (an optimiser plans its trials as it goes: "
-                      << (spec.onTests() ? "only the fixed components are listed)"
-                                         : "none is listed)");
-        std::cout << "\n";
-        for (const scene::ProvisionalFit& f : fits) printProvisionalFit(f, spec, askedBeta1);
-        // A grid: each seed's best point so far, among the points scored.
-        if (!spec.parameters.empty())
-            for (std::uint64_t seed : spec.seeds) {
-                const scene::ProvisionalFit* best = nullptr;
-                std::size_t scored = 0, points = 0;
-                for (const scene::ProvisionalFit& f : fits) {
-                    if (f.seed != seed) continue;
-                    ++points;
-                    if (!f.joint) continue;
-                    ++scored;
-                    if (!best || f.joint->objective < best->joint->objective) best = &f;
-                }
-                std::cout << "agedem: calibrate: seed " << seed << ": ";
-                if (best)
-                    std::cout << "best of the " << scored << " of " << points
-                              << " grid points scored so far: "
-                              << scene::gridPointLabel(spec, best->values) << ", beta1 "
-                              << best->joint->beta1 << " m/s, objective " << best->joint->objective
-                              << "\n";
-                else
-                    std::cout << "none of the " << points << " grid points scored yet\n";
-            }
+        printStatus(spec, file, askedBeta1);
         return 0;
     });
 }

@@ -299,7 +299,7 @@ void ClockRun::restore(const ClockResumeState& s) {
     m_lastEquilibrium = sample(sim.time());
 }
 
-void ClockRun::cleanPoint(const std::function<void(ClockResumeState&)>& fill) {
+bool ClockRun::cleanPoint(const std::function<void(ClockResumeState&)>& fill) {
     if (settings.progress) {
         ClockProgress p;
         p.time = sim.time();
@@ -312,25 +312,37 @@ void ClockRun::cleanPoint(const std::function<void(ClockResumeState&)>& fill) {
         p.checkpoints = m_checkpointsWritten;
         settings.progress(p);
     }
-    // The first clean point of a resumed run is the one its checkpoint was taken at.
+    const bool pause = settings.pauseAfterSample > 0.0 && !report.samples.empty() &&
+                       report.samples.back().time >= settings.pauseAfterSample;
+    // The first clean point of a resumed run is the one its checkpoint was taken at: nothing
+    // to write, and a pause there leaves that checkpoint as it is.
     if (m_atResumePoint) {
         m_atResumePoint = false;
-        return;
+    } else {
+        ++m_cleanPoints;
+        const ClockSettings::Checkpoints& cp = settings.checkpoint;
+        if (cp.write) {
+            const auto now = std::chrono::steady_clock::now();
+            const bool due =
+                pause || (cp.everyCleanPoints > 0
+                              ? m_cleanPoints % static_cast<std::size_t>(cp.everyCleanPoints) == 0
+                              : std::chrono::duration<double>(now - m_lastCheckpoint).count() >=
+                                    cp.wallInterval);
+            if (due) {
+                ClockResumeState s = snapshot();
+                fill(s);
+                cp.write(sim, s);
+                ++m_checkpointsWritten;
+                m_lastCheckpoint = std::chrono::steady_clock::now();
+            }
+        }
     }
-    ++m_cleanPoints;
-    const ClockSettings::Checkpoints& cp = settings.checkpoint;
-    if (!cp.write) return;
-    const auto now = std::chrono::steady_clock::now();
-    const bool due =
-        cp.everyCleanPoints > 0
-            ? m_cleanPoints % static_cast<std::size_t>(cp.everyCleanPoints) == 0
-            : std::chrono::duration<double>(now - m_lastCheckpoint).count() >= cp.wallInterval;
-    if (!due) return;
-    ClockResumeState s = snapshot();
-    fill(s);
-    cp.write(sim, s);
-    ++m_checkpointsWritten;
-    m_lastCheckpoint = std::chrono::steady_clock::now();
+    if (pause) {
+        report.paused = true;
+        report.message = "paused at t = " + str(sim.time()) + " s, after the sample at " +
+                         str(report.samples.back().time) + " s";
+    }
+    return pause;
 }
 
 }  // namespace detail

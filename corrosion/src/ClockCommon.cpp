@@ -7,6 +7,7 @@
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
+#include <cmath>
 #include <sstream>
 
 namespace agedem::corrosion {
@@ -33,6 +34,9 @@ void ClockSettings::validate() const {
     }
     if (!(stopConvergence >= 0.0))
         fail("stopConvergence", "must be >= 0 m (0 = never), got " + str(stopConvergence));
+    if (!(pauseAfterSample >= 0.0) || !std::isfinite(pauseAfterSample))
+        fail("pauseAfterSample",
+             "must be a finite time >= 0 s (0 = never), got " + str(pauseAfterSample));
     engine::requirePositive("clock.relax.ratio", relax.ratio);
     if (relax.checkInterval <= 0)
         fail("relax.checkInterval", "must be > 0, got " + std::to_string(relax.checkInterval));

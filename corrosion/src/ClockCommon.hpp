@@ -52,8 +52,10 @@ class ClockRun {
     const ClockResumeState* resume = nullptr;
 
     /// A clean point of the loop (ClockCheckpoint.cpp): reports progress and, when one is due,
-    /// writes a checkpoint with the common state plus what `fill` adds (the loop's own).
-    void cleanPoint(const std::function<void(ClockResumeState&)>& fill);
+    /// writes a checkpoint with the common state plus what `fill` adds (the loop's own). True
+    /// when the run pauses here (ClockSettings::pauseAfterSample; the report says so): the loop
+    /// then ends.
+    [[nodiscard]] bool cleanPoint(const std::function<void(ClockResumeState&)>& fill);
     /// m: servo platen displacement along its normal since the t = 0 equilibrium.
     double convergenceNow() const;
     /// The sample at time t (s) of the current state.

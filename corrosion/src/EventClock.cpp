@@ -75,12 +75,12 @@ void runEventClock(ClockRun& run) {
     // Clean point (docs/checkpoints.md, "Clock state"): the models are refilled and CVODE is
     // re-initialised from the simulation's diameters, so a resumed run re-creates this state.
     const auto cleanPoint = [&] {
-        run.cleanPoint([&](ClockResumeState& s) {
+        return run.cleanPoint([&](ClockResumeState& s) {
             s.report.integrator = integrator.stats();
             s.eventModels = models.save();
         });
     };
-    cleanPoint();
+    const bool pausedAtStart = cleanPoint();
     double advanceSeconds = 0.0, refillSeconds = 0.0;
     const auto finish = [&] {
         run.report.integrator = integrator.stats();
@@ -94,6 +94,10 @@ void runEventClock(ClockRun& run) {
             logger()->info("clock: redistribution learned over {} windows ({} discarded)",
                            models.windowsLearned, models.windowsDiscarded);
     };
+    if (pausedAtStart) {
+        finish();
+        return;
+    }
     // End of the open failure window (EventClockSettings::failureWindow); < 0 when none is open.
     double windowEnd = -1.0;
     for (;;) {
@@ -189,7 +193,7 @@ void runEventClock(ClockRun& run) {
         integrator.reinit(sim.time(), CorrodingBonds::diametersOf(*sim.bonds()),
                           models.triggerFraction(ev));
         refillSeconds += secondsSince(refillStart);
-        cleanPoint();
+        if (cleanPoint()) break;
     }
     finish();
 }

@@ -41,11 +41,12 @@ class SteppedClock {
         for (;;) {
             // Clean point between two steps (docs/checkpoints.md, "Clock state"): everything
             // below is recomputed from the simulation except PSC's automatic-step state.
-            m_run.cleanPoint([&](ClockResumeState& s) {
-                s.needEstimate = m_needEstimate;
-                s.dtBase = m_dtBase;
-                s.substeps = m_substeps;
-            });
+            if (m_run.cleanPoint([&](ClockResumeState& s) {
+                    s.needEstimate = m_needEstimate;
+                    s.dtBase = m_dtBase;
+                    s.substeps = m_substeps;
+                }))
+                return;
             if (!readEquilibrium()) {
                 m_run.finishQuiescent("quiescent: no bond has sigma >= sigma_a");
                 return;

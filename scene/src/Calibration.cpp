@@ -318,6 +318,15 @@ std::string gridPointLabel(const CalibrationSpec& spec, const std::vector<double
     return label;
 }
 
+double CalibrationSpec::lastReadTime(std::size_t k) const {
+    if (!onTests()) return measured.time.empty() ? 0.0 : measured.time.back();
+    const CalibrationTarget& t = runTarget(k);
+    double last = t.measured.time.empty() ? 0.0 : t.measured.time.back();
+    // A fitted test is also read at its output times (the paper's day 25: provisionalFits).
+    for (double time : t.test.component(fittedComponent).output.times) last = std::max(last, time);
+    return last;
+}
+
 std::vector<PlannedRun> plannedRuns(const CalibrationSpec& spec) {
     std::vector<PlannedRun> out;
     // An optimiser's runs depend on each other; a grid's, or a beta1-only fit's single trial,
@@ -338,6 +347,7 @@ std::vector<PlannedRun> plannedRuns(const CalibrationSpec& spec) {
                 r.label = std::move(label);
                 r.identity = spec.trialRunIdentity(k, seed, values);
                 r.scene = spec.trialRun(k, seed, values);
+                r.lastReadTime = spec.lastReadTime(k);
                 out.push_back(std::move(r));
             }
     return out;

@@ -99,6 +99,7 @@ corrosion::ClockSettings clockWithHooks(const ScenarioSpec& spec, const Header& 
                                         const RunHooks& hooks) {
     corrosion::ClockSettings clock = spec.clock;
     clock.progress = hooks.progress;
+    clock.pauseAfterSample = hooks.pauseAfterSample;
     if (hooks.observerFor) clock.sampleObserver = hooks.observerFor(spec);
     if (spec.output.checkpointInterval > 0.0) {
         const fs::path dir = spec.output.dir;

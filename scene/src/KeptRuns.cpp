@@ -12,6 +12,7 @@
 #include <chrono>
 #include <cstdio>
 #include <fstream>
+#include <limits>
 #include <sstream>
 #include <stdexcept>
 
@@ -29,6 +30,8 @@ const char* sourceName(KeptRun::Source s) {
             return "kept";
         case KeptRun::Source::Resumed:
             return "resumed";
+        case KeptRun::Source::AtCheckpoint:
+            return "read at its checkpoint";
         case KeptRun::Source::Run:
             break;
     }
@@ -43,8 +46,9 @@ nlohmann::json recordJson(const std::string& identity, const KeptRun& run) {
         for (const std::size_t n : s.failuresByCause) row.push_back(n);
         samples.push_back(std::move(row));
     }
-    return {{"format", kKeptRunFormat}, {"identity", identity},      {"completed", run.completed},
-            {"message", run.message},   {"wall_s", run.wallSeconds}, {"samples", samples}};
+    return {{"format", kKeptRunFormat}, {"identity", identity},   {"completed", run.completed},
+            {"paused", run.paused},     {"message", run.message}, {"wall_s", run.wallSeconds},
+            {"samples", samples}};
 }
 
 std::pair<std::string, KeptRun> recordOf(const nlohmann::json& j) {
@@ -53,6 +57,8 @@ std::pair<std::string, KeptRun> recordOf(const nlohmann::json& j) {
                                     " (this agedem writes " + std::to_string(kKeptRunFormat) + ")");
     KeptRun run;
     run.completed = j.at("completed").get<bool>();
+    // Absent in the records kept before pauses existed (none of them paused).
+    run.paused = j.value("paused", false);
     run.message = j.at("message").get<std::string>();
     run.wallSeconds = j.at("wall_s").get<double>();
     for (const auto& s : j.at("samples")) {
@@ -130,7 +136,7 @@ KeptRunStatus KeptRuns::status(const std::string& identity) const {
 }
 
 void KeptRuns::keep(const std::string& identity, const KeptRun& run) const {
-    if (!enabled()) return;
+    if (!enabled() || run.paused) return;
     const fs::path dir = runDir(identity);
     fs::create_directories(dir);
     writeAtomically(dir / "run.json", encodeKeptRun(identity, run) + "\n");
@@ -142,6 +148,22 @@ KeptRun KeptRuns::run(const ScenarioSpec& spec, const std::string& identity, con
     if (std::optional<KeptRun> kept = find(identity)) return *kept;
     const auto t0 = std::chrono::steady_clock::now();
     KeptRun out;
+    const bool pausing = hooks.pauseAfterSample > 0.0;
+    if (pausing && enabled()) {
+        // Far enough already: its checkpoint's samples are what a run to the pause would give.
+        const KeptRunStatus st = status(identity);
+        if (st.state == KeptRunStatus::State::InProgress && !st.checkpoint->samples.empty() &&
+            st.checkpoint->samples.back().time >= hooks.pauseAfterSample) {
+            out.paused = true;
+            out.source = KeptRun::Source::AtCheckpoint;
+            out.samples = st.checkpoint->samples;
+            out.wallSeconds = st.checkpoint->wallSeconds;
+            out.message = "read at its checkpoint, which has a sample at " +
+                          formatNumber(out.samples.back().time) + " s" +
+                          ", past the pause asked for";
+            return out;
+        }
+    }
     double clockWall = 0.0;  // s: the clock's own count, its time before a resumption included
     try {
         RunResult result;
@@ -150,7 +172,12 @@ KeptRun KeptRuns::run(const ScenarioSpec& spec, const std::string& identity, con
         } else {
             ScenarioSpec s = spec;
             s.output.dir = runDir(identity);
-            s.output.checkpointInterval = m_checkpointInterval;
+            // A pause needs its checkpoint even where no interval was asked for: only the
+            // pause writes one then.
+            s.output.checkpointInterval =
+                m_checkpointInterval > 0.0
+                    ? m_checkpointInterval
+                    : (pausing ? std::numeric_limits<double>::infinity() : 0.0);
             bool resumed = false;
             result = runOrResumeScene(s, hooks, resumed);
             if (resumed) out.source = KeptRun::Source::Resumed;
@@ -158,6 +185,7 @@ KeptRun KeptRuns::run(const ScenarioSpec& spec, const std::string& identity, con
         if (ran) ran(result);
         clockWall = result.clock.wallSeconds;
         out.completed = result.clock.completed;
+        out.paused = result.clock.paused;
         out.message = result.clock.message;
         out.samples = std::move(result.clock.samples);
     } catch (const std::exception& e) {
@@ -171,6 +199,11 @@ KeptRun KeptRuns::run(const ScenarioSpec& spec, const std::string& identity, con
     out.wallSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     // A resumed run: what the whole run took (its build, done before the checkpoint, aside).
     if (out.source == KeptRun::Source::Resumed) out.wallSeconds = clockWall;
+    if (out.paused) {
+        logger()->debug("paused run {} at its checkpoint after {:.1f} s", runDir(identity).string(),
+                        out.wallSeconds);
+        return out;
+    }
     keep(identity, out);
     logger()->debug("kept run {}: {} in {:.1f} s", runDir(identity).string(),
                     sourceName(out.source), out.wallSeconds);

@@ -280,6 +280,93 @@ TEST(CalibrateCommand, AGridKeepsEveryRunAndASecondCallRunsNone) {
     EXPECT_EQ(a, b);
 }
 
+TEST(CalibrateCommand, CoverRunsOnlyAsFarAsABeta1NeedsAndGoesOnFromThereWhenAskedForMore) {
+    // docs/calibration.md, "Covering a beta1": with --cover B every run at the reference stops
+    // at a checkpoint once it reaches as far as beta1 = B needs; the provisional fit it prints
+    // is that of --status; asked again it runs nothing, and without --cover the runs go on from
+    // their checkpoints to the fit of a run that never paused.
+    const fs::path out = scratchDir("calibrate-cover"), whole = scratchDir("calibrate-cover-whole");
+    const fs::path err = out.string() + ".err", log = out.string() + ".out";
+    const std::string file = (kData / "calibration-grid-block.toml").string();
+    const auto run = [&](const std::string& args) {
+        std::ostringstream call;
+        call << "'" << kAgedem.string() << "' --log warn calibrate '" << file << "' --out '"
+             << out.string() << "' " << args << " > '" << log.string() << "' 2> '" << err.string()
+             << "'";
+        const int status = std::system(call.str().c_str());
+        EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << slurp(err);
+        return slurp(log);
+    };
+    const auto count = [](const std::string& text, const std::string& what) {
+        std::size_t n = 0;
+        for (std::size_t at = text.find(what); at != std::string::npos;
+             at = text.find(what, at + 1))
+            ++n;
+        return n;
+    };
+    // The seeds' best points as --status prints them.
+    const auto bestLines = [](const std::string& text) {
+        std::string lines;
+        std::istringstream in(text);
+        for (std::string line; std::getline(in, line);)
+            if (line.find(": best of the ") != std::string::npos) lines += line + "\n";
+        return lines;
+    };
+
+    // Seed 3's runs pause; seed 4's pass their stop first (a completed run, kept as always).
+    const std::string covered = run("--cover 1.5e-10");
+    const std::size_t paused = count(covered, "covers --cover, paused");
+    EXPECT_GE(paused, 1u) << covered;
+    EXPECT_EQ(paused + count(covered, ": completed ("), 6u) << covered;
+    EXPECT_NE(covered.find(std::to_string(6 - paused) + " of 6 runs kept, " +
+                           std::to_string(paused) + " in progress"),
+              std::string::npos)
+        << covered;
+    EXPECT_NE(covered.find("the runs cover beta1 up to 1.5e-10 m/s"), std::string::npos) << covered;
+    EXPECT_FALSE(fs::exists(out / "calibration.json"));
+    EXPECT_EQ(covered.find("may be larger"), std::string::npos) << covered;
+    const std::string status = run("--status");
+    EXPECT_EQ(bestLines(status), bestLines(covered)) << covered;
+
+    // Asked for the same again: every paused run is read at its checkpoint, none runs.
+    const std::string again = run("--cover 1.5e-10");
+    EXPECT_EQ(count(again, "at its checkpoint, "), paused) << again;
+
+    // Without --cover: resumed to the end, kept, and the fit of the runs that never paused,
+    // which the paused ones already gave at every grid point.
+    const std::string rest = run("");
+    EXPECT_EQ(count(rest, "completed (resumed, "), paused) << rest;
+    ASSERT_EQ(agedem("calibrate '" + file + "' --out '" + whole.string() + "'", err), 0)
+        << slurp(err);
+    nlohmann::json a = nlohmann::json::parse(slurp(out / "calibration.json")),
+                   b = nlohmann::json::parse(slurp(whole / "calibration.json"));
+    ASSERT_EQ(a["fits"].size(), 2u);
+    for (std::size_t k = 0; k < 2; ++k) {
+        EXPECT_EQ(a["fits"][k]["values"], b["fits"][k]["values"]) << k;
+        EXPECT_EQ(a["fits"][k]["objective"], b["fits"][k]["objective"]) << k;
+        EXPECT_EQ(a["fits"][k]["residuals_m"], b["fits"][k]["residuals_m"]) << k;
+    }
+    EXPECT_EQ(bestLines(run("--status")), bestLines(covered));
+
+    // Bad --cover: a one-line error, exit 2, nothing run or written.
+    const auto before = fs::last_write_time(out / "calibration.json");
+    const std::string cmd = "calibrate '" + file + "' --out '" + out.string() + "'";
+    EXPECT_EQ(agedem(cmd + " --cover 1e-9", err), 2);
+    EXPECT_NE(slurp(err).find("--cover: 1e-09 m/s lies outside the calibration's beta1 bounds"),
+              std::string::npos)
+        << slurp(err);
+    EXPECT_EQ(agedem(cmd + " --cover 1e-10 --status", err), 2);
+    EXPECT_NE(slurp(err).find("--cover: runs the calibration"), std::string::npos) << slurp(err);
+    const fs::path unkept = (kData / "calibration-grid-block-unkept.toml");
+    EXPECT_EQ(agedem("calibrate '" + unkept.string() + "' --out '" + out.string() +
+                         "-unkept' --cover 1e-10",
+                     err),
+              2);
+    EXPECT_NE(slurp(err).find("keeps no runs"), std::string::npos) << slurp(err);
+    EXPECT_FALSE(fs::exists(out.string() + "-unkept"));
+    EXPECT_EQ(fs::last_write_time(out / "calibration.json"), before);
+}
+
 TEST(CalibrateCommand, OnTestsTheFixedComponentsShareTheCoresWithTheTrials) {
     // The fixed half-grains of a calibration on tests depend on nothing, and the trials need
     // their curves only to be scored: they go into the pool of planned runs (a line each, kept,

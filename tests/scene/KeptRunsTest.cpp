@@ -120,6 +120,61 @@ TEST_F(KeptRunsTest, AKilledRunResumesFromItsCheckpointToTheUninterruptedCurve) 
     expectThePlainCurve(*done.kept);
 }
 
+TEST_F(KeptRunsTest, APausedRunWaitsAtItsCheckpointAndGoesOnWhenAskedForMore) {
+    // No checkpoint interval: the pause writes the one checkpoint it needs.
+    const KeptRuns kept(m_dir / "runs");
+    const auto& all = m_plain.clock.samples;
+    ASSERT_GE(all.size(), 4u);
+    const std::size_t m = all.size() / 2;
+    RunHooks pause;
+    pause.pauseAfterSample = all[m].time;
+    int ran = 0;
+    const auto count = [&](const RunResult&) { ++ran; };
+
+    const KeptRun first = kept.run(m_spec, "identity", pause, count);
+    EXPECT_TRUE(first.paused);
+    EXPECT_FALSE(first.completed);
+    EXPECT_EQ(first.source, KeptRun::Source::Run);
+    ASSERT_EQ(first.samples.size(), m + 1);
+    for (std::size_t k = 0; k <= m; ++k)
+        EXPECT_EQ(first.samples[k].convergence, all[k].convergence);
+    // Not a result: nothing kept but the checkpoint, and keep() refuses it too.
+    EXPECT_FALSE(kept.find("identity"));
+    kept.keep("identity", first);
+    EXPECT_FALSE(kept.find("identity"));
+    const KeptRunStatus going = kept.status("identity");
+    ASSERT_EQ(going.state, KeptRunStatus::State::InProgress);
+    EXPECT_EQ(going.checkpoint->samples.size(), m + 1);
+
+    // Asked for the same or less: read at the checkpoint, nothing runs.
+    for (const double t : {all[m].time, all[1].time}) {
+        RunHooks again;
+        again.pauseAfterSample = t;
+        const KeptRun read = kept.run(m_spec, "identity", again, count);
+        EXPECT_TRUE(read.paused);
+        EXPECT_EQ(read.source, KeptRun::Source::AtCheckpoint);
+        EXPECT_EQ(read.samples.size(), m + 1);
+    }
+    EXPECT_EQ(ran, 1);
+
+    // Asked for more: resumed to the next pause, then without one to the uninterrupted curve.
+    RunHooks further;
+    further.pauseAfterSample = all[m + 1].time;
+    const KeptRun next = kept.run(m_spec, "identity", further, count);
+    EXPECT_TRUE(next.paused);
+    EXPECT_EQ(next.source, KeptRun::Source::Resumed);
+    EXPECT_EQ(next.samples.size(), m + 2);
+    const KeptRun whole = kept.run(m_spec, "identity", {}, count);
+    EXPECT_EQ(whole.source, KeptRun::Source::Resumed);
+    expectThePlainCurve(whole);
+    EXPECT_EQ(ran, 3);
+    EXPECT_EQ(kept.status("identity").state, KeptRunStatus::State::Completed);
+    // A pause asked of a kept run changes nothing.
+    const KeptRun done = kept.run(m_spec, "identity", pause);
+    EXPECT_EQ(done.source, KeptRun::Source::Kept);
+    expectThePlainCurve(done);
+}
+
 TEST_F(KeptRunsTest, AnUnreadableCheckpointIsRunAgainNotTrusted) {
     const KeptRuns kept(m_dir / "runs", 1e-9);
     fs::create_directories(kept.runDir("identity"));
@@ -178,6 +233,16 @@ TEST_F(KeptRunsTest, ARecordTravelsExactlyAsOneLine) {
     elsewhere.keep(identity, back);
     ASSERT_TRUE(elsewhere.find(identity));
     expectThePlainCurve(*elsewhere.find(identity));
+    EXPECT_FALSE(back.paused);
+
+    // A paused run travels as paused, so that the rank that gathers it does not keep it.
+    KeptRun paused = run;
+    paused.completed = false;
+    paused.paused = true;
+    const auto [id2, paused2] = decodeKeptRun(encodeKeptRun("paused", paused));
+    EXPECT_TRUE(paused2.paused);
+    elsewhere.keep(id2, paused2);
+    EXPECT_FALSE(elsewhere.find(id2));
 }
 
 TEST_F(KeptRunsTest, ARunThatThrowsIsKeptAsNotCompletedWithItsReason) {

@@ -39,7 +39,12 @@ int sweepCommand(const std::filesystem::path& sweepFile, const std::string& outO
 /// (shared by the ranks under mpirun), then DIR/calibration.json, evaluations.csv,
 /// measured.csv, fitted_curves.dat, calibration.gp and calibration.png (gnuplot). 1 when a seed
 /// had no completed run, 2 for a bad calibration file (nothing is run or written).
-int calibrateCommand(const std::filesystem::path& file, const std::string& outOverride);
+/// cover (m/s, within the bounds): each run of a fit of beta1 by the time shift stops at a
+/// checkpoint once it reaches as far as beta1 = cover needs, and the provisional fit is printed
+/// as by --status (docs/calibration.md, "Covering a beta1"); the full fit follows only when
+/// every run has completed.
+int calibrateCommand(const std::filesystem::path& file, const std::string& outOverride,
+                     std::optional<double> cover = std::nullopt);
 /// `agedem calibrate --status FILE`: where each run of the calibration stands in its store
 /// (kept, in progress at its last checkpoint, not started), running and writing nothing, and for
 /// a beta1-only calibration the provisional fit; `--beta1 X` also reads every curve at X. 2 for a

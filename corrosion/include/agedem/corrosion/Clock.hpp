@@ -113,6 +113,12 @@ struct ClockSettings {
     /// left the measured range stops there instead of simulating the rest of the shift range
     /// (docs/calibration.md, "Stopping a trial"). 0 = never.
     double stopConvergence = 0.0;
+    /// s: > 0 pauses the run at the first clean point after an output sample at or beyond this
+    /// time. A checkpoint is written there (when `checkpoint.write` is set) and the run ends,
+    /// not completed, with ClockReport::paused; resumed, it continues as the uninterrupted run.
+    /// A calibration that needs a reference run only so far stops it there and can ask for more
+    /// later (docs/calibration.md, "Covering a beta1"). Not part of a scene. 0 = never.
+    double pauseAfterSample = 0.0;
     SteppedClockSettings stepped;  ///< validated when kind == Stepped
     EventClockSettings event;      ///< validated when kind == Event
     /// Called at every clean point of the loop (after each accepted equilibrium); the library
@@ -190,6 +196,8 @@ struct ClockReport {
     /// Ended by ClockSettings::stopConvergence (then also completed, with the last sample at
     /// the stop time rather than at an output time).
     bool stoppedAtConvergence = false;
+    /// Ended by ClockSettings::pauseAfterSample: not completed, the state at its checkpoint.
+    bool paused = false;
     std::string message;  ///< why it stopped
 };
 

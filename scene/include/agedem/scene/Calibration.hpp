@@ -182,6 +182,10 @@ struct CalibrationSpec {
     /// part-way or up to a failure (provisionalFits, "When a model fails"). An optimiser's
     /// failed trial scores kFailedRunObjective instead: its next trial is chosen from it.
     bool readsRunsPartWay() const { return beta1Fitted && beta1Min < beta1Max && plansRuns(); }
+    /// s: the latest time the fit reads of run target k (a test's last measured or output
+    /// time, a prediction's last output time; on one scene, its last measured time), before
+    /// the time shift.
+    double lastReadTime(std::size_t k) const;
     /// The tests that have runs: the targets, then the predictions (index k of the component
     /// functions above runs over both).
     std::size_t runTargetCount() const { return targets.size() + predictions.size(); }
@@ -301,6 +305,10 @@ struct PlannedRun {
     /// Where the run's full outputs go when it runs to its end (a fixed component's
     /// OUT/fixed-NAME); empty: only its curve is kept (a trial).
     std::filesystem::path outputs;
+    /// s: the latest time of its test or scene that a fit by the time shift reads from this
+    /// run, at beta1 = beta1Reference (CalibrationSpec::lastReadTime); 0 for a fixed component.
+    /// At beta1 = b the fit reads the run up to lastReadTime b / beta1Reference.
+    double lastReadTime = 0.0;
 };
 
 /// The distinct fixed components of a calibration on tests (targets whose fixed component is

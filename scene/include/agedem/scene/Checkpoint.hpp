@@ -31,6 +31,9 @@ struct RunHooks {
     /// Applied to the spec that resumeScene() parses from the checkpoint's scenario text, before
     /// anything else: a component of a grain test gets the test's overrides back this way.
     std::function<void(ScenarioSpec&)> adjustSpec;
+    /// s: ClockSettings::pauseAfterSample for the run, fresh or resumed (0 = never). A run-time
+    /// request, not part of the scene: the run's identity and results do not depend on it.
+    double pauseAfterSample = 0.0;
 };
 
 /// DIR/checkpoint.bin.

@@ -28,13 +28,17 @@ inline constexpr int kKeptRunFormat = 2;
 /// What a calibration needs of one run.
 struct KeptRun {
     bool completed = false;
+    /// Stopped where RunHooks::pauseAfterSample asked, at its checkpoint: not kept as a
+    /// result (KeptRuns::keep ignores it), and asked for again it resumes from there.
+    bool paused = false;
     std::string message;  ///< the clock's message (a stop, a failure), or empty
     std::vector<corrosion::ConvergenceSample> samples;
     /// s of wall time of the run (a resumed run: its clock's, the part before the checkpoint
     /// included; its build, done before that, aside).
     double wallSeconds = 0.0;
-    /// How this call obtained it: from run.json, resumed from a checkpoint, or run afresh.
-    enum class Source : std::uint8_t { Kept, Resumed, Run } source = Source::Run;
+    /// How this call obtained it: from run.json, resumed from a checkpoint, run afresh, or
+    /// read at a checkpoint that already reaches the pause asked for (nothing ran).
+    enum class Source : std::uint8_t { Kept, Resumed, Run, AtCheckpoint } source = Source::Run;
 };
 
 /// A record as one line (for gathering over MPI) and back; std::invalid_argument when
@@ -66,6 +70,9 @@ class KeptRuns {
     /// again (runOrResumeScene). A run that throws its own error is kept as not completed.
     /// `ran`, when given, receives the whole result of a run that ran or resumed here (not of
     /// one read from the store), before it is kept: its outputs can be written from it.
+    /// hooks.pauseAfterSample > 0 stops the run there at a checkpoint (one is written even
+    /// without a checkpoint interval) and returns it paused, not kept; a run whose checkpoint
+    /// already has a sample that far is read there without running.
     KeptRun run(const ScenarioSpec& spec, const std::string& identity, const RunHooks& hooks = {},
                 const std::function<void(const RunResult&)>& ran = {}) const;
 
@@ -75,7 +82,8 @@ class KeptRuns {
     /// Where the run named by identity stands: kept (completed or failed), checkpointed, or
     /// not started (also when nothing is kept).
     KeptRunStatus status(const std::string& identity) const;
-    /// Keeps a result obtained elsewhere (another MPI rank's record).
+    /// Keeps a result obtained elsewhere (another MPI rank's record); a paused run is not a
+    /// result and is left to its checkpoint.
     void keep(const std::string& identity, const KeptRun& run) const;
 
     /// DIR/<16 hex digits of the identity's FNV-1a hash>.
