@@ -58,12 +58,14 @@ void requireCorrosion(const ScenarioSpec& s) {
                             ": corrosion: a grain-test component needs [corrosion] (its creep)");
 }
 
-std::vector<corrosion::ConvergenceSample> readConvergenceCsv(const fs::path& path) {
+/// Calls row(cell) for every data row of a component's CSV output, where cell(name) is that
+/// row's text in the named column (a ScenarioError naming the file if there is none).
+template <class Row>
+void forEachCsvRow(const fs::path& path, Row row) {
     std::ifstream in(path);
     if (!in) throw ScenarioError(path.string() + ": cannot open component output");
     std::string line;
     std::vector<std::string> header;
-    std::vector<corrosion::ConvergenceSample> out;
     while (std::getline(in, line)) {
         if (line.empty() || line[0] == '#') continue;
         std::vector<std::string> cells;
@@ -74,11 +76,18 @@ std::vector<corrosion::ConvergenceSample> readConvergenceCsv(const fs::path& pat
             header = cells;
             continue;
         }
-        auto col = [&](const char* name) -> double {
+        row([&](const std::string& name) -> const std::string& {
             for (std::size_t k = 0; k < header.size() && k < cells.size(); ++k)
-                if (header[k] == name) return std::stod(cells[k]);
+                if (header[k] == name) return cells[k];
             throw ScenarioError(path.string() + ": no column " + name);
-        };
+        });
+    }
+}
+
+std::vector<corrosion::ConvergenceSample> readConvergenceCsv(const fs::path& path) {
+    std::vector<corrosion::ConvergenceSample> out;
+    forEachCsvRow(path, [&](const auto& cell) {
+        const auto col = [&](const std::string& name) { return std::stod(cell(name)); };
         corrosion::ConvergenceSample s;
         s.time = col("time_s");
         s.convergence = col("convergence_m");
@@ -86,13 +95,38 @@ std::vector<corrosion::ConvergenceSample> readConvergenceCsv(const fs::path& pat
         s.failures = static_cast<std::size_t>(col("failures"));
         s.activeBonds = static_cast<std::size_t>(col("active_bonds"));
         s.platenContacts = static_cast<std::size_t>(col("contact_points"));
-        for (std::size_t c = 0; c < s.failuresByCause.size(); ++c) {
-            const std::string name =
-                "failures_" + std::string(engine::toString(static_cast<engine::FailureCause>(c)));
-            s.failuresByCause[c] = static_cast<std::size_t>(col(name.c_str()));
-        }
+        for (std::size_t c = 0; c < s.failuresByCause.size(); ++c)
+            s.failuresByCause[c] = static_cast<std::size_t>(col(
+                "failures_" + std::string(engine::toString(static_cast<engine::FailureCause>(c)))));
         out.push_back(s);
-    }
+    });
+    return out;
+}
+
+/// failures.csv back into the failures it lists (as ScenarioRunner writes them).
+std::vector<engine::BondFailure> readFailuresCsv(const fs::path& path) {
+    std::vector<engine::BondFailure> out;
+    const std::size_t causes = corrosion::ConvergenceSample{}.failuresByCause.size();
+    forEachCsvRow(path, [&](const auto& cell) {
+        const auto col = [&](const std::string& name) { return std::stod(cell(name)); };
+        engine::BondFailure f;
+        f.bond = std::stoll(cell("bond"));
+        f.particle1 = std::stoll(cell("particle1"));
+        f.particle2 = std::stoll(cell("particle2"));
+        f.time = col("time_s");
+        std::size_t c = 0;
+        while (c < causes &&
+               engine::toString(static_cast<engine::FailureCause>(c)) != cell("cause"))
+            ++c;
+        if (c == causes) throw ScenarioError(path.string() + ": unknown cause " + cell("cause"));
+        f.cause = static_cast<engine::FailureCause>(c);
+        f.sigma = col("sigma_Pa");
+        f.tau = col("tau_Pa");
+        f.radius = col("radius_m");
+        f.initialRadius = 0.5 * col("initial_diameter_m");
+        f.position = engine::Vec3(col("x_m"), col("y_m"), col("z_m"));
+        out.push_back(f);
+    });
     return out;
 }
 
@@ -453,6 +487,12 @@ RunResult readRunOutputs(const fs::path& dir) {
     r.clock.completed = s.value("completed", false);
     r.clock.message = s.value("message", std::string());
     r.build.particles = s.value("particles", std::size_t{0});
+    r.build.bonds = s.value("bonds", std::size_t{0});
+    r.clock.relaxations = s.value("relaxations", std::size_t{0});
+    r.clock.relaxCycles = s.value("relax_cycles", 0L);
+    r.clock.loadApplicationFailures = s.value("failures_load_application", std::size_t{0});
+    r.stateHash = std::stoull(s.value("state_hash", std::string("0")), nullptr, 16);
+    r.failures = readFailuresCsv(dir / "failures.csv");
     return r;
 }
 

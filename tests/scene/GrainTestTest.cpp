@@ -4,11 +4,15 @@
 #include <agedem/scene/GrainTest.hpp>
 #include <agedem/scene/ScenarioBuilder.hpp>
 #include <agedem/scene/ScenarioParser.hpp>
+#include <agedem/scene/ScenarioRunner.hpp>
 
 #include <gtest/gtest.h>
+#include <unistd.h>
+#include <agedem/test/SmallScene.hpp>
 #include <nlohmann/json.hpp>
 
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <numbers>
 #include <sstream>
@@ -101,6 +105,43 @@ TEST(GrainComposition, GrainIsTwiceHalfGrainPlusOneContact) {
     EXPECT_EQ(two[1].time, 100.0);
     EXPECT_THROW(composeGrain(half, 2.4, contact, 2.4), engine::ParameterError)
         << "without a failed component the times must agree";
+}
+
+TEST(GrainComposition, AComponentReadBackFromItsOutputsHasItsFailuresCountsAndHash) {
+    // A grain test composes its result from its components' outputs (a resumed or swept test
+    // too), so what a sweep row reports of it comes from them: failures, counts and state hash
+    // must survive the round trip, not read back as zeros.
+    const fs::path dir =
+        fs::temp_directory_path() / ("agedem-read-back-" + std::to_string(::getpid()));
+    fs::remove_all(dir);
+    fs::create_directories(dir);
+    std::ofstream(dir / "scene.toml") << agedem::test::kSmallScene;
+    const ScenarioSpec spec = parseScenarioFile(dir / "scene.toml");
+    const RunResult run = runScene(spec);
+    ASSERT_TRUE(run.clock.completed) << run.clock.message;
+    ASSERT_GT(run.failures.size(), 0u);
+    writeRunOutputs(spec, run, dir / "out");
+    const RunResult back = readRunOutputs(dir / "out");
+    EXPECT_EQ(back.stateHash, run.stateHash);
+    EXPECT_EQ(back.build.particles, run.build.particles);
+    EXPECT_EQ(back.build.bonds, run.build.bonds);
+    EXPECT_EQ(back.clock.relaxations, run.clock.relaxations);
+    EXPECT_EQ(back.clock.relaxCycles, run.clock.relaxCycles);
+    EXPECT_EQ(back.clock.loadApplicationFailures, run.clock.loadApplicationFailures);
+    ASSERT_EQ(back.failures.size(), run.failures.size());
+    for (std::size_t k = 0; k < run.failures.size(); ++k) {
+        const auto &a = back.failures[k], &b = run.failures[k];
+        EXPECT_EQ(a.bond, b.bond) << k;
+        EXPECT_EQ(a.particle1, b.particle1) << k;
+        EXPECT_EQ(a.particle2, b.particle2) << k;
+        EXPECT_EQ(a.cause, b.cause) << k;
+        // failures.csv holds ten significant digits.
+        EXPECT_NEAR(a.time, b.time, 1e-9 * std::abs(b.time)) << k;
+        EXPECT_NEAR(a.sigma, b.sigma, 1e-9 * std::abs(b.sigma)) << k;
+        EXPECT_NEAR(a.initialRadius, b.initialRadius, 1e-9 * b.initialRadius) << k;
+    }
+    ASSERT_EQ(back.clock.samples.size(), run.clock.samples.size());
+    fs::remove_all(dir);
 }
 
 TEST(GrainTestFile, ComponentsGetTheTestsTimesAndDirectories) {

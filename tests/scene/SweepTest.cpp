@@ -417,11 +417,29 @@ TEST(Sweep, OfAGrainTestRunsEachSeedAsTheWholeTestAndGivesTheSpread) {
                 if (g.time == s.times[i]) grain = g.grain;
             EXPECT_EQ(rows[k].atTimes[i], grain) << i;
         }
+        // The counts and the hash are the components' own, as their summaries give them (a
+        // row composed from the outputs once read them back as zeros).
+        std::size_t failures = 0, relaxations = 0, bonds = 0;
+        for (const char* c : {"halfgrain", "contact"}) {
+            std::ifstream in(dir / "out" / rows[k].name / c / "summary.json");
+            const nlohmann::json sj = nlohmann::json::parse(in);
+            failures += sj["failures_total"].get<std::size_t>();
+            relaxations += sj["relaxations"].get<std::size_t>();
+            bonds += sj["bonds"].get<std::size_t>();
+        }
+        EXPECT_GT(failures, 0u);
+        EXPECT_EQ(rows[k].failures, failures);
         EXPECT_EQ(rows[k].failures, r.halfGrain.failures.size() + r.contact.failures.size());
+        EXPECT_EQ(rows[k].relaxations, relaxations);
+        EXPECT_GT(rows[k].relaxations, 0u);
+        EXPECT_EQ(rows[k].bonds, bonds);
+        EXPECT_NE(r.halfGrain.stateHash, 0u);
+        EXPECT_NE(r.contact.stateHash, 0u);
         EXPECT_TRUE(fs::exists(dir / "out" / rows[k].name / "convergence.csv"));
         EXPECT_TRUE(fs::exists(dir / "out" / rows[k].name / "contact" / "summary.json"));
     }
     ASSERT_NE(rows[0].atTimes[1], rows[1].atTimes[1]);  // two microstructures
+    EXPECT_NE(rows[0].stateHash, rows[1].stateHash);
 
     // The spread: mean and sample standard deviation of the two seeds at each time.
     const nlohmann::json j = nlohmann::json::parse(sweepSummary(s, rows));

@@ -124,8 +124,8 @@ GrainTestResult resumeGrainTest(const std::filesystem::path& dir, GrainTestSpec&
 /// Writes dir/convergence.csv, dir/summary.json, dir/measured.csv and dir/test.toml.
 void writeGrainTestOutputs(const GrainTestSpec& spec, const GrainTestResult& result);
 
-/// Reads a component's summary back (failures by cause, wall seconds) for a resumed test whose
-/// component had already finished.
+/// Reads a component's outputs back (its curve, the failures it lists, the counts and state hash
+/// of its summary) for a test composed from its components' outputs.
 RunResult readRunOutputs(const std::filesystem::path& dir);
 
 }  // namespace agedem::scene
