@@ -93,11 +93,7 @@ int calibrateCommand(const std::filesystem::path& file, const std::string& outOv
                             std::cout << " (stop " << c.stopConvergence * 1e9 << " nm)";
                         std::cout << ", " << c.wallSeconds << " s\n" << std::flush;
                     };
-                    // --cover: a run at beta1Reference is read up to lastReadTime x b /
-                    // beta1Reference at b, so it pauses once it has a sample that far for
-                    // b = cover (docs/calibration.md, "Covering a beta1").
-                    if (cover && p.lastReadTime > 0.0 && *cover < spec.beta1Max)
-                        hooks.pauseAfterSample = p.lastReadTime * (*cover / spec.beta1Reference);
+                    if (cover) hooks.pauseAfterSample = scene::pauseToCover(spec, p, *cover);
                     const scene::KeptRun run = scene::runPlanned(p, kept, hooks);
                     std::ostringstream line;
                     line << "agedem: calibrate: " << p.label << ": "

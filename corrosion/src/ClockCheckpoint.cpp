@@ -299,6 +299,14 @@ void ClockRun::restore(const ClockResumeState& s) {
     m_lastEquilibrium = sample(sim.time());
 }
 
+bool ClockRun::checkpointDue() const {
+    const ClockSettings::Checkpoints& cp = settings.checkpoint;
+    if (cp.everyCleanPoints > 0)
+        return m_cleanPoints % static_cast<std::size_t>(cp.everyCleanPoints) == 0;
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - m_lastCheckpoint)
+               .count() >= cp.wallInterval;
+}
+
 bool ClockRun::cleanPoint(const std::function<void(ClockResumeState&)>& fill) {
     if (settings.progress) {
         ClockProgress p;
@@ -320,21 +328,12 @@ bool ClockRun::cleanPoint(const std::function<void(ClockResumeState&)>& fill) {
         m_atResumePoint = false;
     } else {
         ++m_cleanPoints;
-        const ClockSettings::Checkpoints& cp = settings.checkpoint;
-        if (cp.write) {
-            const auto now = std::chrono::steady_clock::now();
-            const bool due =
-                pause || (cp.everyCleanPoints > 0
-                              ? m_cleanPoints % static_cast<std::size_t>(cp.everyCleanPoints) == 0
-                              : std::chrono::duration<double>(now - m_lastCheckpoint).count() >=
-                                    cp.wallInterval);
-            if (due) {
-                ClockResumeState s = snapshot();
-                fill(s);
-                cp.write(sim, s);
-                ++m_checkpointsWritten;
-                m_lastCheckpoint = std::chrono::steady_clock::now();
-            }
+        if (settings.checkpoint.write && (pause || checkpointDue())) {
+            ClockResumeState s = snapshot();
+            fill(s);
+            settings.checkpoint.write(sim, s);
+            ++m_checkpointsWritten;
+            m_lastCheckpoint = std::chrono::steady_clock::now();
         }
     }
     if (pause) {

@@ -88,6 +88,8 @@ class ClockRun {
     void runFromStart();
     /// The common part of a checkpoint (ClockCheckpoint.cpp) and its inverse.
     ClockResumeState snapshot() const;
+    /// A periodic checkpoint is due at this clean point (ClockSettings::Checkpoints).
+    bool checkpointDue() const;
     void restore(const ClockResumeState& s);
     double wallSeconds() const;
 

@@ -327,6 +327,11 @@ double CalibrationSpec::lastReadTime(std::size_t k) const {
     return last;
 }
 
+double pauseToCover(const CalibrationSpec& spec, const PlannedRun& p, double cover) {
+    if (!(p.lastReadTime > 0.0) || !(cover < spec.beta1Max)) return 0.0;
+    return p.lastReadTime * (cover / spec.beta1Reference);
+}
+
 std::vector<PlannedRun> plannedRuns(const CalibrationSpec& spec) {
     std::vector<PlannedRun> out;
     // An optimiser's runs depend on each other; a grid's, or a beta1-only fit's single trial,

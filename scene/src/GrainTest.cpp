@@ -106,7 +106,6 @@ std::vector<corrosion::ConvergenceSample> readConvergenceCsv(const fs::path& pat
 /// failures.csv back into the failures it lists (as ScenarioRunner writes them).
 std::vector<engine::BondFailure> readFailuresCsv(const fs::path& path) {
     std::vector<engine::BondFailure> out;
-    const std::size_t causes = corrosion::ConvergenceSample{}.failuresByCause.size();
     forEachCsvRow(path, [&](const auto& cell) {
         const auto col = [&](const std::string& name) { return std::stod(cell(name)); };
         engine::BondFailure f;
@@ -115,10 +114,11 @@ std::vector<engine::BondFailure> readFailuresCsv(const fs::path& path) {
         f.particle2 = std::stoll(cell("particle2"));
         f.time = col("time_s");
         std::size_t c = 0;
-        while (c < causes &&
+        while (c < engine::kFailureCauseCount &&
                engine::toString(static_cast<engine::FailureCause>(c)) != cell("cause"))
             ++c;
-        if (c == causes) throw ScenarioError(path.string() + ": unknown cause " + cell("cause"));
+        if (c == engine::kFailureCauseCount)
+            throw ScenarioError(path.string() + ": unknown cause " + cell("cause"));
         f.cause = static_cast<engine::FailureCause>(c);
         f.sigma = col("sigma_Pa");
         f.tau = col("tau_Pa");

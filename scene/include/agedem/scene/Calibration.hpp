@@ -311,6 +311,12 @@ struct PlannedRun {
     double lastReadTime = 0.0;
 };
 
+/// s: where run p must pause so that a fit by the time shift can read it for every beta1 up to
+/// cover (m/s): lastReadTime x cover / beta1Reference; 0 (no pause) for a fixed component or
+/// when cover reaches the bounds' top, whose runs go to their end anyway (docs/calibration.md,
+/// "Covering a beta1").
+double pauseToCover(const CalibrationSpec& spec, const PlannedRun& p, double cover);
+
 /// The distinct fixed components of a calibration on tests (targets whose fixed component is
 /// the same run share one, as in the store), in target order, labelled "fixed half-grain of
 /// test B", their outputs in outDir/fixed-NAME (none when outDir is empty). Empty for a
