@@ -24,7 +24,6 @@ BondIndex BondStore::add(ParticleIndex pi, ParticleIndex pj, double rest, double
     shear.push_back(Vec3::Zero());
     twist.push_back(0.0);
     bend.push_back(Vec3::Zero());
-    normal.push_back(Vec3::UnitZ());
     state.push_back(BondState::Active);
     ++m_activeCount;
     return static_cast<BondIndex>(i.size() - 1);

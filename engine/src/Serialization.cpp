@@ -27,7 +27,7 @@ namespace detail {
 namespace {
 
 constexpr std::uint64_t kMagic = 0x5453444d45474141ull;  // "AAGEMDST" read little-endian
-constexpr std::uint64_t kVersion = 4;
+constexpr std::uint64_t kVersion = 5;
 // Version 3 lacks the reach and its fragments (State::reach): read with the reach left to be
 // found again at the next update, as the engines that wrote it did on resuming it
 // (docs/checkpoints.md, "Simulation state").
@@ -108,7 +108,6 @@ struct StateIo {
             w.vector(bs.shear);
             w.vector(bs.twist);
             w.vector(bs.bend);
-            w.vector(bs.normal);
             w.vector(bs.state);
             w.u64(bs.m_activeCount);
             w.i64(bs.m_nextId);
@@ -272,7 +271,9 @@ struct StateIo {
             bs.shear = r.vector<Vec3>();
             bs.twist = r.vector<double>();
             bs.bend = r.vector<Vec3>();
-            bs.normal = r.vector<Vec3>();
+            // Up to version 4 the state kept each bond's axis at its last update, which nothing
+            // reads (the frame is taken from the positions at every evaluation).
+            if (version < 5) r.vector<Vec3>();
             bs.state = r.vector<BondState>();
             bs.m_activeCount = r.u64();
             bs.m_nextId = r.i64();
@@ -280,8 +281,7 @@ struct StateIo {
             for (const std::size_t size :
                  {bs.i.size(), bs.j.size(), bs.radius.size(), bs.radius0.size(), bs.knBar.size(),
                   bs.ksBar.size(), bs.sigmaC.size(), bs.tauC.size(), bs.restLength.size(),
-                  bs.shear.size(), bs.twist.size(), bs.bend.size(), bs.normal.size(),
-                  bs.state.size()})
+                  bs.shear.size(), bs.twist.size(), bs.bend.size(), bs.state.size()})
                 if (size != nb) throw ParameterError("checkpoint: malformed bond arrays");
             for (std::size_t b = 0; b < nb; ++b)
                 if (bs.i[b] >= n || bs.j[b] >= n)

@@ -70,7 +70,6 @@ BondIndex Simulation::addBond(ParticleIndex i, ParticleIndex j, const BondMateri
     BondStore& store = enableBonds();
     const BondIndex b = store.add(i, j, rest, material.radiusMultiplier * std::min(ri, rj), knBar,
                                   ksBar, sigmaC, tauC);
-    store.normal[b] = (m_particles.position()[j] - m_particles.position()[i]) / rest;
     return b;
 }
 

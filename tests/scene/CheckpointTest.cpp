@@ -142,16 +142,15 @@ TEST(CheckpointScene, AnAdaptiveViscousRunResumedMidwayEndsAsTheUninterruptedRun
 
 }  // namespace
 
-TEST(CheckpointScene, ACheckpointOfTheLastStateVersionResumesToTheUninterruptedRun) {
-    // tests/data/checkpoint-state-v3: the small bonded block of scenarios/quick (end time 3000 s)
-    // killed part-way by the agedem before simulation state version 4, which did not save the
-    // model's reach. Such a checkpoint (hours of a calibration run) stays resumable: the reach
-    // is found again at the next update, as that agedem did on resuming, and for this model,
-    // which has no bonded fragments, the resumed run ends in the uninterrupted run's state.
-    // A change to what a run computes makes the second half differ; old checkpoints then stop
-    // resuming to anything meaningful, and this fixture and kOldestReadable go together.
-    const fs::path fixture =
-        fs::path(AGEDEM_SHARED_TEST_DATA_DIR) / "checkpoint-state-v3" / "checkpoint.bin";
+namespace {
+
+/// Resumes tests/data/NAME/checkpoint.bin (the small bonded block of scenarios/quick, end time
+/// 3000 s, killed part-way by an agedem that wrote simulation state VERSION) and checks that it
+/// ends in the state of the uninterrupted run. A change to what a run computes makes the second
+/// half differ; old checkpoints then stop resuming to anything meaningful, and these fixtures
+/// and kOldestReadable go together.
+void expectOldCheckpointResumesToTheUninterruptedRun(const std::string& name, int version) {
+    const fs::path fixture = fs::path(AGEDEM_SHARED_TEST_DATA_DIR) / name / "checkpoint.bin";
     std::string bytes;
     {
         std::ifstream in(fixture, std::ios::binary);
@@ -160,9 +159,9 @@ TEST(CheckpointScene, ACheckpointOfTheLastStateVersionResumesToTheUninterruptedR
     }
     const std::size_t magic = bytes.find("AAGEMDST");  // the state record, version after it
     ASSERT_NE(magic, std::string::npos);
-    ASSERT_EQ(static_cast<int>(bytes.at(magic + 8)), 3) << "the fixture must be version 3";
+    ASSERT_EQ(static_cast<int>(bytes.at(magic + 8)), version) << "the fixture's state version";
 
-    const fs::path dir = fs::temp_directory_path() / "agedem_test_checkpoint_v3";
+    const fs::path dir = fs::temp_directory_path() / ("agedem_test_" + name);
     fs::remove_all(dir);
     fs::create_directories(dir / "run");
     fs::copy_file(fixture, dir / "run" / "checkpoint.bin");
@@ -182,4 +181,20 @@ TEST(CheckpointScene, ACheckpointOfTheLastStateVersionResumesToTheUninterruptedR
     for (std::size_t k = 0; k < plain.clock.samples.size(); ++k)
         EXPECT_EQ(resumed.run.clock.samples[k].convergence, plain.clock.samples[k].convergence);
     fs::remove_all(dir);
+}
+
+}  // namespace
+
+TEST(CheckpointScene, ACheckpointOfTheLastStateVersionResumesToTheUninterruptedRun) {
+    // Version 3 did not save the model's reach. Such a checkpoint (hours of a calibration run)
+    // stays resumable: the reach is found again at the next update, as that agedem did on
+    // resuming, and for this model, which has no bonded fragments, the resumed run ends in the
+    // uninterrupted run's state.
+    expectOldCheckpointResumesToTheUninterruptedRun("checkpoint-state-v3", 3);
+}
+
+TEST(CheckpointScene, AVersion4CheckpointResumesBitForBitToTheUninterruptedRun) {
+    // Version 4 also saved every bond's axis at its last update, which nothing reads; the
+    // reader skips it, and the resumed run is the uninterrupted one.
+    expectOldCheckpointResumesToTheUninterruptedRun("checkpoint-state-v4", 4);
 }

@@ -78,7 +78,6 @@ void advanceBond(BondStore& bs, BondIndex b, const BondFrame& fr, const Particle
     bs.shear[b] = rotateIntoPlane(bs.shear[b], nrm) + dus;
     bs.twist[b] += dtw;
     bs.bend[b] = rotateIntoPlane(bs.bend[b], nrm) + (dth - dtw * nrm);
-    bs.normal[b] = nrm;
 }
 
 /// Calls perBond(b, frame) for every active bond (in parallel above the threshold; each call

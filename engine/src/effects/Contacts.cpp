@@ -3,6 +3,9 @@
 
 #include "../Effects.hpp"
 
+#include <bit>
+#include <cstdint>
+
 namespace agedem::engine::detail {
 
 namespace {
@@ -17,11 +20,21 @@ void evaluateContact(State& st, std::size_t k, const ContactFrame& fr, double kn
     st.pairTorqueJ[k] = fr.armJ.cross(fj);
 }
 
+/// Most candidate pairs are apart and stay apart from cycle to cycle: their slots are already
+/// zero, so they are read and not written (a store would dirty four cache lines per pair).
 void clearContactForce(State& st, std::size_t k) {
+    if (st.pairNormal[k] == 0.0) return;  // cleared by the last evaluation that found it apart
     st.pairNormal[k] = 0.0;
     st.pairForceJ[k].setZero();
     st.pairTorqueI[k].setZero();
     st.pairTorqueJ[k].setZero();
+}
+
+void clearContactShear(State& st, std::size_t k) {
+    // Bit patterns, so that a -0.0 left by the last touch is cleared to +0.0 as a store would.
+    Vec3& fs = st.pairShear[k];
+    const auto bits = [](double v) { return std::bit_cast<std::uint64_t>(v); };
+    if ((bits(fs.x()) | bits(fs.y()) | bits(fs.z())) != 0) fs.setZero();
 }
 
 /// Incremental shear force of one touching pair over dt, with Coulomb slip.
@@ -79,7 +92,7 @@ void advanceContactsAndComputeForces(State& st, const ParticleStore& ps, double 
             evaluateContact(st, k, fr, kn);
         },
         [&](std::size_t k) {
-            st.pairShear[k].setZero();
+            clearContactShear(st, k);
             clearContactForce(st, k);
         });
 }
@@ -98,7 +111,7 @@ void applyContactIncrements(State& st, const ParticleStore& ps, double dt) {
         [&](std::size_t k, const ContactFrame& fr, double kn) {
             advanceContact(st, k, fr, kn, ps, dt);
         },
-        [&](std::size_t k) { st.pairShear[k].setZero(); });
+        [&](std::size_t k) { clearContactShear(st, k); });
 }
 
 }  // namespace agedem::engine::detail

@@ -64,7 +64,6 @@ class BondStore {
     std::vector<Vec3> shear;         ///< accumulated shear displacement us (j relative to i), m
     std::vector<double> twist;       ///< accumulated twist rotation about n (j rel. to i), rad
     std::vector<Vec3> bend;          ///< accumulated bending rotation (j rel. to i), rad
-    std::vector<Vec3> normal;        ///< unit axis from i to j at the last update
     std::vector<BondState> state;
 
   private:
