@@ -68,9 +68,8 @@ BondIndex Simulation::addBond(ParticleIndex i, ParticleIndex j, const BondMateri
     const double knBar = material.youngsModulus / (ri + rj);  // PFC5: kn_bar = E_bar / L
     const double ksBar = knBar / material.stiffnessRatio;
     BondStore& store = enableBonds();
-    const BondIndex b = store.add(i, j, rest, material.radiusMultiplier * std::min(ri, rj), knBar,
-                                  ksBar, sigmaC, tauC);
-    return b;
+    return store.add(i, j, rest, material.radiusMultiplier * std::min(ri, rj), knBar, ksBar, sigmaC,
+                     tauC);
 }
 
 std::size_t Simulation::bondNeighbours(const BondMaterial& material, double gapTolerance,
