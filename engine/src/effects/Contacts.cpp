@@ -23,7 +23,7 @@ void evaluateContact(State& st, std::size_t k, const ContactFrame& fr, double kn
 /// Most candidate pairs are apart and stay apart from cycle to cycle: their slots are already
 /// zero, so they are read and not written (a store would dirty four cache lines per pair).
 void clearContactForce(State& st, std::size_t k) {
-    if (st.pairNormal[k] == 0.0) return;  // cleared by the last evaluation that found it apart
+    if (st.pairNormal[k] == 0.0) return;  // zero since it came apart, or since the last rebuild
     st.pairNormal[k] = 0.0;
     st.pairForceJ[k].setZero();
     st.pairTorqueI[k].setZero();
