@@ -113,13 +113,16 @@ struct Incidence {
 
 /// Adds to each particle the loads of its incident interactions (force on j, torques on i and j,
 /// one array per field, indexed by interaction), in incidence order, so that the sums do not
-/// depend on the thread count; an interaction for which skip(k) holds adds nothing. The sums
+/// depend on the thread count. Every entry is added, also an interaction that carries nothing:
+/// its slots hold +0.0, and adding or subtracting +0.0 leaves a sum exactly as it is unless the
+/// sum is -0.0, which a sum that starts at +0.0 and only adds and subtracts can never be. A test
+/// per entry (does this pair touch?) is a branch the processor cannot predict and costs more
+/// than the reads it saves (docs/throughput.md, "Adding the zeros"). The sums
 /// accumulate in locals over raw views: the compiler would otherwise reload every array after
 /// each store into the force vector.
-template <class Skip>
-void addIncidentLoads(const Incidence& inc, const std::vector<Vec3>& forceJ,
-                      const std::vector<Vec3>& torqueI, const std::vector<Vec3>& torqueJ, Skip skip,
-                      int threads, std::vector<Vec3>& force, std::vector<Vec3>& torque) {
+inline void addIncidentLoads(const Incidence& inc, const std::vector<Vec3>& forceJ,
+                             const std::vector<Vec3>& torqueI, const std::vector<Vec3>& torqueJ,
+                             int threads, std::vector<Vec3>& force, std::vector<Vec3>& torque) {
     const std::size_t n = force.size();
     const std::uint32_t* const start = inc.start.data();
     const std::uint32_t* const entries = inc.entries.data();
@@ -134,7 +137,6 @@ void addIncidentLoads(const Incidence& inc, const std::vector<Vec3>& forceJ,
         for (std::uint32_t e = start[p]; e < start[p + 1]; ++e) {
             const std::uint32_t code = entries[e];
             const std::uint32_t k = code >> 1;
-            if (skip(k)) continue;
             if (code & 1u) {
                 fp += fJ[k];
                 tp += tJ[k];

@@ -3,7 +3,9 @@
 
 #include <gtest/gtest.h>
 
+#include <bit>
 #include <cmath>
+#include <cstdint>
 #include <numbers>
 
 using namespace agedem::engine;
@@ -120,4 +122,44 @@ TEST(LinearContact, AWallMovedByHandIsSeenByTheNextForceEvaluation) {
     const double expected = cm.youngsModulus * std::numbers::pi * r * 1e-6;
     EXPECT_NEAR(sim.wallForce(0), expected, 1e-9 * expected);
     EXPECT_NEAR(sim.particles().force()[0].z(), expected, 1e-9 * expected);
+}
+
+// A pair that touched with a shear history and then came apart (within the skin, so it stays a
+// candidate pair) adds exactly nothing to its particles: the force sums add every candidate
+// pair's slots without testing whether it touches, so the slots of a pair apart must hold +0.0.
+TEST(LinearContact, APairThatCameApartAddsExactlyNothing) {
+    Simulation sim;
+    const double r = 1e-3;
+    sim.particles().add(Vec3(0, 0, 0), r, 2650);
+    sim.particles().add(Vec3(2 * r - 1e-6, 0, 0), r, 2650);     // overlaps 0 by 1 um
+    sim.particles().add(Vec3(4.05 * r - 1e-6, 0, 0), r, 2650);  // apart from 1, within the skin
+    sim.particles().velocity()[1] = Vec3(0, 1e-3, 0);           // slides on 0: a shear history
+    ContactMaterial cm;
+    cm.youngsModulus = 1e8;
+    cm.friction = 0.5;
+    sim.enableContacts(cm);
+    IntegratorSettings is;  // real time, a step far below the contact period: still touching
+    is.densityScaling = false;
+    is.localDamping = 0.0;
+    is.dt = 1e-7;  // s
+    sim.setIntegrator(is);
+    for (int c = 0; c < 3; ++c) sim.cycle();
+    sim.computeForces();
+    ASSERT_NE(sim.particles().force()[0].x(), 0.0);  // touching: normal force
+    ASSERT_NE(sim.particles().force()[0].y(), 0.0);  // and the shear
+    ASSERT_EQ(sim.contactRecords().size(), 1u);
+
+    sim.particles().position()[0].x() -=
+        0.02 * r;  // apart by about 0.02 r, less than half the skin
+    sim.computeForces();
+    EXPECT_TRUE(sim.contactRecords().empty());
+    const auto bits = [](double v) { return std::bit_cast<std::uint64_t>(v); };
+    for (std::size_t p = 0; p < 3; ++p) {
+        for (int c = 0; c < 3; ++c) {
+            EXPECT_EQ(bits(sim.particles().force()[p][c]), 0u)
+                << "particle " << p << " force " << c;
+            EXPECT_EQ(bits(sim.particles().torque()[p][c]), 0u)
+                << "particle " << p << " torque " << c;
+        }
+    }
 }

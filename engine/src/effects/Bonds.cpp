@@ -118,9 +118,8 @@ std::size_t advanceBondsAndComputeForces(State& st, const ParticleStore& ps, Bon
 }
 
 void addBondLoads(const State& st, std::vector<Vec3>& force, std::vector<Vec3>& torque) {
-    addIncidentLoads(
-        st.bondIncidence, st.bondForceJ, st.bondTorqueI, st.bondTorqueJ,
-        [](std::uint32_t) { return false; }, st.threads, force, torque);
+    addIncidentLoads(st.bondIncidence, st.bondForceJ, st.bondTorqueI, st.bondTorqueJ, st.threads,
+                     force, torque);
 }
 
 void applyBondIncrements(State& st, const ParticleStore& ps, BondStore& bs, double dt) {

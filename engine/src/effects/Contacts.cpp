@@ -98,11 +98,10 @@ void advanceContactsAndComputeForces(State& st, const ParticleStore& ps, double 
 }
 
 void addContactLoads(const State& st, std::vector<Vec3>& force, std::vector<Vec3>& torque) {
-    // A pair that does not touch has zero loads; skipping it saves reading them.
-    const double* const normal = st.pairNormal.data();
-    addIncidentLoads(
-        st.pairIncidence, st.pairForceJ, st.pairTorqueI, st.pairTorqueJ,
-        [normal](std::uint32_t k) { return normal[k] == 0.0; }, st.threads, force, torque);
+    // A pair apart adds its zero slots too (exactly nothing: addIncidentLoads): reading them
+    // costs less than a test on the normal force whose outcome the branch predictor cannot know.
+    addIncidentLoads(st.pairIncidence, st.pairForceJ, st.pairTorqueI, st.pairTorqueJ, st.threads,
+                     force, torque);
 }
 
 void applyContactIncrements(State& st, const ParticleStore& ps, double dt) {
