@@ -50,12 +50,11 @@ void rebuildNeighbours(State& st, const ParticleStore& ps) {
     st.pairShear = std::move(nshear);
     const std::size_t m = st.pairI.size();
     st.pairForceJ.assign(m, Vec3::Zero());
-    st.pairTorqueI.assign(m, Vec3::Zero());
-    st.pairTorqueJ.assign(m, Vec3::Zero());
     st.pairNormal.assign(m, 0.0);
     st.pairIncidence.build(
         pos.size(), m, [&](std::size_t k) { return st.pairI[k]; },
         [&](std::size_t k) { return st.pairJ[k]; });
+    st.pairLoads.assign(st.pairIncidence.entries.size(), IncidentLoad{});
 }
 
 bool verletSkinExceeded(const State& st, const ParticleStore& ps) {

@@ -55,7 +55,35 @@ Incidence readIncidence(BinaryReader& r) {
     Incidence inc;
     inc.start = r.vector<std::uint32_t>();
     inc.entries = r.vector<std::uint32_t>();
+    for (const std::uint32_t code : inc.entries)
+        if (code >= inc.entries.size())
+            throw ParameterError("checkpoint: malformed incidence list");
+    inc.indexSlots();
     return inc;
+}
+
+// The file keeps every interaction's torques on its i and on its j, as before the engine kept
+// its loads in incidence order (IncidentLoad): the format is unchanged.
+std::vector<Vec3> torquesOn(const Incidence& inc, const std::vector<IncidentLoad>& loads,
+                            std::size_t items, bool onJ) {
+    std::vector<Vec3> torque(items, Vec3::Zero());
+    if (loads.empty()) return torque;  // not set up: nothing stored yet
+    for (std::size_t k = 0; k < items; ++k)
+        torque[k] = loads[inc.slot[2 * k + (onJ ? 1 : 0)]].torque;
+    return torque;
+}
+
+std::vector<IncidentLoad> loadsInIncidenceOrder(const Incidence& inc,
+                                                const std::vector<Vec3>& forceJ,
+                                                const std::vector<Vec3>& torqueI,
+                                                const std::vector<Vec3>& torqueJ) {
+    if (torqueI.size() != forceJ.size() || torqueJ.size() != forceJ.size() ||
+        (!forceJ.empty() && inc.slot.size() != 2 * forceJ.size()))
+        throw ParameterError("checkpoint: malformed interaction loads");
+    std::vector<IncidentLoad> loads(forceJ.empty() ? 0 : inc.entries.size());
+    for (std::size_t k = 0; k < forceJ.size(); ++k)
+        storeIncidentLoads(inc, loads, k, forceJ[k], torqueI[k], torqueJ[k]);
+    return loads;
 }
 
 }  // namespace
@@ -133,8 +161,8 @@ struct StateIo {
         w.vector(st.activeBonds);
         w.boolean(st.activeBondsDirty);
         w.vector(st.bondForceJ);
-        w.vector(st.bondTorqueI);
-        w.vector(st.bondTorqueJ);
+        w.vector(torquesOn(st.bondIncidence, st.bondLoads, st.bondForceJ.size(), false));
+        w.vector(torquesOn(st.bondIncidence, st.bondLoads, st.bondForceJ.size(), true));
         w.boolean(st.deferFailures);
         w.u64(st.pendingFailures);
         w.vector(st.bondFail);
@@ -147,8 +175,8 @@ struct StateIo {
         w.vector(st.pairJ);
         w.vector(st.pairShear);
         w.vector(st.pairForceJ);
-        w.vector(st.pairTorqueI);
-        w.vector(st.pairTorqueJ);
+        w.vector(torquesOn(st.pairIncidence, st.pairLoads, st.pairForceJ.size(), false));
+        w.vector(torquesOn(st.pairIncidence, st.pairLoads, st.pairForceJ.size(), true));
         w.vector(st.pairNormal);
         writeIncidence(w, st.pairIncidence);
         w.vector(st.refPosition);
@@ -312,12 +340,14 @@ struct StateIo {
         st.activeBonds = r.vector<BondIndex>();
         st.activeBondsDirty = r.boolean();
         st.bondForceJ = r.vector<Vec3>();
-        st.bondTorqueI = r.vector<Vec3>();
-        st.bondTorqueJ = r.vector<Vec3>();
+        const auto bondTorqueI = r.vector<Vec3>();
+        const auto bondTorqueJ = r.vector<Vec3>();
         st.deferFailures = r.boolean();
         st.pendingFailures = r.u64();
         st.bondFail = r.vector<std::uint8_t>();
         st.bondIncidence = readIncidence(r);
+        st.bondLoads =
+            loadsInIncidenceOrder(st.bondIncidence, st.bondForceJ, bondTorqueI, bondTorqueJ);
         st.bondIncidenceSize = r.u64();
 
         if (r.boolean()) st.contactMaterial = readMaterial(r);
@@ -325,10 +355,12 @@ struct StateIo {
         st.pairJ = r.vector<ParticleIndex>();
         st.pairShear = r.vector<Vec3>();
         st.pairForceJ = r.vector<Vec3>();
-        st.pairTorqueI = r.vector<Vec3>();
-        st.pairTorqueJ = r.vector<Vec3>();
+        const auto pairTorqueI = r.vector<Vec3>();
+        const auto pairTorqueJ = r.vector<Vec3>();
         st.pairNormal = r.vector<double>();
         st.pairIncidence = readIncidence(r);
+        st.pairLoads =
+            loadsInIncidenceOrder(st.pairIncidence, st.pairForceJ, pairTorqueI, pairTorqueJ);
         st.refPosition = r.vector<Vec3>();
         st.skin = r.f64();
         if (version >= 4) {

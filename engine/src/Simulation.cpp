@@ -301,12 +301,11 @@ void Simulation::setup() {
                 throw ParameterError("bond.particles: bond " + std::to_string(b) +
                                      " refers to an absent particle");
         st.bondForceJ.assign(nb, Vec3::Zero());
-        st.bondTorqueI.assign(nb, Vec3::Zero());
-        st.bondTorqueJ.assign(nb, Vec3::Zero());
         st.bondFail.assign(nb, 0);
         st.bondIncidence.build(
             n, nb, [&](std::size_t b) { return m_bonds->i[b]; },
             [&](std::size_t b) { return m_bonds->j[b]; });
+        st.bondLoads.assign(st.bondIncidence.entries.size(), detail::IncidentLoad{});
         st.bondIncidenceSize = nb;
         st.activeBondsDirty = true;
     }
@@ -530,8 +529,7 @@ void Simulation::breakBond(BondIndex b, FailureCause cause) {
     bs.markBroken(b);
     if (b < m_state->bondForceJ.size()) {
         m_state->bondForceJ[b].setZero();
-        m_state->bondTorqueI[b].setZero();
-        m_state->bondTorqueJ[b].setZero();
+        detail::clearIncidentLoads(m_state->bondIncidence, m_state->bondLoads, b);
     }
     m_state->activeBondsDirty = true;
     m_state->reach.dirty = true;

@@ -93,6 +93,7 @@ struct Kernels {
 struct Incidence {
     std::vector<std::uint32_t> start;    // size n + 1
     std::vector<std::uint32_t> entries;  // (interaction << 1) | isJ
+    std::vector<std::uint32_t> slot;     // entry of interaction k's i at 2k, of its j at 2k + 1
 
     template <class GetI, class GetJ>
     void build(std::size_t nParticles, std::size_t nItems, GetI gi, GetJ gj) {
@@ -108,42 +109,64 @@ struct Incidence {
             entries[fill[gi(k)]++] = static_cast<std::uint32_t>(k << 1);
             entries[fill[gj(k)]++] = static_cast<std::uint32_t>((k << 1) | 1u);
         }
+        indexSlots();
+    }
+
+    /// Fills slot from entries (also for a list read back from a checkpoint).
+    void indexSlots() {
+        slot.assign(entries.size(), 0);
+        for (std::size_t e = 0; e < entries.size(); ++e)
+            slot[entries[e]] = static_cast<std::uint32_t>(e);
     }
 };
 
-/// Adds to each particle the loads of its incident interactions (force on j, torques on i and j,
-/// one array per field, indexed by interaction), in incidence order, so that the sums do not
-/// depend on the thread count. Every entry is added, also an interaction that carries nothing:
-/// its slots hold +0.0, and adding or subtracting +0.0 leaves a sum exactly as it is unless the
-/// sum is -0.0, which a sum that starts at +0.0 and only adds and subtracts can never be. A test
-/// per entry (does this pair touch?) is a branch the processor cannot predict and costs more
-/// than the reads it saves (docs/throughput.md, "Adding the zeros"). The sums
-/// accumulate in locals over raw views: the compiler would otherwise reload every array after
-/// each store into the force vector.
-inline void addIncidentLoads(const Incidence& inc, const std::vector<Vec3>& forceJ,
-                             const std::vector<Vec3>& torqueI, const std::vector<Vec3>& torqueJ,
+/// What one interaction applies to one of its particles: a list of these in incidence order
+/// is summed front to back for each particle, with no lookup per interaction.
+struct IncidentLoad {
+    Vec3 force = Vec3::Zero();   // N
+    Vec3 torque = Vec3::Zero();  // N m
+};
+
+/// Stores interaction k's loads in incidence order: on j the force fj and torque tj, on i the
+/// reaction -fj and torque ti. The sums add -fj where they used to subtract fj: the same
+/// operation in IEEE arithmetic, so the sums are bit for bit those of a subtraction.
+inline void storeIncidentLoads(const Incidence& inc, std::vector<IncidentLoad>& loads,
+                               std::size_t k, const Vec3& fj, const Vec3& ti, const Vec3& tj) {
+    IncidentLoad& onI = loads[inc.slot[2 * k]];
+    onI.force = -fj;
+    onI.torque = ti;
+    IncidentLoad& onJ = loads[inc.slot[2 * k + 1]];
+    onJ.force = fj;
+    onJ.torque = tj;
+}
+
+inline void clearIncidentLoads(const Incidence& inc, std::vector<IncidentLoad>& loads,
+                               std::size_t k) {
+    loads[inc.slot[2 * k]] = IncidentLoad{};
+    loads[inc.slot[2 * k + 1]] = IncidentLoad{};
+}
+
+/// Adds to each particle the loads of its incident interactions (stored in incidence order by
+/// storeIncidentLoads), front to back, so that the sums do not depend on the thread count.
+/// Every entry is added, also one of an interaction that carries nothing: its slot holds +0.0
+/// (or -0.0 for the reaction), and adding either leaves a sum exactly as it is unless the sum
+/// is -0.0, which a sum that starts at +0.0 and only adds can never be. A test per entry (does
+/// this pair touch?) is a branch the processor cannot predict and costs more than the reads it
+/// saves (docs/throughput.md, "Adding the zeros"). The sums accumulate in locals over raw
+/// views: the compiler would otherwise reload the list after each store into the force vector.
+inline void addIncidentLoads(const Incidence& inc, const std::vector<IncidentLoad>& loads,
                              int threads, std::vector<Vec3>& force, std::vector<Vec3>& torque) {
     const std::size_t n = force.size();
     const std::uint32_t* const start = inc.start.data();
-    const std::uint32_t* const entries = inc.entries.data();
-    const Vec3* const fJ = forceJ.data();
-    const Vec3* const tI = torqueI.data();
-    const Vec3* const tJ = torqueJ.data();
+    const IncidentLoad* const l = loads.data();
     Vec3* const f = force.data();
     Vec3* const t = torque.data();
 #pragma omp parallel for schedule(static) num_threads(threads) if (n > kParallelThreshold)
     for (std::size_t p = 0; p < n; ++p) {
         Vec3 fp = f[p], tp = t[p];
         for (std::uint32_t e = start[p]; e < start[p + 1]; ++e) {
-            const std::uint32_t code = entries[e];
-            const std::uint32_t k = code >> 1;
-            if (code & 1u) {
-                fp += fJ[k];
-                tp += tJ[k];
-            } else {
-                fp -= fJ[k];
-                tp += tI[k];
-            }
+            fp += l[e].force;
+            tp += l[e].torque;
         }
         f[p] = fp;
         t[p] = tp;
@@ -170,7 +193,8 @@ struct State {
     // Bonds (allocated only when the simulation has a bond store).
     std::vector<BondIndex> activeBonds;
     bool activeBondsDirty = true;
-    std::vector<Vec3> bondForceJ, bondTorqueI, bondTorqueJ;  // per bond slot
+    std::vector<Vec3> bondForceJ;         // per bond slot, N
+    std::vector<IncidentLoad> bondLoads;  // per bond incidence entry
     // Implicit solves break bonds only at equilibrium: while set, bonds over strength keep
     // carrying load and are only flagged in bondFail (pendingFailures counts them).
     bool deferFailures = false;
@@ -183,8 +207,9 @@ struct State {
     std::optional<ContactMaterial> contactMaterial;
     std::vector<ParticleIndex> pairI, pairJ;  // candidate pairs, sorted by (i, j)
     std::vector<Vec3> pairShear;              // shear force on j, N (history)
-    std::vector<Vec3> pairForceJ, pairTorqueI, pairTorqueJ;
-    std::vector<double> pairNormal;  // normal force, N (0 = not touching)
+    std::vector<Vec3> pairForceJ;             // N, on j
+    std::vector<IncidentLoad> pairLoads;      // per pair incidence entry
+    std::vector<double> pairNormal;           // normal force, N (0 = not touching)
     Incidence pairIncidence;
     std::vector<Vec3> refPosition;      // positions at the last list build
     std::size_t neighbourRebuilds = 0;  // list builds so far (a cost counter, not state)

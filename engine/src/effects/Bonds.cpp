@@ -42,8 +42,7 @@ BondLoad evaluateBond(State& st, const BondStore& bs, BondIndex b, const BondFra
         result = BondLoad::Failing;
         if (!st.deferFailures) {
             st.bondForceJ[b].setZero();
-            st.bondTorqueI[b].setZero();
-            st.bondTorqueJ[b].setZero();
+            clearIncidentLoads(st.bondIncidence, st.bondLoads, b);
             return result;
         }
     } else if (st.deferFailures) {
@@ -56,8 +55,8 @@ BondLoad evaluateBond(State& st, const BondStore& bs, BondIndex b, const BondFra
     // (Mt = -ks J theta_t, Mb = -kn I theta_b).
     const Vec3 mj = -(ks * sec.polar * tw) * nrm - (kn * sec.inertia) * bd;
     st.bondForceJ[b] = fj;
-    st.bondTorqueI[b] = fr.armI.cross(-fj) - mj;
-    st.bondTorqueJ[b] = fr.armJ.cross(fj) + mj;
+    storeIncidentLoads(st.bondIncidence, st.bondLoads, b, fj, fr.armI.cross(-fj) - mj,
+                       fr.armJ.cross(fj) + mj);
     return result;
 }
 
@@ -118,8 +117,7 @@ std::size_t advanceBondsAndComputeForces(State& st, const ParticleStore& ps, Bon
 }
 
 void addBondLoads(const State& st, std::vector<Vec3>& force, std::vector<Vec3>& torque) {
-    addIncidentLoads(st.bondIncidence, st.bondForceJ, st.bondTorqueI, st.bondTorqueJ, st.threads,
-                     force, torque);
+    addIncidentLoads(st.bondIncidence, st.bondLoads, st.threads, force, torque);
 }
 
 void applyBondIncrements(State& st, const ParticleStore& ps, BondStore& bs, double dt) {

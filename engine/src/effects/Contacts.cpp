@@ -16,8 +16,8 @@ void evaluateContact(State& st, std::size_t k, const ContactFrame& fr, double kn
     const Vec3 fj = fn * fr.nrm + st.pairShear[k];
     st.pairNormal[k] = fn;
     st.pairForceJ[k] = fj;
-    st.pairTorqueI[k] = fr.armI.cross(-fj);
-    st.pairTorqueJ[k] = fr.armJ.cross(fj);
+    storeIncidentLoads(st.pairIncidence, st.pairLoads, k, fj, fr.armI.cross(-fj),
+                       fr.armJ.cross(fj));
 }
 
 /// Most candidate pairs are apart and stay apart from cycle to cycle: their slots are already
@@ -26,8 +26,7 @@ void clearContactForce(State& st, std::size_t k) {
     if (st.pairNormal[k] == 0.0) return;  // zero since it came apart, or since the last rebuild
     st.pairNormal[k] = 0.0;
     st.pairForceJ[k].setZero();
-    st.pairTorqueI[k].setZero();
-    st.pairTorqueJ[k].setZero();
+    clearIncidentLoads(st.pairIncidence, st.pairLoads, k);
 }
 
 void clearContactShear(State& st, std::size_t k) {
@@ -100,8 +99,7 @@ void advanceContactsAndComputeForces(State& st, const ParticleStore& ps, double 
 void addContactLoads(const State& st, std::vector<Vec3>& force, std::vector<Vec3>& torque) {
     // A pair apart adds its zero slots too (exactly nothing: addIncidentLoads): reading them
     // costs less than a test on the normal force whose outcome the branch predictor cannot know.
-    addIncidentLoads(st.pairIncidence, st.pairForceJ, st.pairTorqueI, st.pairTorqueJ, st.threads,
-                     force, torque);
+    addIncidentLoads(st.pairIncidence, st.pairLoads, st.threads, force, torque);
 }
 
 void applyContactIncrements(State& st, const ParticleStore& ps, double dt) {
