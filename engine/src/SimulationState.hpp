@@ -128,8 +128,8 @@ struct IncidentLoad {
 };
 
 /// Stores interaction k's loads in incidence order: on j the force fj and torque tj, on i the
-/// reaction -fj and torque ti. The sums add -fj where they used to subtract fj: the same
-/// operation in IEEE arithmetic, so the sums are bit for bit those of a subtraction.
+/// reaction -fj and torque ti. Adding -fj is the same IEEE operation as subtracting fj, so the
+/// sum on i is bit for bit that of subtracting the force on j.
 inline void storeIncidentLoads(const Incidence& inc, std::vector<IncidentLoad>& loads,
                                std::size_t k, const Vec3& fj, const Vec3& ti, const Vec3& tj) {
     IncidentLoad& onI = loads[inc.slot[2 * k]];
@@ -151,9 +151,10 @@ inline void clearIncidentLoads(const Incidence& inc, std::vector<IncidentLoad>& 
 /// Every entry is added, also one of an interaction that carries nothing: its slot holds +0.0
 /// (or -0.0 for the reaction), and adding either leaves a sum exactly as it is unless the sum
 /// is -0.0, which a sum that starts at +0.0 and only adds can never be. A test per entry (does
-/// this pair touch?) is a branch the processor cannot predict and costs more than the reads it
-/// saves (docs/throughput.md, "Adding the zeros"). The sums accumulate in locals over raw
-/// views: the compiler would otherwise reload the list after each store into the force vector.
+/// this pair touch?) would be a branch whose outcome follows the packing; on the paper's rough
+/// disks it cost more than the reads it saved (docs/throughput.md, "Adding the zeros"). The sums
+/// accumulate in locals over raw views: the compiler would otherwise reload the list after each
+/// store into the force vector.
 inline void addIncidentLoads(const Incidence& inc, const std::vector<IncidentLoad>& loads,
                              int threads, std::vector<Vec3>& force, std::vector<Vec3>& torque) {
     const std::size_t n = force.size();

@@ -84,6 +84,18 @@ TEST(Serialization, RestoredCopyContinuesBitForBit) {
     }
 }
 
+// The engine keeps interaction loads in incidence order and the file keeps them per interaction
+// (docs/checkpoints.md): a copy read back writes the same bytes as the original, so the
+// conversion loses nothing in either direction.
+TEST(Serialization, ARestoredCopyWritesTheSameBytes) {
+    const Simulation original = loadedBlock();
+    std::stringstream first;
+    original.saveState(first);
+    std::stringstream again;
+    roundTrip(original).saveState(again);
+    EXPECT_EQ(again.str(), first.str());
+}
+
 TEST(Serialization, ARestoredCopyTakesAnotherThreadCountWithoutLeavingItsPath) {
     // A checkpoint holds the interrupted run's thread count; a resumed run sets its own
     // (scene::resumeScene) without a new setup, and continues bit for bit.

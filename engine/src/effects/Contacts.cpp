@@ -97,8 +97,7 @@ void advanceContactsAndComputeForces(State& st, const ParticleStore& ps, double 
 }
 
 void addContactLoads(const State& st, std::vector<Vec3>& force, std::vector<Vec3>& torque) {
-    // A pair apart adds its zero slots too (exactly nothing: addIncidentLoads): reading them
-    // costs less than a test on the normal force whose outcome the branch predictor cannot know.
+    // A pair apart adds its zero slots too, which adds exactly nothing (addIncidentLoads).
     addIncidentLoads(st.pairIncidence, st.pairLoads, st.threads, force, torque);
 }
 
