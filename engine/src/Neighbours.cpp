@@ -49,7 +49,6 @@ void rebuildNeighbours(State& st, const ParticleStore& ps) {
     st.pairJ = std::move(nj);
     st.pairShear = std::move(nshear);
     const std::size_t m = st.pairI.size();
-    st.pairForceJ.assign(m, Vec3::Zero());
     st.pairNormal.assign(m, 0.0);
     st.pairIncidence.build(
         pos.size(), m, [&](std::size_t k) { return st.pairI[k]; },

@@ -23,10 +23,12 @@ Eigen::Matrix3d Simulation::interactionStress(double volume) const {
     // pressure"). Force on j and branch i -> j: a compressive pair gives a negative stress.
     if (m_bonds)
         for (const BondIndex b : st.activeBonds)
-            sum += st.bondForceJ[b] * (pos[m_bonds->j[b]] - pos[m_bonds->i[b]]).transpose();
+            sum += detail::forceOnJ(st.bondIncidence, st.bondLoads, b) *
+                   (pos[m_bonds->j[b]] - pos[m_bonds->i[b]]).transpose();
     for (std::size_t k = 0; k < st.pairNormal.size(); ++k) {
         if (st.pairNormal[k] <= 0.0) continue;
-        sum += st.pairForceJ[k] * (pos[st.pairJ[k]] - pos[st.pairI[k]]).transpose();
+        sum += detail::forceOnJ(st.pairIncidence, st.pairLoads, k) *
+               (pos[st.pairJ[k]] - pos[st.pairI[k]]).transpose();
     }
     return -0.5 * (sum + sum.transpose()) / volume;
 }
@@ -56,7 +58,7 @@ Diagnostics Simulation::diagnostics() const {
     double sum = 0.0;
     if (m_bonds) {
         for (const BondIndex b : st.activeBonds) {
-            const double f = st.bondForceJ[b].norm();
+            const double f = detail::forceOnJ(st.bondIncidence, st.bondLoads, b).norm();
             sum += f;
             d.maxInteractionForce = std::max(d.maxInteractionForce, f);
             ++count;
@@ -64,7 +66,7 @@ Diagnostics Simulation::diagnostics() const {
     }
     for (std::size_t k = 0; k < st.pairNormal.size(); ++k) {
         if (st.pairNormal[k] <= 0.0) continue;
-        const double f = st.pairForceJ[k].norm();
+        const double f = detail::forceOnJ(st.pairIncidence, st.pairLoads, k).norm();
         sum += f;
         d.maxInteractionForce = std::max(d.maxInteractionForce, f);
         ++count;

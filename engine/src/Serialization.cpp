@@ -62,15 +62,21 @@ Incidence readIncidence(BinaryReader& r) {
     return inc;
 }
 
-// The file keeps every interaction's torques on its i and on its j, as before the engine kept
-// its loads in incidence order (IncidentLoad): the format is unchanged.
-std::vector<Vec3> torquesOn(const Incidence& inc, const std::vector<IncidentLoad>& loads,
-                            std::size_t items, bool onJ) {
-    std::vector<Vec3> torque(items, Vec3::Zero());
-    if (loads.empty()) return torque;  // not set up: nothing stored yet
-    for (std::size_t k = 0; k < items; ++k)
-        torque[k] = loads[inc.slot[2 * k + (onJ ? 1 : 0)]].torque;
-    return torque;
+// The file keeps every interaction's force on j and torques on i and on j, as before the
+// engine kept its loads in incidence order (IncidentLoad): the format is unchanged. One field
+// of one side of every interaction (none before a set-up stored any).
+std::vector<Vec3> perInteraction(const Incidence& inc, const std::vector<IncidentLoad>& loads,
+                                 bool onJ, Vec3 IncidentLoad::*field) {
+    const std::size_t items = loads.empty() ? 0 : inc.slot.size() / 2;
+    std::vector<Vec3> out(items);
+    for (std::size_t k = 0; k < items; ++k) out[k] = loads[inc.slot[2 * k + (onJ ? 1 : 0)]].*field;
+    return out;
+}
+
+void writeLoads(BinaryWriter& w, const Incidence& inc, const std::vector<IncidentLoad>& loads) {
+    w.vector(perInteraction(inc, loads, true, &IncidentLoad::force));
+    w.vector(perInteraction(inc, loads, false, &IncidentLoad::torque));
+    w.vector(perInteraction(inc, loads, true, &IncidentLoad::torque));
 }
 
 std::vector<IncidentLoad> loadsInIncidenceOrder(const Incidence& inc,
@@ -78,9 +84,9 @@ std::vector<IncidentLoad> loadsInIncidenceOrder(const Incidence& inc,
                                                 const std::vector<Vec3>& torqueI,
                                                 const std::vector<Vec3>& torqueJ) {
     if (torqueI.size() != forceJ.size() || torqueJ.size() != forceJ.size() ||
-        (!forceJ.empty() && inc.slot.size() != 2 * forceJ.size()))
+        inc.slot.size() != 2 * forceJ.size())
         throw ParameterError("checkpoint: malformed interaction loads");
-    std::vector<IncidentLoad> loads(forceJ.empty() ? 0 : inc.entries.size());
+    std::vector<IncidentLoad> loads(inc.entries.size());
     for (std::size_t k = 0; k < forceJ.size(); ++k)
         storeIncidentLoads(inc, loads, k, forceJ[k], torqueI[k], torqueJ[k]);
     return loads;
@@ -160,9 +166,7 @@ struct StateIo {
         w.f64(st.dt);
         w.vector(st.activeBonds);
         w.boolean(st.activeBondsDirty);
-        w.vector(st.bondForceJ);
-        w.vector(torquesOn(st.bondIncidence, st.bondLoads, st.bondForceJ.size(), false));
-        w.vector(torquesOn(st.bondIncidence, st.bondLoads, st.bondForceJ.size(), true));
+        writeLoads(w, st.bondIncidence, st.bondLoads);
         w.boolean(st.deferFailures);
         w.u64(st.pendingFailures);
         w.vector(st.bondFail);
@@ -174,9 +178,7 @@ struct StateIo {
         w.vector(st.pairI);
         w.vector(st.pairJ);
         w.vector(st.pairShear);
-        w.vector(st.pairForceJ);
-        w.vector(torquesOn(st.pairIncidence, st.pairLoads, st.pairForceJ.size(), false));
-        w.vector(torquesOn(st.pairIncidence, st.pairLoads, st.pairForceJ.size(), true));
+        writeLoads(w, st.pairIncidence, st.pairLoads);
         w.vector(st.pairNormal);
         writeIncidence(w, st.pairIncidence);
         w.vector(st.refPosition);
@@ -339,7 +341,7 @@ struct StateIo {
         st.dt = r.f64();
         st.activeBonds = r.vector<BondIndex>();
         st.activeBondsDirty = r.boolean();
-        st.bondForceJ = r.vector<Vec3>();
+        const auto bondForceJ = r.vector<Vec3>();
         const auto bondTorqueI = r.vector<Vec3>();
         const auto bondTorqueJ = r.vector<Vec3>();
         st.deferFailures = r.boolean();
@@ -347,20 +349,20 @@ struct StateIo {
         st.bondFail = r.vector<std::uint8_t>();
         st.bondIncidence = readIncidence(r);
         st.bondLoads =
-            loadsInIncidenceOrder(st.bondIncidence, st.bondForceJ, bondTorqueI, bondTorqueJ);
+            loadsInIncidenceOrder(st.bondIncidence, bondForceJ, bondTorqueI, bondTorqueJ);
         st.bondIncidenceSize = r.u64();
 
         if (r.boolean()) st.contactMaterial = readMaterial(r);
         st.pairI = r.vector<ParticleIndex>();
         st.pairJ = r.vector<ParticleIndex>();
         st.pairShear = r.vector<Vec3>();
-        st.pairForceJ = r.vector<Vec3>();
+        const auto pairForceJ = r.vector<Vec3>();
         const auto pairTorqueI = r.vector<Vec3>();
         const auto pairTorqueJ = r.vector<Vec3>();
         st.pairNormal = r.vector<double>();
         st.pairIncidence = readIncidence(r);
         st.pairLoads =
-            loadsInIncidenceOrder(st.pairIncidence, st.pairForceJ, pairTorqueI, pairTorqueJ);
+            loadsInIncidenceOrder(st.pairIncidence, pairForceJ, pairTorqueI, pairTorqueJ);
         st.refPosition = r.vector<Vec3>();
         st.skin = r.f64();
         if (version >= 4) {

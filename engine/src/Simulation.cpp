@@ -300,7 +300,6 @@ void Simulation::setup() {
             if (m_bonds->i[b] >= n || m_bonds->j[b] >= n)
                 throw ParameterError("bond.particles: bond " + std::to_string(b) +
                                      " refers to an absent particle");
-        st.bondForceJ.assign(nb, Vec3::Zero());
         st.bondFail.assign(nb, 0);
         st.bondIncidence.build(
             n, nb, [&](std::size_t b) { return m_bonds->i[b]; },
@@ -527,10 +526,8 @@ void Simulation::breakBond(BondIndex b, FailureCause cause) {
     if (!bs.isActive(b)) return;
     recordFailure(b, cause);
     bs.markBroken(b);
-    if (b < m_state->bondForceJ.size()) {
-        m_state->bondForceJ[b].setZero();
+    if (2 * std::size_t{b} + 1 < m_state->bondIncidence.slot.size())  // a bond of the last set-up
         detail::clearIncidentLoads(m_state->bondIncidence, m_state->bondLoads, b);
-    }
     m_state->activeBondsDirty = true;
     m_state->reach.dirty = true;
     m_state->forcesCurrent = false;

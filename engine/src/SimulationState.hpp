@@ -140,6 +140,12 @@ inline void storeIncidentLoads(const Incidence& inc, std::vector<IncidentLoad>& 
     onJ.torque = tj;
 }
 
+/// Interaction k's force on its j, as stored by storeIncidentLoads.
+inline const Vec3& forceOnJ(const Incidence& inc, const std::vector<IncidentLoad>& loads,
+                            std::size_t k) {
+    return loads[inc.slot[2 * k + 1]].force;
+}
+
 inline void clearIncidentLoads(const Incidence& inc, std::vector<IncidentLoad>& loads,
                                std::size_t k) {
     loads[inc.slot[2 * k]] = IncidentLoad{};
@@ -194,8 +200,7 @@ struct State {
     // Bonds (allocated only when the simulation has a bond store).
     std::vector<BondIndex> activeBonds;
     bool activeBondsDirty = true;
-    std::vector<Vec3> bondForceJ;         // per bond slot, N
-    std::vector<IncidentLoad> bondLoads;  // per bond incidence entry
+    std::vector<IncidentLoad> bondLoads;  // per bond incidence entry (forceOnJ: per bond)
     // Implicit solves break bonds only at equilibrium: while set, bonds over strength keep
     // carrying load and are only flagged in bondFail (pendingFailures counts them).
     bool deferFailures = false;
@@ -208,8 +213,7 @@ struct State {
     std::optional<ContactMaterial> contactMaterial;
     std::vector<ParticleIndex> pairI, pairJ;  // candidate pairs, sorted by (i, j)
     std::vector<Vec3> pairShear;              // shear force on j, N (history)
-    std::vector<Vec3> pairForceJ;             // N, on j
-    std::vector<IncidentLoad> pairLoads;      // per pair incidence entry
+    std::vector<IncidentLoad> pairLoads;      // per pair incidence entry (forceOnJ: per pair)
     std::vector<double> pairNormal;           // normal force, N (0 = not touching)
     Incidence pairIncidence;
     std::vector<Vec3> refPosition;      // positions at the last list build

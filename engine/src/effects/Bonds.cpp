@@ -41,7 +41,6 @@ BondLoad evaluateBond(State& st, const BondStore& bs, BondIndex b, const BondFra
         st.bondFail[b] = s.sigma >= bs.sigmaC[b] ? 1 : 2;
         result = BondLoad::Failing;
         if (!st.deferFailures) {
-            st.bondForceJ[b].setZero();
             clearIncidentLoads(st.bondIncidence, st.bondLoads, b);
             return result;
         }
@@ -54,7 +53,6 @@ BondLoad evaluateBond(State& st, const BondStore& bs, BondIndex b, const BondFra
     // Moments on j: twist about n and bending, resisting j's rotation relative to i
     // (Mt = -ks J theta_t, Mb = -kn I theta_b).
     const Vec3 mj = -(ks * sec.polar * tw) * nrm - (kn * sec.inertia) * bd;
-    st.bondForceJ[b] = fj;
     storeIncidentLoads(st.bondIncidence, st.bondLoads, b, fj, fr.armI.cross(-fj) - mj,
                        fr.armJ.cross(fj) + mj);
     return result;

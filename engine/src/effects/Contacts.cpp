@@ -15,7 +15,6 @@ void evaluateContact(State& st, std::size_t k, const ContactFrame& fr, double kn
     const double fn = kn * fr.overlap;
     const Vec3 fj = fn * fr.nrm + st.pairShear[k];
     st.pairNormal[k] = fn;
-    st.pairForceJ[k] = fj;
     storeIncidentLoads(st.pairIncidence, st.pairLoads, k, fj, fr.armI.cross(-fj),
                        fr.armJ.cross(fj));
 }
@@ -25,7 +24,6 @@ void evaluateContact(State& st, std::size_t k, const ContactFrame& fr, double kn
 void clearContactForce(State& st, std::size_t k) {
     if (st.pairNormal[k] == 0.0) return;  // zero since it came apart, or since the last rebuild
     st.pairNormal[k] = 0.0;
-    st.pairForceJ[k].setZero();
     clearIncidentLoads(st.pairIncidence, st.pairLoads, k);
 }
 
