@@ -149,8 +149,8 @@ TEST(LinearContact, APairThatCameApartAddsExactlyNothing) {
     ASSERT_NE(sim.particles().force()[0].y(), 0.0);  // and the shear
     ASSERT_EQ(sim.contactRecords().size(), 1u);
 
-    sim.particles().position()[0].x() -=
-        0.02 * r;  // apart by about 0.02 r, less than half the skin
+    // Apart by about 0.02 r, less than half the skin: it stays a candidate pair.
+    sim.particles().position()[0].x() -= 0.02 * r;
     sim.computeForces();
     EXPECT_TRUE(sim.contactRecords().empty());
     const auto bits = [](double v) { return std::bit_cast<std::uint64_t>(v); };
